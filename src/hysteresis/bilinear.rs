@@ -1,0 +1,122 @@
+//! Bilinear element (paper Eqs. 2–3):
+//!
+//! ```text
+//! F = α k δ + (1 − α) k z + b δ̇
+//! ż = δ̇   if (δ̇ > 0 and z < x_y) or (δ̇ < 0 and z > −x_y),   else 0
+//! ```
+//!
+//! i.e. the paper's ż = (δ̇/2){1 + sgn[x_y − z sgn(δ̇)]} without the sgn(0)
+//! ambiguity: z is elastic–perfectly-plastic with yield at ±x_y. Initial
+//! stiffness k, post-yield stiffness α k, yield force F_y = k x_y.
+//! Energy per steady cycle: W = 4 (1 − α) k x_y (X − x_y) for X > x_y, else 0.
+
+use super::{check, hysteretic_force, Hysteresis, Sweep};
+use crate::error::Result;
+
+/// Parameters of the bilinear element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bilinear {
+    /// Initial stiffness k (N/m). Default 150 kN/m.
+    pub k: f64,
+    /// Post-yield stiffness ratio α (–), in [0, 1]. Default 0.2.
+    pub alpha: f64,
+    /// Yield displacement x_y (m), > 0. Default 2 mm.
+    pub x_y: f64,
+    /// Viscous coefficient b (N s/m). Default 0 (the paper's runs).
+    pub b: f64,
+}
+
+impl Default for Bilinear {
+    fn default() -> Self {
+        Bilinear { k: 150e3, alpha: 0.2, x_y: 2e-3, b: 0.0 }
+    }
+}
+
+impl Bilinear {
+    /// k > 0, α ∈ [0, 1], x_y > 0, b ≥ 0.
+    pub fn validate(&self) -> Result<()> {
+        check::positive("k", self.k)?;
+        check::unit_interval("alpha", self.alpha)?;
+        check::positive("x_y", self.x_y)?;
+        check::non_negative("b", self.b)
+    }
+    /// (name, value) pairs.
+    pub fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("k", self.k), ("alpha", self.alpha), ("x_y", self.x_y), ("b", self.b)]
+    }
+    /// Yield force F_y = k x_y (N).
+    pub fn yield_force(&self) -> f64 {
+        self.k * self.x_y
+    }
+}
+
+impl Hysteresis for Bilinear {
+    #[inline]
+    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        hysteretic_force(self.k, self.alpha, self.b, delta, delta_dot, z)
+    }
+    #[inline]
+    fn z_rate(&self, _delta: f64, delta_dot: f64, z: f64) -> f64 {
+        if (delta_dot > 0.0 && z < self.x_y) || (delta_dot < 0.0 && z > -self.x_y) {
+            delta_dot
+        } else {
+            0.0
+        }
+    }
+    /// Exact: z moves with δ until it reaches ±x_y, then stays.
+    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        let dir = (d1 - d0).signum();
+        let len = (d1 - d0).abs();
+        let target = dir * self.x_y;
+        let elastic = (target - z0) * dir; // distance to yield along the path
+        if elastic <= 0.0 {
+            // already at (or beyond) yield in this direction: z stays
+            return Sweep { z1: z0, integral: z0 * (d1 - d0), dz1_dz0: 1.0 };
+        }
+        if len <= elastic {
+            let z1 = z0 + dir * len;
+            Sweep { z1, integral: dir * z0 * len + 0.5 * len * len, dz1_dz0: 1.0 }
+        } else {
+            let integral = dir * z0 * elastic + 0.5 * elastic * elastic + self.x_y * (len - elastic);
+            Sweep { z1: target, integral, dz1_dz0: 0.0 }
+        }
+    }
+    fn damping(&self) -> f64 {
+        self.b
+    }
+    fn hysteretic_stiffness(&self) -> f64 {
+        (1.0 - self.alpha) * self.k
+    }
+    fn elastic_stiffness(&self) -> f64 {
+        self.alpha * self.k
+    }
+    fn z_saturation(&self) -> f64 {
+        self.x_y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweep_integral_is_trapezoid_area() {
+        let e = Bilinear { x_y: 1.0, ..Default::default() };
+        // from z = 0 at δ = 0 up to δ = 3: elastic to δ = 1 (area 1/2), then z = 1 (area 2)
+        let s = e.sweep(0.0, 3.0, 0.0);
+        assert_eq!(s.z1, 1.0);
+        assert!((s.integral - 2.5).abs() < 1e-15);
+        // back down from δ = 3 to δ = -3: z from 1 to -1 over 2, then -1 over 4
+        let s = e.sweep(3.0, -3.0, 1.0);
+        assert_eq!(s.z1, -1.0);
+        // ∫_3^-3 z dδ = -(∫_{-3}^{3} z dδ) = -( -1·4 + 0 ) = 4
+        assert!((s.integral - 4.0).abs() < 1e-15, "{}", s.integral);
+    }
+
+    #[test]
+    fn validate_names_bad_alpha() {
+        let e = Bilinear { alpha: 1.5, ..Default::default() };
+        let msg = e.validate().unwrap_err().to_string();
+        assert!(msg.contains("alpha") && msg.contains("1.5"), "{msg}");
+    }
+}

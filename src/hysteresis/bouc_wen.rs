@@ -1,0 +1,104 @@
+//! Bouc–Wen element (paper Eqs. 2, 4–5):
+//!
+//! ```text
+//! F = α k δ + (1 − α) k z + b δ̇
+//! ż = (A − |z|ⁿ ψ) δ̇,      ψ = γ + β sgn(δ̇ z)
+//! ```
+//!
+//! Loading (δ̇ z > 0): ψ = β + γ, which must be > 0 so that |z| saturates at
+//! z_u = (A/(β+γ))^(1/n). References: R. Bouc (1967); Y.-K. Wen, J. Eng.
+//! Mech. Div. ASCE 102 (1976) 249–263.
+
+use super::smooth::{self, Shape};
+use super::{check, hysteretic_force, Hysteresis, Sweep};
+use crate::error::Result;
+
+/// Parameters of the Bouc–Wen element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoucWen {
+    /// Stiffness k (N/m). Default 150 kN/m.
+    pub k: f64,
+    /// Stiffness ratio α (–), in [0, 1]. Default 0.2.
+    pub alpha: f64,
+    /// Sharpness exponent n (–), > 0. Default 1.
+    pub n: f64,
+    /// β (m⁻ⁿ). Default 250.
+    pub beta: f64,
+    /// γ (m⁻ⁿ); β + γ > 0. Default 250.
+    pub gamma: f64,
+    /// A (–), > 0. Default 1 (fixed in the paper).
+    pub a: f64,
+    /// Viscous coefficient b (N s/m). Default 0.
+    pub b: f64,
+}
+
+impl Default for BoucWen {
+    fn default() -> Self {
+        BoucWen { k: 150e3, alpha: 0.2, n: 1.0, beta: 250.0, gamma: 250.0, a: 1.0, b: 0.0 }
+    }
+}
+
+impl BoucWen {
+    /// k > 0, α ∈ [0, 1], n > 0, A > 0, β + γ > 0, b ≥ 0.
+    pub fn validate(&self) -> Result<()> {
+        check::positive("k", self.k)?;
+        check::unit_interval("alpha", self.alpha)?;
+        check::positive("n", self.n)?;
+        check::positive("A", self.a)?;
+        check::finite("beta", self.beta)?;
+        check::finite("gamma", self.gamma)?;
+        check::loading_psi("beta+gamma", self.beta + self.gamma)?;
+        check::non_negative("b", self.b)
+    }
+    /// (name, value) pairs.
+    pub fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("k", self.k),
+            ("alpha", self.alpha),
+            ("n", self.n),
+            ("beta", self.beta),
+            ("gamma", self.gamma),
+            ("A", self.a),
+            ("b", self.b),
+        ]
+    }
+}
+
+impl Shape for BoucWen {
+    fn a(&self) -> f64 {
+        self.a
+    }
+    fn n(&self) -> f64 {
+        self.n
+    }
+    #[inline]
+    fn psi(&self, _s_delta: f64, s_dir: f64, s_z: f64) -> f64 {
+        self.gamma + self.beta * s_dir * s_z
+    }
+}
+
+impl Hysteresis for BoucWen {
+    #[inline]
+    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        hysteretic_force(self.k, self.alpha, self.b, delta, delta_dot, z)
+    }
+    #[inline]
+    fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        smooth::z_rate(self, delta, delta_dot, z)
+    }
+    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        smooth::sweep(self, d0, d1, z0)
+    }
+    fn damping(&self) -> f64 {
+        self.b
+    }
+    fn hysteretic_stiffness(&self) -> f64 {
+        (1.0 - self.alpha) * self.k
+    }
+    fn elastic_stiffness(&self) -> f64 {
+        self.alpha * self.k
+    }
+    fn z_saturation(&self) -> f64 {
+        self.saturation()
+    }
+}

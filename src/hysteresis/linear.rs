@@ -1,0 +1,66 @@
+//! Linear spring–damper, the paper's reference element (Eq. 1):
+//!
+//! ```text
+//! F = k δ + b δ̇
+//! ```
+//!
+//! Energy per cycle of δ = X sin ωt: W = π b ω X².
+
+use super::{check, Hysteresis, Sweep};
+use crate::error::Result;
+
+/// Parameters of the linear element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linear {
+    /// Stiffness k (N/m). Default 150 kN/m (group A of MODEL.md §3).
+    pub k: f64,
+    /// Viscous coefficient b (N s/m). Default 10 kN s/m (group A).
+    pub b: f64,
+}
+
+impl Default for Linear {
+    fn default() -> Self {
+        Linear { k: 150e3, b: 10e3 }
+    }
+}
+
+impl Linear {
+    /// k > 0, b ≥ 0.
+    pub fn validate(&self) -> Result<()> {
+        check::positive("k", self.k)?;
+        check::non_negative("b", self.b)
+    }
+    /// (name, value) pairs.
+    pub fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![("k", self.k), ("b", self.b)]
+    }
+}
+
+impl Hysteresis for Linear {
+    #[inline]
+    fn force(&self, delta: f64, delta_dot: f64, _z: f64) -> f64 {
+        self.k * delta + self.b * delta_dot
+    }
+    #[inline]
+    fn z_rate(&self, _: f64, _: f64, _: f64) -> f64 {
+        0.0
+    }
+    fn sweep(&self, _d0: f64, _d1: f64, _z0: f64) -> Sweep {
+        Sweep { z1: 0.0, integral: 0.0, dz1_dz0: 0.0 }
+    }
+    fn damping(&self) -> f64 {
+        self.b
+    }
+    fn hysteretic_stiffness(&self) -> f64 {
+        0.0
+    }
+    fn elastic_stiffness(&self) -> f64 {
+        self.k
+    }
+    fn z_saturation(&self) -> f64 {
+        0.0
+    }
+    fn has_state(&self) -> bool {
+        false
+    }
+}

@@ -1,0 +1,286 @@
+//! The five element laws of hysfit and the trait they share.
+//!
+//! Every element maps a deflection history δ(t) (extension positive, m) to a
+//! force F (tension positive, N). The nonlinear laws carry one internal
+//! displacement z (m):
+//!
+//! ```text
+//! F = α k δ + (1 − α) k z + b δ̇
+//! ```
+//!
+//! | law | file | ż |
+//! |---|---|---|
+//! | linear | [`linear`] | none: F = k δ + b δ̇ |
+//! | bilinear | [`bilinear`] | elastic–perfectly-plastic z, yield at ±x_y |
+//! | Bouc–Wen | [`bouc_wen`] | (A − \|z\|ⁿ ψ) δ̇, ψ = γ + β sgn(δ̇ z) |
+//! | Wang–Wen | [`wang_wen`] | ψ = γ + β sgn(δ̇ z) + φ [sgn δ̇ + sgn z] |
+//! | generalised Bouc–Wen | [`generalized`] | ψ = c (s · β⃗) |
+//!
+//! The same [`Hysteresis`] trait serves the energy-per-cycle computation
+//! ([`energy`]) and the time-domain right-hand side of a vehicle: `force`
+//! and `z_rate` are the law in time, `sweep` is the same law written in δ
+//! (all nonlinear laws here are rate independent, so along a monotone path z
+//! is a function of δ alone).
+//!
+//! Reference: Sága, Minárik, Vaško, Majko, CMES 146(3), 2026, §2 (Eqs. 1–10);
+//! signs as restated in hysfit's MODEL.md §1.
+
+pub mod bilinear;
+pub mod bouc_wen;
+pub mod energy;
+pub mod generalized;
+pub mod linear;
+pub mod smooth;
+pub mod spec;
+pub mod wang_wen;
+
+pub use bilinear::Bilinear;
+pub use bouc_wen::BoucWen;
+pub use generalized::GeneralizedBoucWen;
+pub use linear::Linear;
+pub use spec::ElementSpec;
+pub use wang_wen::WangWen;
+
+use crate::error::{Error, Result};
+use std::fmt;
+use std::str::FromStr;
+
+/// Result of advancing a rate-independent law along a monotone δ path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweep {
+    /// z at the end of the path (m).
+    pub z1: f64,
+    /// ∫ z dδ along the path, signed by the direction of δ (m²).
+    pub integral: f64,
+    /// ∂z1/∂z0, the sensitivity of the end state to the start state (–).
+    pub dz1_dz0: f64,
+}
+
+/// A suspension element law.
+pub trait Hysteresis {
+    /// Force F(δ, δ̇, z) in N (tension positive).
+    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64;
+    /// ż(δ, δ̇, z) in m/s; identically zero for a law without internal state.
+    fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64;
+    /// Advance z along a monotone deflection path from `d0` to `d1` (m),
+    /// starting at `z0` (m). Exact for piecewise-linear laws; for smooth laws
+    /// integrated to a relative tolerance of about 1e-10.
+    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep;
+    /// Viscous coefficient b (N s/m).
+    fn damping(&self) -> f64;
+    /// Weight of z in the force, (1 − α) k (N/m); 0 for the linear law.
+    fn hysteretic_stiffness(&self) -> f64;
+    /// Elastic part α k (N/m); k for the linear law.
+    fn elastic_stiffness(&self) -> f64;
+    /// Bound of |z| reached from inside (m): x_y, (A/ψ)^(1/n) or ∞.
+    fn z_saturation(&self) -> f64;
+    /// Whether the law carries the internal state z.
+    fn has_state(&self) -> bool {
+        true
+    }
+}
+
+/// The common force law of the nonlinear elements, F = αkδ + (1−α)kz + bδ̇.
+#[inline]
+pub fn hysteretic_force(k: f64, alpha: f64, b: f64, delta: f64, delta_dot: f64, z: f64) -> f64 {
+    alpha * k * delta + (1.0 - alpha) * k * z + b * delta_dot
+}
+
+/// Sign with sgn(0) = 0 (as MATLAB's `sign`).
+#[inline]
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The law's name as used in files, on the command line and in JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// Linear spring–damper.
+    Linear,
+    /// Bilinear (elastic–perfectly-plastic z).
+    Bilinear,
+    /// Bouc–Wen.
+    Bw,
+    /// Wang–Wen (asymmetric Bouc–Wen).
+    Ww,
+    /// Generalised Bouc–Wen (Song & Der Kiureghian).
+    Gbw,
+}
+
+impl ModelKind {
+    /// All laws, linear first.
+    pub const ALL: [ModelKind; 5] = [ModelKind::Linear, ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
+    /// The four nonlinear laws.
+    pub const NONLINEAR: [ModelKind; 4] = [ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
+
+    /// Short name (`linear`, `bilinear`, `bw`, `ww`, `gbw`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Linear => "linear",
+            ModelKind::Bilinear => "bilinear",
+            ModelKind::Bw => "bw",
+            ModelKind::Ww => "ww",
+            ModelKind::Gbw => "gbw",
+        }
+    }
+
+    /// Human name for tables and plots.
+    pub fn long_name(self) -> &'static str {
+        match self {
+            ModelKind::Linear => "linear",
+            ModelKind::Bilinear => "bilinear",
+            ModelKind::Bw => "Bouc-Wen",
+            ModelKind::Ww => "Wang-Wen",
+            ModelKind::Gbw => "generalised Bouc-Wen",
+        }
+    }
+}
+
+impl fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for ModelKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        ModelKind::ALL
+            .iter()
+            .copied()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| Error::Spec(format!("unknown model `{s}`: expected one of linear, bilinear, bw, ww, gbw")))
+    }
+}
+
+/// One element of any law (enum dispatch: no virtual calls in the ODE loop).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Element {
+    /// See [`Linear`].
+    Linear(Linear),
+    /// See [`Bilinear`].
+    Bilinear(Bilinear),
+    /// See [`BoucWen`].
+    Bw(BoucWen),
+    /// See [`WangWen`].
+    Ww(WangWen),
+    /// See [`GeneralizedBoucWen`].
+    Gbw(GeneralizedBoucWen),
+}
+
+macro_rules! dispatch {
+    ($self:ident, $e:ident => $body:expr) => {
+        match $self {
+            Element::Linear($e) => $body,
+            Element::Bilinear($e) => $body,
+            Element::Bw($e) => $body,
+            Element::Ww($e) => $body,
+            Element::Gbw($e) => $body,
+        }
+    };
+}
+
+impl Element {
+    /// Which law this is.
+    pub fn kind(&self) -> ModelKind {
+        match self {
+            Element::Linear(_) => ModelKind::Linear,
+            Element::Bilinear(_) => ModelKind::Bilinear,
+            Element::Bw(_) => ModelKind::Bw,
+            Element::Ww(_) => ModelKind::Ww,
+            Element::Gbw(_) => ModelKind::Gbw,
+        }
+    }
+
+    /// Check every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        dispatch!(self, e => e.validate())
+    }
+
+    /// The scalar parameters as (name, SI value) pairs, in a stable order.
+    pub fn params(&self) -> Vec<(&'static str, f64)> {
+        dispatch!(self, e => e.params())
+    }
+}
+
+impl Hysteresis for Element {
+    #[inline]
+    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        dispatch!(self, e => e.force(delta, delta_dot, z))
+    }
+    #[inline]
+    fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        dispatch!(self, e => e.z_rate(delta, delta_dot, z))
+    }
+    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        dispatch!(self, e => e.sweep(d0, d1, z0))
+    }
+    fn damping(&self) -> f64 {
+        dispatch!(self, e => e.damping())
+    }
+    fn hysteretic_stiffness(&self) -> f64 {
+        dispatch!(self, e => e.hysteretic_stiffness())
+    }
+    fn elastic_stiffness(&self) -> f64 {
+        dispatch!(self, e => e.elastic_stiffness())
+    }
+    fn z_saturation(&self) -> f64 {
+        dispatch!(self, e => e.z_saturation())
+    }
+    fn has_state(&self) -> bool {
+        dispatch!(self, e => e.has_state())
+    }
+}
+
+/// Shared parameter checks; each names the parameter, its value and the range.
+pub(crate) mod check {
+    use crate::error::{Error, Result};
+
+    /// k > 0, finite.
+    pub fn positive(name: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::param(name, v, "must be finite and > 0"))
+        }
+    }
+    /// b ≥ 0, finite.
+    pub fn non_negative(name: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::param(name, v, "must be finite and >= 0"))
+        }
+    }
+    /// α ∈ [0, 1].
+    pub fn unit_interval(name: &str, v: f64) -> Result<()> {
+        if (0.0..=1.0).contains(&v) {
+            Ok(())
+        } else {
+            Err(Error::param(name, v, "must lie in [0, 1]"))
+        }
+    }
+    /// Any finite value.
+    pub fn finite(name: &str, v: f64) -> Result<()> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::param(name, v, "must be finite"))
+        }
+    }
+    /// Shape value on a loading phase: ψ > 0 so that |z| saturates.
+    pub fn loading_psi(name: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(Error::param(name, v, "must be > 0 on loading phases (δ̇·z > 0) so that |z| stays bounded"))
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! Wang–Wen element, the asymmetric Bouc–Wen law (paper Eqs. 2, 4, 7):
+//!
+//! ```text
+//! F = α k δ + (1 − α) k z + b δ̇
+//! ż = (A − |z|ⁿ ψ) δ̇,      ψ = γ + β sgn(δ̇ z) + φ [sgn(δ̇) + sgn(z)]
+//! ```
+//!
+//! Phase values: ψ₁ = γ + β + 2φ (δ̇ > 0, z > 0), ψ₂ = γ − β (δ̇ z < 0),
+//! ψ₃ = γ + β − 2φ (δ̇ < 0, z < 0); ψ₁ and ψ₃ must be > 0. φ ≠ 0 makes the
+//! loop asymmetric. Reference: C.-H. Wang, Y.-K. Wen, J. Struct. Eng. 126(10)
+//! (2000) 1160–1168.
+
+use super::smooth::{self, Shape};
+use super::{check, hysteretic_force, Hysteresis, Sweep};
+use crate::error::Result;
+
+/// Parameters of the Wang–Wen element.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WangWen {
+    /// Stiffness k (N/m). Default 150 kN/m.
+    pub k: f64,
+    /// Stiffness ratio α (–), in [0, 1]. Default 0.2.
+    pub alpha: f64,
+    /// Sharpness exponent n (–), > 0. Default 1.
+    pub n: f64,
+    /// β (m⁻ⁿ). Default 250.
+    pub beta: f64,
+    /// γ (m⁻ⁿ). Default 250.
+    pub gamma: f64,
+    /// Asymmetry φ (m⁻ⁿ); γ + β ± 2φ > 0. Default 50.
+    pub phi: f64,
+    /// A (–), > 0. Default 1.
+    pub a: f64,
+    /// Viscous coefficient b (N s/m). Default 0.
+    pub b: f64,
+}
+
+impl Default for WangWen {
+    fn default() -> Self {
+        WangWen { k: 150e3, alpha: 0.2, n: 1.0, beta: 250.0, gamma: 250.0, phi: 50.0, a: 1.0, b: 0.0 }
+    }
+}
+
+impl WangWen {
+    /// k > 0, α ∈ [0, 1], n > 0, A > 0, γ + β ± 2φ > 0, b ≥ 0.
+    pub fn validate(&self) -> Result<()> {
+        check::positive("k", self.k)?;
+        check::unit_interval("alpha", self.alpha)?;
+        check::positive("n", self.n)?;
+        check::positive("A", self.a)?;
+        check::finite("beta", self.beta)?;
+        check::finite("gamma", self.gamma)?;
+        check::finite("phi", self.phi)?;
+        check::loading_psi("gamma+beta+2*phi", self.gamma + self.beta + 2.0 * self.phi)?;
+        check::loading_psi("gamma+beta-2*phi", self.gamma + self.beta - 2.0 * self.phi)?;
+        check::non_negative("b", self.b)
+    }
+    /// (name, value) pairs.
+    pub fn params(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("k", self.k),
+            ("alpha", self.alpha),
+            ("n", self.n),
+            ("beta", self.beta),
+            ("gamma", self.gamma),
+            ("phi", self.phi),
+            ("A", self.a),
+            ("b", self.b),
+        ]
+    }
+}
+
+impl Shape for WangWen {
+    fn a(&self) -> f64 {
+        self.a
+    }
+    fn n(&self) -> f64 {
+        self.n
+    }
+    #[inline]
+    fn psi(&self, _s_delta: f64, s_dir: f64, s_z: f64) -> f64 {
+        self.gamma + self.beta * s_dir * s_z + self.phi * (s_dir + s_z)
+    }
+}
+
+impl Hysteresis for WangWen {
+    #[inline]
+    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        hysteretic_force(self.k, self.alpha, self.b, delta, delta_dot, z)
+    }
+    #[inline]
+    fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        smooth::z_rate(self, delta, delta_dot, z)
+    }
+    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        smooth::sweep(self, d0, d1, z0)
+    }
+    fn damping(&self) -> f64 {
+        self.b
+    }
+    fn hysteretic_stiffness(&self) -> f64 {
+        (1.0 - self.alpha) * self.k
+    }
+    fn elastic_stiffness(&self) -> f64 {
+        self.alpha * self.k
+    }
+    fn z_saturation(&self) -> f64 {
+        self.saturation()
+    }
+}

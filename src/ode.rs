@@ -1,0 +1,218 @@
+//! Explicit Runge–Kutta steppers on fixed-size states.
+//!
+//! * [`dp5_step`]: one Dormand–Prince 5(4) step (the pair behind MATLAB's
+//!   `ode45`), with the embedded error estimate and the stages needed for
+//!   [`dp5_dense`], Hairer's 4th-order continuous extension.
+//! * [`rk4_step`]: the classic fixed-step 4th-order method.
+//!
+//! Reference: E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary
+//! Differential Equations I*, 2nd ed., Springer 1993, §II.5 (Table 5.2) and
+//! §II.6 (dense output of DOPRI5).
+//!
+//! The steppers know nothing of the physics; the caller owns step-size control
+//! (see [`dp5_new_step`]) and event location. They are hand-written on arrays
+//! because for small fixed-size systems this is measurably faster than the
+//! general-purpose crates (see STACK.md).
+
+/// Right-hand side `f(t, y, dy)`.
+pub trait Rhs<const N: usize> {
+    /// Write `dy/dt` at `(t, y)` into `dy`.
+    fn eval(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
+}
+
+impl<const N: usize, F: FnMut(f64, &[f64; N], &mut [f64; N])> Rhs<N> for F {
+    fn eval(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        self(t, y, dy)
+    }
+}
+
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// The outcome of one Dormand–Prince step.
+#[derive(Debug, Clone, Copy)]
+pub struct Dp5<const N: usize> {
+    /// 5th-order solution at `t + h`.
+    pub y: [f64; N],
+    /// Stages k1…k7 (k7 = f(t + h, y), reusable as the next k1: FSAL).
+    pub k: [[f64; N]; 7],
+    /// RMS of the error estimate scaled by `atol + rtol·max(|y0|, |y1|)`;
+    /// the step is acceptable when `err <= 1`.
+    pub err: f64,
+}
+
+#[inline]
+fn comb<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64; N] {
+    let mut out = *y;
+    for (c, k) in terms {
+        let hc = h * c;
+        for i in 0..N {
+            out[i] += hc * k[i];
+        }
+    }
+    out
+}
+
+/// One Dormand–Prince 5(4) step of size `h` from `(t, y)` with `k1 = f(t, y)`.
+pub fn dp5_step<const N: usize, F: Rhs<N>>(
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    k1: &[f64; N],
+    h: f64,
+    rtol: f64,
+    atol: &[f64; N],
+) -> Dp5<N> {
+    let mut k = [[0.0; N]; 7];
+    k[0] = *k1;
+    let y2 = comb(y, h, &[(A21, &k[0])]);
+    f.eval(t + C2 * h, &y2, &mut k[1]);
+    let y3 = comb(y, h, &[(A31, &k[0]), (A32, &k[1])]);
+    f.eval(t + C3 * h, &y3, &mut k[2]);
+    let y4 = comb(y, h, &[(A41, &k[0]), (A42, &k[1]), (A43, &k[2])]);
+    f.eval(t + C4 * h, &y4, &mut k[3]);
+    let y5 = comb(y, h, &[(A51, &k[0]), (A52, &k[1]), (A53, &k[2]), (A54, &k[3])]);
+    f.eval(t + C5 * h, &y5, &mut k[4]);
+    let y6 = comb(y, h, &[(A61, &k[0]), (A62, &k[1]), (A63, &k[2]), (A64, &k[3]), (A65, &k[4])]);
+    f.eval(t + h, &y6, &mut k[5]);
+    let y7 = comb(y, h, &[(A71, &k[0]), (A73, &k[2]), (A74, &k[3]), (A75, &k[4]), (A76, &k[5])]);
+    f.eval(t + h, &y7, &mut k[6]);
+    let mut acc = 0.0;
+    for i in 0..N {
+        let e = h
+            * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
+        let sc = atol[i] + rtol * y[i].abs().max(y7[i].abs());
+        acc += (e / sc) * (e / sc);
+    }
+    Dp5 { y: y7, k, err: (acc / N as f64).sqrt() }
+}
+
+/// Hairer's continuous extension of a DOPRI5 step: the solution at
+/// `t + θh`, `θ ∈ [0, 1]`, 4th-order accurate.
+pub fn dp5_dense<const N: usize>(y0: &[f64; N], step: &Dp5<N>, h: f64, theta: f64) -> [f64; N] {
+    let k = &step.k;
+    let th1 = 1.0 - theta;
+    let mut out = [0.0; N];
+    for i in 0..N {
+        let r2 = step.y[i] - y0[i];
+        let r3 = h * k[0][i] - r2;
+        let r4 = r2 - h * k[6][i] - r3;
+        let r5 = h * (D1 * k[0][i] + D3 * k[2][i] + D4 * k[3][i] + D5 * k[4][i] + D6 * k[5][i] + D7 * k[6][i]);
+        out[i] = y0[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
+    }
+    out
+}
+
+/// Standard step-size update for an order-5 pair: `h·clamp(0.9·err^(-1/5), 0.2, 5)`.
+pub fn dp5_new_step(h: f64, err: f64) -> f64 {
+    let fac = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+    h * fac
+}
+
+/// One classic RK4 step of size `h` from `(t, y)`.
+pub fn rk4_step<const N: usize, F: Rhs<N>>(f: &mut F, t: f64, y: &[f64; N], h: f64) -> [f64; N] {
+    let mut k1 = [0.0; N];
+    let mut k2 = [0.0; N];
+    let mut k3 = [0.0; N];
+    let mut k4 = [0.0; N];
+    f.eval(t, y, &mut k1);
+    f.eval(t + 0.5 * h, &comb(y, h, &[(0.5, &k1)]), &mut k2);
+    f.eval(t + 0.5 * h, &comb(y, h, &[(0.5, &k2)]), &mut k3);
+    f.eval(t + h, &comb(y, h, &[(1.0, &k3)]), &mut k4);
+    comb(y, h, &[(1.0 / 6.0, &k1), (1.0 / 3.0, &k2), (1.0 / 3.0, &k3), (1.0 / 6.0, &k4)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // y' = [y1, -y0] (harmonic oscillator), exact: y = [sin t, cos t].
+    fn osc(_t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+        dy[0] = y[1];
+        dy[1] = -y[0];
+    }
+
+    #[test]
+    fn dp5_is_fifth_order() {
+        // Global error over [0, 1] must fall by ~2^5 when h halves.
+        let run = |n: usize| {
+            let h = 1.0 / n as f64;
+            let mut y = [0.0, 1.0];
+            let mut k1 = [0.0; 2];
+            let mut f = osc;
+            f(0.0, &y, &mut k1);
+            for i in 0..n {
+                let s = dp5_step(&mut f, i as f64 * h, &y, &k1, h, 1e-6, &[1e-6; 2]);
+                y = s.y;
+                k1 = s.k[6];
+            }
+            (y[0] - 1f64.sin()).abs()
+        };
+        let ratio = run(10) / run(20);
+        // Asymptotic ratio 32; 5th order within a margin of one half-order.
+        assert!(ratio > 22.0 && ratio < 45.0, "ratio {ratio}");
+    }
+
+    #[test]
+    fn dense_output_matches_solution_mid_step() {
+        let mut f = osc;
+        let y0 = [0.0, 1.0];
+        let mut k1 = [0.0; 2];
+        f(0.0, &y0, &mut k1);
+        let h = 0.1;
+        let s = dp5_step(&mut f, 0.0, &y0, &k1, h, 1e-6, &[1e-6; 2]);
+        for &th in &[0.0, 0.25, 0.5, 0.9, 1.0] {
+            let y = dp5_dense(&y0, &s, h, th);
+            // 4th-order interpolant: local error O(h^5) ~ 1e-5·C; 1e-7 is ample.
+            assert!((y[0] - (th * h).sin()).abs() < 1e-7, "theta {th}");
+        }
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        let run = |n: usize| {
+            let h = 1.0 / n as f64;
+            let mut y = [0.0, 1.0];
+            for i in 0..n {
+                y = rk4_step(&mut osc, i as f64 * h, &y, h);
+            }
+            (y[0] - 1f64.sin()).abs()
+        };
+        let ratio = run(10) / run(20);
+        assert!(ratio > 13.0 && ratio < 19.0, "ratio {ratio}");
+    }
+}
