@@ -10,7 +10,7 @@
 //! stiffness k, post-yield stiffness α k, yield force F_y = k x_y.
 //! Energy per steady cycle: W = 4 (1 − α) k x_y (X − x_y) for X > x_y, else 0.
 
-use super::{check, hysteretic_force, Hysteresis, Sweep};
+use super::{check, hysteretic_force, Hysteresis, Sweep, Sweeper};
 use crate::error::Result;
 
 /// Parameters of the bilinear element.
@@ -63,23 +63,8 @@ impl Hysteresis for Bilinear {
             0.0
         }
     }
-    /// Exact: z moves with δ until it reaches ±x_y, then stays.
-    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
-        let dir = (d1 - d0).signum();
-        let len = (d1 - d0).abs();
-        let target = dir * self.x_y;
-        let elastic = (target - z0) * dir; // distance to yield along the path
-        if elastic <= 0.0 {
-            // already at (or beyond) yield in this direction: z stays
-            return Sweep { z1: z0, integral: z0 * (d1 - d0), dz1_dz0: 1.0 };
-        }
-        if len <= elastic {
-            let z1 = z0 + dir * len;
-            Sweep { z1, integral: dir * z0 * len + 0.5 * len * len, dz1_dz0: 1.0 }
-        } else {
-            let integral = dir * z0 * elastic + 0.5 * elastic * elastic + self.x_y * (len - elastic);
-            Sweep { z1: target, integral, dz1_dz0: 0.0 }
-        }
+    fn sweeper(&self, _scale: f64) -> Box<dyn Sweeper + '_> {
+        Box::new(*self)
     }
     fn damping(&self) -> f64 {
         self.b
@@ -92,6 +77,27 @@ impl Hysteresis for Bilinear {
     }
     fn z_saturation(&self) -> f64 {
         self.x_y
+    }
+}
+
+impl Sweeper for Bilinear {
+    /// Exact: z moves with δ until it reaches ±x_y, then stays.
+    fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        let dir = (d1 - d0).signum();
+        let len = (d1 - d0).abs();
+        let target = dir * self.x_y;
+        let elastic = (target - z0) * dir; // distance to yield along the path
+        if elastic <= 0.0 {
+            // already at (or beyond) yield in this direction: z stays
+            return Sweep { z1: z0, integral: z0 * (d1 - d0), dz1_dz0: 1.0, dintegral_dz0: d1 - d0 };
+        }
+        if len <= elastic {
+            let z1 = z0 + dir * len;
+            Sweep { z1, integral: dir * z0 * len + 0.5 * len * len, dz1_dz0: 1.0, dintegral_dz0: dir * len }
+        } else {
+            let integral = dir * z0 * elastic + 0.5 * elastic * elastic + self.x_y * (len - elastic);
+            Sweep { z1: target, integral, dz1_dz0: 0.0, dintegral_dz0: dir * elastic }
+        }
     }
 }
 

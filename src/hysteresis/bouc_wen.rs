@@ -10,7 +10,7 @@
 //! Mech. Div. ASCE 102 (1976) 249–263.
 
 use super::smooth::{self, Shape};
-use super::{check, hysteretic_force, Hysteresis, Sweep};
+use super::{check, hysteretic_force, Hysteresis, Sweeper};
 use crate::error::Result;
 
 /// Parameters of the Bouc–Wen element.
@@ -86,8 +86,8 @@ impl Hysteresis for BoucWen {
     fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
         smooth::z_rate(self, delta, delta_dot, z)
     }
-    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
-        smooth::sweep(self, d0, d1, z0)
+    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
+        Box::new(smooth::SmoothSweeper::new(self, scale))
     }
     fn damping(&self) -> f64 {
         self.b

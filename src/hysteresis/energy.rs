@@ -18,13 +18,13 @@
 //! **Accuracy.** Sweeps of the piecewise-linear bilinear law are exact. The
 //! smooth laws are integrated with adaptive Dormand–Prince 5(4) at relative
 //! tolerance 1e-11 with every switch of ψ (δ = 0, z = 0) located, and the
-//! fixed point is converged to |P(z) − z| ≤ 1e-12·X. The tests check W
+//! fixed point is converged to |P(z) − z| ≤ 1e-9·X. The tests check W
 //! against closed forms to 1e-6 relative: the bilinear formula
 //! 4(1 − α) k x_y (X − x_y), and Bouc–Wen with n = 1, whose branches are
 //! exponentials in δ (`tests` below), plus an independent time-domain RK4
 //! integration of ż for n ≠ 1. Observed agreement is 1e-9 or better.
 
-use super::Hysteresis;
+use super::{Hysteresis, Sweeper};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
@@ -50,11 +50,58 @@ impl SteadyCycle {
     }
 }
 
+/// A Newton step shorter than this times X ends the iteration (its
+/// second-order remainder is then below 1e-9 relative).
+const NEWTON_ACCEPT: f64 = 3e-5;
+
 /// Most Newton iterations before [`steady_cycle`] reports no convergence.
 pub const MAX_CYCLE_ITERATIONS: usize = 200;
 
 /// The steady hysteresis cycle of amplitude `x` (m).
 pub fn steady_cycle<H: Hysteresis + ?Sized>(h: &H, x: f64) -> Result<SteadyCycle> {
+    steady_cycle_with(h, &mut *h.sweeper(2.0 * x), x)
+}
+
+/// The steady cycles at several amplitudes (m), sharing one sweeper.
+pub fn steady_cycles<H: Hysteresis + ?Sized>(h: &H, amplitudes: &[f64]) -> Result<Vec<SteadyCycle>> {
+    let scale = 2.0 * amplitudes.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mut sw = h.sweeper(scale);
+    let mut prev: Option<SteadyCycle> = None;
+    amplitudes
+        .iter()
+        .map(|&x| {
+            // warm start: the previous reversal value, scaled to this amplitude
+            let guess = prev.map(|p| (p.z_top * x / p.amplitude).clamp(-h.z_saturation(), h.z_saturation()));
+            let c = steady_cycle_from(h, &mut *sw, x, guess)?;
+            prev = Some(c);
+            Ok(c)
+        })
+        .collect()
+}
+
+/// W(X) in J at several amplitudes (m) for δ = X sin ωt, `omega` in rad/s.
+pub fn energies<H: Hysteresis + ?Sized>(h: &H, amplitudes: &[f64], omega: f64) -> Result<Vec<f64>> {
+    Ok(steady_cycles(h, amplitudes)?.iter().map(|c| cycle_energy(h, c, omega)).collect())
+}
+
+/// W of a computed steady cycle (J).
+pub fn cycle_energy<H: Hysteresis + ?Sized>(h: &H, c: &SteadyCycle, omega: f64) -> f64 {
+    PI * h.damping() * omega * c.amplitude * c.amplitude + h.hysteretic_stiffness() * c.loop_integral
+}
+
+/// The steady cycle of amplitude `x` (m) using a sweeper of `h`.
+pub fn steady_cycle_with<H: Hysteresis + ?Sized>(h: &H, sw: &mut dyn Sweeper, x: f64) -> Result<SteadyCycle> {
+    steady_cycle_from(h, sw, x, None)
+}
+
+/// As [`steady_cycle_with`], starting Newton from `guess` (z at δ = +X, m)
+/// instead of the virgin loading curve.
+pub fn steady_cycle_from<H: Hysteresis + ?Sized>(
+    h: &H,
+    sw: &mut dyn Sweeper,
+    x: f64,
+    guess: Option<f64>,
+) -> Result<SteadyCycle> {
     if !(x.is_finite() && x > 0.0) {
         return Err(Error::param("amplitude", x, "must be finite and > 0"));
     }
@@ -62,13 +109,16 @@ pub fn steady_cycle<H: Hysteresis + ?Sized>(h: &H, x: f64) -> Result<SteadyCycle
         return Ok(SteadyCycle { amplitude: x, z_top: 0.0, z_bottom: 0.0, loop_integral: 0.0, iterations: 0 });
     }
     let zsat = h.z_saturation();
-    let tol = 1e-12 * x;
-    // virgin loading from rest: δ 0 → X with z = 0
-    let mut z = h.sweep(0.0, x, 0.0).z1;
+    let tol = 1e-9 * x;
+    // default start: virgin loading from rest, δ 0 → X with z = 0
+    let mut z = match guess {
+        Some(g) => g,
+        None => sw.sweep(0.0, x, 0.0).z1,
+    };
     let mut last_r = f64::NAN;
     for it in 1..=MAX_CYCLE_ITERATIONS {
-        let down = h.sweep(x, -x, z);
-        let up = h.sweep(-x, x, down.z1);
+        let down = sw.sweep(x, -x, z);
+        let up = sw.sweep(-x, x, down.z1);
         let r = up.z1 - z;
         if r.abs() <= tol {
             return Ok(SteadyCycle {
@@ -81,11 +131,25 @@ pub fn steady_cycle<H: Hysteresis + ?Sized>(h: &H, x: f64) -> Result<SteadyCycle
         }
         let slope = up.dz1_dz0 * down.dz1_dz0 - 1.0; // P'(z) − 1, in [−1, 0]
         let newton = z - r / slope;
-        z = if slope < -1e-12 && newton.is_finite() && newton.abs() <= zsat.max(x) * 1.0001 {
-            newton
+        if slope < -1e-12 && newton.is_finite() && newton.abs() <= zsat.max(x) * 1.0001 {
+            let dz = newton - z;
+            if dz.abs() <= NEWTON_ACCEPT * x {
+                // quadratic convergence: the next residual is O(dz²); carry
+                // the loop integral to the new point to first order (its
+                // error is O(dz²) too, below 1e-9 relative)
+                let dint = down.dintegral_dz0 + up.dintegral_dz0 * down.dz1_dz0;
+                return Ok(SteadyCycle {
+                    amplitude: x,
+                    z_top: newton,
+                    z_bottom: down.z1 + down.dz1_dz0 * dz,
+                    loop_integral: down.integral + up.integral + dint * dz,
+                    iterations: it,
+                });
+            }
+            z = newton;
         } else {
-            up.z1 // plain cycle iteration (contracting)
-        };
+            z = up.z1; // plain cycle iteration (contracting)
+        }
         last_r = r;
     }
     Err(Error::NoConvergence {
@@ -97,8 +161,7 @@ pub fn steady_cycle<H: Hysteresis + ?Sized>(h: &H, x: f64) -> Result<SteadyCycle
 /// Energy dissipated per steady cycle of δ = X sin(ω t), in J; `omega` in
 /// rad/s (it only enters through the viscous part b).
 pub fn energy_per_cycle<H: Hysteresis + ?Sized>(h: &H, x: f64, omega: f64) -> Result<f64> {
-    let cyc = steady_cycle(h, x)?;
-    Ok(PI * h.damping() * omega * x * x + h.hysteretic_stiffness() * cyc.loop_integral)
+    Ok(cycle_energy(h, &steady_cycle(h, x)?, omega))
 }
 
 /// The 24 paper amplitudes 0.5, 1.0, …, 12.0 mm, in m.

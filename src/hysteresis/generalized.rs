@@ -26,7 +26,7 @@
 //! Reference: J. Song, A. Der Kiureghian, J. Eng. Mech. 132(6) (2006) 610–618.
 
 use super::smooth::{self, Shape};
-use super::{check, hysteretic_force, Hysteresis, Sweep};
+use super::{check, hysteretic_force, Hysteresis, Sweeper};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix6, Vector6};
 
@@ -150,8 +150,8 @@ impl Hysteresis for GeneralizedBoucWen {
     fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
         smooth::z_rate(self, delta, delta_dot, z)
     }
-    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
-        smooth::sweep(self, d0, d1, z0)
+    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
+        Box::new(smooth::SmoothSweeper::new(self, scale))
     }
     fn damping(&self) -> f64 {
         self.b

@@ -6,7 +6,7 @@
 //!
 //! Energy per cycle of δ = X sin ωt: W = π b ω X².
 
-use super::{check, Hysteresis, Sweep};
+use super::{check, Hysteresis, Sweep, Sweeper};
 use crate::error::Result;
 
 /// Parameters of the linear element.
@@ -45,8 +45,8 @@ impl Hysteresis for Linear {
     fn z_rate(&self, _: f64, _: f64, _: f64) -> f64 {
         0.0
     }
-    fn sweep(&self, _d0: f64, _d1: f64, _z0: f64) -> Sweep {
-        Sweep { z1: 0.0, integral: 0.0, dz1_dz0: 0.0 }
+    fn sweeper(&self, _scale: f64) -> Box<dyn Sweeper + '_> {
+        Box::new(NoState)
     }
     fn damping(&self) -> f64 {
         self.b
@@ -62,5 +62,14 @@ impl Hysteresis for Linear {
     }
     fn has_state(&self) -> bool {
         false
+    }
+}
+
+/// The sweeper of a law without internal state: z stays 0.
+struct NoState;
+
+impl Sweeper for NoState {
+    fn sweep(&mut self, _d0: f64, _d1: f64, _z0: f64) -> Sweep {
+        Sweep { z1: 0.0, integral: 0.0, dz1_dz0: 0.0, dintegral_dz0: 0.0 }
     }
 }

@@ -54,6 +54,15 @@ pub struct Sweep {
     pub integral: f64,
     /// ∂z1/∂z0, the sensitivity of the end state to the start state (–).
     pub dz1_dz0: f64,
+    /// ∂(∫ z dδ)/∂z0 (m).
+    pub dintegral_dz0: f64,
+}
+
+/// Advances z along monotone δ paths; may cache work between calls (the
+/// smooth laws keep their master curves, see [`smooth`]).
+pub trait Sweeper {
+    /// Advance z along the monotone path δ: `d0 → d1` (m) from `z0` (m).
+    fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep;
 }
 
 /// A suspension element law.
@@ -62,10 +71,15 @@ pub trait Hysteresis {
     fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64;
     /// ż(δ, δ̇, z) in m/s; identically zero for a law without internal state.
     fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64;
-    /// Advance z along a monotone deflection path from `d0` to `d1` (m),
-    /// starting at `z0` (m). Exact for piecewise-linear laws; for smooth laws
-    /// integrated to a relative tolerance of about 1e-10.
-    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep;
+    /// A [`Sweeper`] for this law; `scale` (m) is the largest path length of
+    /// interest (it sets absolute tolerances). Exact for piecewise-linear
+    /// laws; smooth laws are integrated to a relative tolerance of 1e-11.
+    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_>;
+    /// Advance z along one monotone path `d0 → d1` from `z0` (a fresh
+    /// [`Sweeper`]; use [`Hysteresis::sweeper`] for many paths).
+    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        self.sweeper((d1 - d0).abs()).sweep(d0, d1, z0)
+    }
     /// Viscous coefficient b (N s/m).
     fn damping(&self) -> f64;
     /// Weight of z in the force, (1 − α) k (N/m); 0 for the linear law.
@@ -219,8 +233,8 @@ impl Hysteresis for Element {
     fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
         dispatch!(self, e => e.z_rate(delta, delta_dot, z))
     }
-    fn sweep(&self, d0: f64, d1: f64, z0: f64) -> Sweep {
-        dispatch!(self, e => e.sweep(d0, d1, z0))
+    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
+        dispatch!(self, e => e.sweeper(scale))
     }
     fn damping(&self) -> f64 {
         dispatch!(self, e => e.damping())

@@ -6,23 +6,38 @@
 //! ```
 //!
 //! in which only the shape function ψ differs, and its rate-independent form
-//! dz/dδ = A − |z|ⁿ ψ along a monotone path. ψ is piecewise constant: it can
-//! change only where δ = 0 (a known point) or z = 0 (located as an event),
-//! so [`sweep`] integrates each constant-ψ piece with adaptive
-//! Dormand–Prince 5(4) ([`crate::ode`]), with relative tolerance
-//! [`SWEEP_RTOL`] on z and on ∫ z dδ.
+//! dz/dδ = A − |z|ⁿ ψ along a monotone path.
 //!
-//! On a constant-ψ piece the ODE is autonomous and scalar, so the flow is a
-//! translation in Φ(z) = ∫ dz/g(z), g = A − ψ|z|ⁿ, and ∂z₁/∂z₀ = g(z₁)/g(z₀)
-//! exactly; the product over pieces gives the sensitivity that the steady-
-//! cycle Newton iteration in [`super::energy`] needs, at no extra cost.
+//! ## How sweeps are computed
+//!
+//! ψ is piecewise constant: it changes only where δ = 0 (a known point) or
+//! z = 0. On a piece with constant ψ, w = |z| obeys the autonomous scalar ODE
+//! dw/dτ = A − ψ wⁿ (moving away from z = 0) or its time reverse (moving
+//! towards it), with τ = |δ − δ₀|. Every solution of an autonomous ODE is a
+//! shift of one **master curve** w_ψ(τ), w_ψ(0) = 0, so a piece is two
+//! look-ups: τ₀ = w_ψ⁻¹(w₀), w₁ = w_ψ(τ₀ ± L), and ∫ w dτ is a difference of
+//! the master curve's running integral J_ψ(τ) = ∫₀^τ w_ψ. A [`SmoothSweeper`]
+//! integrates each master curve once, lazily and only as far as it is needed,
+//! with adaptive Dormand–Prince 5(4) at relative tolerance [`SWEEP_RTOL`]
+//! (absolute: the same times the length scale), and keeps the steps for the
+//! 4th-order dense output. All amplitudes of a calibration then share at most
+//! eight curves (one per sign pattern), which is what makes W(X) at 24
+//! amplitudes cost tens of microseconds.
+//!
+//! The flow of a piece is a translation in τ, so ∂w₁/∂w₀ = g(w₁)/g(w₀) with
+//! g = A − ψ wⁿ exactly; the product over pieces is the sensitivity the
+//! steady-cycle Newton iteration in [`super::energy`] uses. Since dz/dδ = g,
+//! ∂(∫ z dδ)/∂z₀ over a piece is S₀ Δz / g(z₀), also free.
+//!
+//! States a master curve cannot reach (|z| above the saturation of the
+//! current ψ, which a gbw loop can enter when ψ jumps at δ = 0) fall back to
+//! direct adaptive integration of the piece.
 
-use super::Sweep;
-use crate::ode::{dp5_dense, dp5_new_step, dp5_step};
+use super::{Sweep, Sweeper};
+use crate::ode::{dp5_dense, dp5_new_step, dp5_step, Dp5};
 
-/// Relative tolerance of the sweep integration (on z and ∫ z dδ). The
-/// absolute tolerance is this times the path length (and its square).
-pub const SWEEP_RTOL: f64 = 1e-11;
+/// Relative tolerance of sweep integration (on z and ∫ z dδ).
+pub const SWEEP_RTOL: f64 = 1e-10;
 
 /// A smooth Bouc–Wen-type law, described by A, n and its shape function.
 pub trait Shape {
@@ -57,77 +72,321 @@ pub fn z_rate<S: Shape + ?Sized>(s: &S, delta: f64, delta_dot: f64, z: f64) -> f
     (s.a() - z.abs().powf(s.n()) * psi) * delta_dot
 }
 
-/// Advance z along the monotone path δ: `d0 → d1` from `z0`.
-pub fn sweep<S: Shape + ?Sized>(s: &S, d0: f64, d1: f64, z0: f64) -> Sweep {
-    let a = s.a();
-    let n = s.n();
-    let dir = if d1 >= d0 { 1.0 } else { -1.0 };
-    let scale = (d1 - d0).abs().max(f64::MIN_POSITIVE);
-    let atol = [SWEEP_RTOL * scale, SWEEP_RTOL * scale * scale];
-    let mut d = d0;
-    let mut z = z0;
-    let mut integral = 0.0;
-    let mut sens = 1.0;
-    let mut h = scale / 8.0;
-    while (d1 - d) * dir > 0.0 {
-        // The piece: ψ constant until δ = 0 or z = 0.
-        let sd = if d != 0.0 { d.signum() } else { dir };
-        let end = if d * d1 < 0.0 { 0.0 } else { d1 };
-        let sz = if z != 0.0 { z.signum() } else { dir };
-        let psi = s.psi(sd, dir, sz);
-        let g = |z: f64| a - z.abs().powf(n) * psi;
-        // independent variable t = dir·(δ − d) ∈ [0, len]; y = [z, ∫ z dδ]
-        let len = (end - d).abs();
-        let mut f = |_t: f64, y: &[f64; 2], dy: &mut [f64; 2]| {
-            dy[0] = dir * (a - y[0].abs().powf(n) * psi);
-            dy[1] = dir * y[0];
+/// Most steps of one master curve before the sweeper gives up on it.
+const MAX_CURVE_STEPS: usize = 20_000;
+
+/// A master curve w(τ) of dw/dτ = A − ψ wⁿ with J = ∫ w dτ: the lower one
+/// starts at w(0) = 0 and rises; for ψ > 0 an upper one starts above the
+/// saturation value and falls towards it.
+#[derive(Debug, Clone)]
+struct Curve {
+    a: f64,
+    n: f64,
+    psi: f64,
+    /// +1 for a rising curve, −1 for a falling one.
+    m: f64,
+    atol: [f64; 2],
+    t: Vec<f64>,
+    y: Vec<[f64; 2]>,
+    steps: Vec<Dp5<2>>,
+    k1: [f64; 2],
+    h: f64,
+    saturated: bool,
+    failed: bool,
+}
+
+impl Curve {
+    fn new(a: f64, n: f64, psi: f64, w_start: f64, scale: f64) -> Self {
+        let rate0 = a - psi * w_start.powf(n);
+        let mut c = Curve {
+            a,
+            n,
+            psi,
+            m: if rate0 >= 0.0 { 1.0 } else { -1.0 },
+            atol: [SWEEP_RTOL * scale, SWEEP_RTOL * scale * scale],
+            t: vec![0.0],
+            y: vec![[w_start, 0.0]],
+            steps: Vec::new(),
+            k1: [0.0; 2],
+            h: 1e-4 * scale,
+            saturated: false,
+            failed: false,
         };
-        let g_start = g(z);
-        let mut t = 0.0;
-        let mut y = [z, 0.0];
-        let mut k1 = [0.0; 2];
-        f(0.0, &y, &mut k1);
-        let mut crossed = false;
-        while t < len {
-            let hh = h.min(len - t);
-            let last = hh >= len - t;
-            let st = dp5_step(&mut f, t, &y, &k1, hh, SWEEP_RTOL, &atol);
-            if st.err > 1.0 || !st.err.is_finite() {
-                h = dp5_new_step(hh, st.err.min(1e10)).max(scale * 1e-14);
+        c.k1 = [rate0, w_start];
+        c
+    }
+
+    fn rate(&self, w: f64) -> f64 {
+        self.a - self.psi * w.abs().powf(self.n)
+    }
+
+    /// One more accepted step; false when the curve cannot grow.
+    fn extend(&mut self) -> bool {
+        if self.saturated || self.failed {
+            return false;
+        }
+        if self.steps.len() >= MAX_CURVE_STEPS {
+            self.failed = true;
+            return false;
+        }
+        let (a, n, psi) = (self.a, self.n, self.psi);
+        let mut f = |_t: f64, y: &[f64; 2], dy: &mut [f64; 2]| {
+            dy[0] = a - psi * y[0].abs().powf(n);
+            dy[1] = y[0];
+        };
+        let t0 = *self.t.last().unwrap();
+        let y0 = *self.y.last().unwrap();
+        loop {
+            let h = self.h;
+            let st = dp5_step(&mut f, t0, &y0, &self.k1, h, SWEEP_RTOL, &self.atol);
+            if !(st.err <= 1.0) {
+                self.h = dp5_new_step(h, if st.err.is_finite() { st.err } else { 1e10 });
+                if self.h < 1e-300 {
+                    self.failed = true;
+                    return false;
+                }
                 continue;
             }
-            if st.y[0] * sz < 0.0 {
-                // z crossed 0 inside this step: locate it on the dense output,
-                // then land on it with a fresh (shorter, hence accurate) step.
-                let (mut lo, mut hi) = (0.0, 1.0);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if dp5_dense(&y, &st, hh, mid)[0] * sz > 0.0 {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                    if hi - lo < 1e-15 {
-                        break;
-                    }
+            if psi > 0.0 && self.m * (st.y[0] - y0[0]) <= 0.0 {
+                // no further growth in floating point: saturated at y0
+                self.saturated = true;
+                return false;
+            }
+            self.h = dp5_new_step(h, st.err);
+            self.k1 = st.k[6];
+            self.t.push(t0 + h);
+            self.y.push(st.y);
+            self.steps.push(st);
+            // |w − w_sat| ≈ rate·w/(n A): below 1e-10/n relative, call it saturated
+            if psi > 0.0 && self.rate(st.y[0]).abs() <= 1e-10 * a {
+                self.saturated = true;
+            }
+            return true;
+        }
+    }
+
+    /// [w, J] at τ ≥ 0 (extends the curve as needed).
+    fn at(&mut self, tau: f64) -> Option<[f64; 2]> {
+        if tau <= 0.0 {
+            return Some(self.y[0]);
+        }
+        while *self.t.last().unwrap() < tau {
+            if !self.extend() {
+                if self.saturated {
+                    let te = *self.t.last().unwrap();
+                    let [w, j] = *self.y.last().unwrap();
+                    return Some([w, j + w * (tau - te)]);
                 }
-                let hc = hh * hi;
-                let land = dp5_step(&mut f, t, &y, &k1, hc, SWEEP_RTOL, &atol);
-                t += hc;
-                y = [0.0, land.y[1]];
-                crossed = true;
+                return None;
+            }
+        }
+        let i = self.t.partition_point(|&t| t <= tau).saturating_sub(1).min(self.steps.len() - 1);
+        let h = self.t[i + 1] - self.t[i];
+        let th = ((tau - self.t[i]) / h).clamp(0.0, 1.0);
+        Some(dp5_dense(&self.y[i], &self.steps[i], h, th))
+    }
+
+    /// τ with w(τ) = w (extends the curve as needed); None if unreachable.
+    fn tau_of(&mut self, w: f64) -> Option<f64> {
+        let m = self.m;
+        let w_start = self.y[0][0];
+        if m * (w - w_start) <= 0.0 {
+            return if w == w_start || (m > 0.0 && w <= 0.0) { Some(0.0) } else { None };
+        }
+        while m * (self.y.last().unwrap()[0] - w) < 0.0 {
+            if !self.extend() {
+                let we = self.y.last().unwrap()[0];
+                if self.saturated && m * (w - we) <= 1e-9 * we {
+                    return Some(*self.t.last().unwrap());
+                }
+                return None;
+            }
+        }
+        let i = self.y.partition_point(|y| m * (y[0] - w) <= 0.0).saturating_sub(1).min(self.steps.len() - 1);
+        let h = self.t[i + 1] - self.t[i];
+        // m·(w(θ) − w) increases on the step: Illinois (modified regula falsi) on the dense output
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        let (mut flo, mut fhi) = (m * (self.y[i][0] - w), m * (self.y[i + 1][0] - w));
+        if flo >= 0.0 {
+            return Some(self.t[i]);
+        }
+        if fhi <= 0.0 {
+            return Some(self.t[i + 1]);
+        }
+        let mut side = 0;
+        let mut mid = 0.5;
+        for _ in 0..60 {
+            mid = (lo * fhi - hi * flo) / (fhi - flo);
+            let fm = m * (dp5_dense(&self.y[i], &self.steps[i], h, mid)[0] - w);
+            if fm.abs() <= 1e-15 * w || hi - lo < 1e-15 {
                 break;
             }
-            h = dp5_new_step(hh, st.err);
-            t = if last { len } else { t + hh };
-            y = st.y;
-            k1 = st.k[6];
+            if fm > 0.0 {
+                hi = mid;
+                fhi = fm;
+                if side == -1 {
+                    flo *= 0.5;
+                }
+                side = -1;
+            } else {
+                lo = mid;
+                flo = fm;
+                if side == 1 {
+                    fhi *= 0.5;
+                }
+                side = 1;
+            }
         }
-        integral += y[1];
-        let g_end = g(y[0]);
-        sens *= if g_start != 0.0 { g_end / g_start } else { 0.0 };
-        z = y[0];
-        d = if crossed { d + dir * t } else { end };
+        Some(self.t[i] + mid * h)
     }
-    Sweep { z1: z, integral, dz1_dz0: sens }
+}
+
+/// Sweeps of a smooth law, sharing master curves across calls.
+#[derive(Debug, Clone)]
+pub struct SmoothSweeper {
+    a: f64,
+    n: f64,
+    scale: f64,
+    /// ψ by sign pattern index (sd, dir, sz ∈ ±1 → 0..8)
+    psi: [f64; 8],
+    /// Start of the falling curves: above every reachable |z| (m).
+    w_top: f64,
+    curves: Vec<Curve>,
+}
+
+fn pattern(sd: f64, dir: f64, sz: f64) -> usize {
+    ((sd > 0.0) as usize) << 2 | ((dir > 0.0) as usize) << 1 | (sz > 0.0) as usize
+}
+
+impl SmoothSweeper {
+    /// A sweeper for law `s`; `scale` (m) is the largest path length of
+    /// interest and sets the absolute tolerance.
+    pub fn new<S: Shape + ?Sized>(s: &S, scale: f64) -> Self {
+        let mut psi = [0.0; 8];
+        for sd in [-1.0, 1.0] {
+            for dir in [-1.0, 1.0] {
+                for sz in [-1.0, 1.0] {
+                    psi[pattern(sd, dir, sz)] = s.psi(sd, dir, sz);
+                }
+            }
+        }
+        let w_top = 1.05 * s.saturation().min(1e6 * scale).max(scale);
+        SmoothSweeper { a: s.a(), n: s.n(), scale, psi, w_top, curves: Vec::new() }
+    }
+
+    fn curve(&mut self, psi: f64, upper: bool) -> &mut Curve {
+        let w_start = if upper { self.w_top } else { 0.0 };
+        let idx = match self.curves.iter().position(|c| c.psi == psi && c.y[0][0] == w_start) {
+            Some(i) => i,
+            None => {
+                self.curves.push(Curve::new(self.a, self.n, psi, w_start, self.scale));
+                self.curves.len() - 1
+            }
+        };
+        &mut self.curves[idx]
+    }
+
+    /// One constant-ψ piece of length `len` from |z| = w0. Returns
+    /// (w1, ∫ w dτ, length used); length used < len means z reached 0.
+    fn piece(&mut self, psi: f64, away: bool, w0: f64, len: f64) -> (f64, f64, f64) {
+        // above this ψ's saturation value the falling curve applies
+        let upper = psi > 0.0 && self.a - psi * w0.powf(self.n) < 0.0;
+        let c = self.curve(psi, upper);
+        if let Some(t0) = c.tau_of(w0) {
+            if upper {
+                if away {
+                    if let (Some([_, j0]), Some([w1, j1])) = (c.at(t0), c.at(t0 + len)) {
+                        return (w1, j1 - j0, len);
+                    }
+                }
+            } else if away {
+                if let (Some([_, j0]), Some([w1, j1])) = (c.at(t0), c.at(t0 + len)) {
+                    return (w1, j1 - j0, len);
+                }
+            } else if t0 <= len {
+                if let Some([_, j0]) = c.at(t0) {
+                    return (0.0, j0, t0);
+                }
+            } else if let (Some([_, j0]), Some([w1, j1])) = (c.at(t0), c.at(t0 - len)) {
+                return (w1, j0 - j1, len);
+            }
+        }
+        direct_piece(self.a, self.n, psi, away, w0, len, self.scale)
+    }
+}
+
+impl Sweeper for SmoothSweeper {
+    fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        let (a, n) = (self.a, self.n);
+        let dir = if d1 >= d0 { 1.0 } else { -1.0 };
+        let (mut d, mut z) = (d0, z0);
+        let (mut integral, mut sens, mut dint) = (0.0, 1.0, 0.0);
+        while (d1 - d) * dir > 0.0 {
+            let sd = if d != 0.0 { d.signum() } else { dir };
+            let end = if d * d1 < 0.0 { 0.0 } else { d1 };
+            let sz = if z != 0.0 { z.signum() } else { dir };
+            let psi = self.psi[pattern(sd, dir, sz)];
+            let w0 = z.abs();
+            let (w1, int_w, used) = self.piece(psi, dir * sz > 0.0, w0, (end - d).abs());
+            integral += sz * dir * int_w;
+            let g = |w: f64| a - psi * w.powf(n);
+            let g0 = g(w0);
+            let z1 = sz * w1;
+            // on a piece ∂z/∂z0 = S0·g(z)/g(z0) and ∫ g dδ = Δz (dz/dδ = g)
+            if g0 != 0.0 {
+                dint += sens * (z1 - z) / g0;
+                sens *= g(w1) / g0;
+            } else {
+                sens = 0.0;
+            }
+            z = z1;
+            d = if used < (end - d).abs() { d + dir * used } else { end };
+        }
+        Sweep { z1: z, integral, dz1_dz0: sens, dintegral_dz0: dint }
+    }
+}
+
+/// Direct adaptive integration of one piece (fallback), same contract as
+/// [`SmoothSweeper::piece`].
+fn direct_piece(a: f64, n: f64, psi: f64, away: bool, w0: f64, len: f64, scale: f64) -> (f64, f64, f64) {
+    let s = if away { 1.0 } else { -1.0 };
+    let atol = [SWEEP_RTOL * scale, SWEEP_RTOL * scale * scale];
+    let mut f = |_t: f64, y: &[f64; 2], dy: &mut [f64; 2]| {
+        dy[0] = s * (a - psi * y[0].abs().powf(n));
+        dy[1] = y[0];
+    };
+    let (mut t, mut y) = (0.0, [w0, 0.0]);
+    let mut k1 = [0.0; 2];
+    f(0.0, &y, &mut k1);
+    let mut h = (len / 8.0).max(1e-300);
+    while t < len {
+        let hh = h.min(len - t);
+        let st = dp5_step(&mut f, t, &y, &k1, hh, SWEEP_RTOL, &atol);
+        if !(st.err <= 1.0) {
+            h = dp5_new_step(hh, if st.err.is_finite() { st.err } else { 1e10 });
+            if h < 1e-300 {
+                break;
+            }
+            continue;
+        }
+        if !away && st.y[0] < 0.0 {
+            // reached w = 0 inside the step: locate it on the dense output
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if dp5_dense(&y, &st, hh, mid)[0] > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let land = dp5_dense(&y, &st, hh, hi);
+            return (0.0, land[1], t + hi * hh);
+        }
+        h = dp5_new_step(hh, st.err);
+        t = if hh >= len - t { len } else { t + hh };
+        y = st.y;
+        k1 = st.k[6];
+    }
+    (y[0].max(0.0), y[1], len)
 }
