@@ -20,3 +20,6 @@ pub mod hysteresis;
 pub mod ode;
 
 pub use error::{Error, Result};
+pub mod calibrate;
+pub mod fit;
+pub mod io;

@@ -6,7 +6,8 @@
 //! ```
 //!
 //! Loading (δ̇ z > 0): ψ = β + γ, which must be > 0 so that |z| saturates at
-//! z_u = (A/(β+γ))^(1/n). References: R. Bouc (1967); Y.-K. Wen, J. Eng.
+//! z_u = (A/(β+γ))^(1/n); unloading ψ = γ − β must not exceed it (β ≥ 0),
+//! or z runs away after a reversal at saturation. References: R. Bouc (1967); Y.-K. Wen, J. Eng.
 //! Mech. Div. ASCE 102 (1976) 249–263.
 
 use super::smooth::{self, Shape};
@@ -48,6 +49,7 @@ impl BoucWen {
         check::finite("beta", self.beta)?;
         check::finite("gamma", self.gamma)?;
         check::loading_psi("beta+gamma", self.beta + self.gamma)?;
+        check::no_runaway("beta", self.beta)?;
         check::non_negative("b", self.b)
     }
     /// (name, value) pairs.

@@ -120,6 +120,12 @@ pub fn steady_cycle_from<H: Hysteresis + ?Sized>(
         let down = sw.sweep(x, -x, z);
         let up = sw.sweep(-x, x, down.z1);
         let r = up.z1 - z;
+        if !r.is_finite() {
+            return Err(Error::NoConvergence {
+                what: format!("steady cycle at X = {x:e} m"),
+                detail: "z became non-finite".into(),
+            });
+        }
         if r.abs() <= tol {
             return Ok(SteadyCycle {
                 amplitude: x,

@@ -14,7 +14,9 @@
 //! 1 (+,+,+), 2 (+,−,+), 3 (+,−,−), 4 (−,−,−), 5 (−,+,−), 6 (−,+,+); in
 //! phase i, s · β⃗ = ψᵢ. Given ψ₁…ψ₆, β⃗ solves the 6×6 system
 //! [`GeneralizedBoucWen::beta_from_psi`] (nalgebra LU; determinant −128). The
-//! loading phases 1, 3, 4, 6 (δ̇ z > 0) need c ψᵢ > 0.
+//! loading phases 1, 3, 4, 6 (δ̇ z > 0) need c ψᵢ > 0, and no unloading ψ
+//! may exceed the smallest loading ψ of the same sign of z (else z runs
+//! away after a reversal at saturation).
 //!
 //! Identities (tested): β⃗ = [β+γ, −γ, γ, 0, 0, 0] gives Bouc–Wen, and
 //! [β+γ, −γ, γ, 0, φ, φ] gives Wang–Wen, within the six phases.
@@ -116,6 +118,16 @@ impl GeneralizedBoucWen {
         let psi = self.psi_phases();
         for i in [0, 2, 3, 5] {
             check::loading_psi(&format!("c*psi_{}", i + 1), self.c * psi[i])?;
+        }
+        // unloading (δ̇ z < 0, either sign of δ) may not exceed the smallest
+        // loading ψ of the same sign of z
+        for sz in [1.0, -1.0] {
+            let load = [1.0, -1.0].map(|sd| self.psi(sd, sz, sz)).into_iter().fold(f64::INFINITY, f64::min);
+            for sd in [1.0, -1.0] {
+                let unload = self.psi(sd, -sz, sz);
+                let name = format!("c*(psi_load_min - psi_unload) for sgn(delta) = {sd}, sgn(z) = {sz}");
+                check::no_runaway(&name, load - unload)?;
+            }
         }
         check::non_negative("b", self.b)
     }

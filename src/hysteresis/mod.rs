@@ -289,6 +289,19 @@ pub(crate) mod check {
             Err(Error::param(name, v, "must be finite"))
         }
     }
+    /// Unloading must not push |z| beyond the loading saturation: a value
+    /// that has to be ≥ 0 (e.g. β for Bouc–Wen).
+    pub fn no_runaway(name: &str, v: f64) -> Result<()> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::param(
+                name,
+                v,
+                "must be >= 0: ψ on unloading may not exceed ψ on loading, or z runs away on unloading",
+            ))
+        }
+    }
     /// Shape value on a loading phase: ψ > 0 so that |z| saturates.
     pub fn loading_psi(name: &str, v: f64) -> Result<()> {
         if v.is_finite() && v > 0.0 {

@@ -147,6 +147,10 @@ impl Curve {
                 }
                 continue;
             }
+            if !(st.y[0].abs() < 1e6 * (1.0 + y0[0].abs())) {
+                self.failed = true; // runaway (inadmissible shape); never expected
+                return false;
+            }
             if psi > 0.0 && self.m * (st.y[0] - y0[0]) <= 0.0 {
                 // no further growth in floating point: saturated at y0
                 self.saturated = true;
@@ -270,7 +274,10 @@ impl SmoothSweeper {
                 }
             }
         }
-        let w_top = 1.05 * s.saturation().min(1e6 * scale).max(scale);
+        let zsat = s.saturation();
+        let w_top = 1.05 * zsat.min(1e6 * scale);
+        // absolute tolerances follow the smaller of path length and |z| bound
+        let scale = scale.min(zsat).max(f64::MIN_POSITIVE);
         SmoothSweeper { a: s.a(), n: s.n(), scale, psi, w_top, curves: Vec::new() }
     }
 
@@ -387,6 +394,9 @@ fn direct_piece(a: f64, n: f64, psi: f64, away: bool, w0: f64, len: f64, scale: 
         t = if hh >= len - t { len } else { t + hh };
         y = st.y;
         k1 = st.k[6];
+        if !(y[0].abs() < 1e6 * (1.0 + w0)) {
+            return (f64::NAN, f64::NAN, len); // runaway: reported as non-finite
+        }
     }
     (y[0].max(0.0), y[1], len)
 }

@@ -1,0 +1,289 @@
+//! The TOML configuration (`configs/paper.toml`, embedded in the binary as
+//! the default). Every table refuses unknown keys. Units are SI and named in
+//! the keys or documented here.
+
+use super::toml_error;
+use crate::calibrate::{Calibration, Objective, ParamBound};
+use crate::error::{Error, Result};
+use crate::fit::{FitOptions, Solver};
+use crate::hysteresis::{ElementSpec, Linear, ModelKind};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The embedded default configuration: the paper's study.
+pub const PAPER_TOML: &str = include_str!("../../configs/paper.toml");
+
+/// The whole configuration file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The reference cycle and the amplitudes.
+    pub reference: ReferenceCfg,
+    /// The linear suspension groups.
+    pub groups: Groups,
+    /// Solver settings.
+    pub solver: SolverCfg,
+    /// Start values and bounds per law and group.
+    pub calibration: BTreeMap<ModelKind, ModelCal>,
+}
+
+/// `[reference]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceCfg {
+    /// Reference frequency f_ref (Hz) of W_lin = π b ω X² (assumption: 1 Hz).
+    pub f_ref_hz: f64,
+    /// Smallest amplitude (m); paper 0.5 mm.
+    pub amplitude_min_m: f64,
+    /// Largest amplitude (m); paper 12 mm.
+    pub amplitude_max_m: f64,
+    /// Number of equally spaced amplitudes; paper 24.
+    pub amplitude_count: usize,
+}
+
+/// `[groups.A]`, `[groups.B]`: the linear elements of each group.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Groups {
+    /// Body–bogie (elements 1–4).
+    #[serde(rename = "A")]
+    pub a: LinearCfg,
+    /// Bogie–wheel (elements 5–8).
+    #[serde(rename = "B")]
+    pub b: LinearCfg,
+}
+
+/// A linear element.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearCfg {
+    /// Stiffness (N/m).
+    pub k: f64,
+    /// Viscous coefficient (N s/m).
+    pub b: f64,
+}
+
+/// `[solver]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverCfg {
+    /// `nelder-mead`, `pso` or `pso+nm`.
+    pub method: Solver,
+    /// `energy` or `energy+stiffness`.
+    pub objective: Objective,
+    /// Seed of the swarm.
+    pub seed: u64,
+    /// Swarm size.
+    pub pso_particles: usize,
+    /// Swarm iterations.
+    pub pso_iterations: u64,
+    /// Nelder–Mead iteration limit.
+    pub nm_max_iterations: u64,
+    /// Nelder–Mead cost standard-deviation tolerance.
+    pub nm_sd_tolerance: f64,
+    /// Nelder–Mead restarts.
+    pub nm_restarts: usize,
+}
+
+/// `[calibration.<law>]`: fixed values and, per group, bounds.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelCal {
+    /// Values held fixed (A, b, beta_vec or psi).
+    #[serde(default)]
+    pub fixed: FixedCfg,
+    /// Bounds for group A: parameter name → {start, min, max}.
+    #[serde(rename = "A")]
+    pub group_a: BTreeMap<String, BoundCfg>,
+    /// Bounds for group B.
+    #[serde(rename = "B")]
+    pub group_b: BTreeMap<String, BoundCfg>,
+}
+
+/// Fixed values of a law.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedCfg {
+    /// A (–).
+    #[serde(rename = "A")]
+    pub a: Option<f64>,
+    /// b (N s/m).
+    pub b: Option<f64>,
+    /// Shape vector (gbw), paper order.
+    pub beta_vec: Option<Vec<f64>>,
+    /// Phase values ψ₁…ψ₆ (gbw).
+    pub psi: Option<Vec<f64>>,
+}
+
+/// `{ start, min, max }` of one parameter (SI).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundCfg {
+    /// Starting point.
+    pub start: f64,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+}
+
+/// The parameters MODEL.md §2 calibrates, per law.
+pub fn calibrated_names(model: ModelKind) -> &'static [&'static str] {
+    match model {
+        ModelKind::Linear => &[],
+        ModelKind::Bilinear => &["x_y", "k", "alpha"],
+        ModelKind::Bw => &["beta", "gamma", "n", "alpha", "k"],
+        ModelKind::Ww => &["beta", "gamma", "phi", "alpha", "k", "n"],
+        ModelKind::Gbw => &["c", "k", "alpha", "n"],
+    }
+}
+
+impl Config {
+    /// Parse and validate; `origin` names the source in messages.
+    pub fn parse(text: &str, origin: &str) -> Result<Self> {
+        let cfg: Config = toml::from_str(text).map_err(|e| toml_error(origin, text, &e))?;
+        cfg.validate().map_err(|e| Error::Input(format!("{origin}: {e}")))?;
+        Ok(cfg)
+    }
+
+    /// The embedded paper configuration.
+    pub fn paper() -> Self {
+        Self::parse(PAPER_TOML, "configs/paper.toml (embedded)").expect("the embedded config is valid")
+    }
+
+    /// Read a file, or the embedded default when `path` is None.
+    pub fn load(path: Option<&Path>) -> Result<Self> {
+        match path {
+            None => Ok(Self::paper()),
+            Some(p) => Self::parse(&super::read_text(p)?, &p.display().to_string()),
+        }
+    }
+
+    /// The amplitudes X_j (m).
+    pub fn amplitudes(&self) -> Vec<f64> {
+        let r = &self.reference;
+        let n = r.amplitude_count;
+        if n == 1 {
+            return vec![r.amplitude_min_m];
+        }
+        (0..n).map(|j| r.amplitude_min_m + (r.amplitude_max_m - r.amplitude_min_m) * j as f64 / (n - 1) as f64).collect()
+    }
+
+    /// The linear element of a group (`A` or `B`).
+    pub fn group(&self, group: &str) -> Result<Linear> {
+        let g = match group {
+            "A" => &self.groups.a,
+            "B" => &self.groups.b,
+            _ => return Err(Error::Spec(format!("unknown group `{group}`: expected A or B"))),
+        };
+        Ok(Linear { k: g.k, b: g.b })
+    }
+
+    /// Solver settings (seed per calibration is derived in [`Config::calibration_seed`]).
+    pub fn fit_options(&self) -> FitOptions {
+        let s = &self.solver;
+        FitOptions {
+            solver: s.method,
+            seed: s.seed,
+            particles: s.pso_particles,
+            pso_iterations: s.pso_iterations,
+            nm_max_iterations: s.nm_max_iterations,
+            nm_sd_tolerance: s.nm_sd_tolerance,
+            nm_restarts: s.nm_restarts,
+        }
+    }
+
+    /// The seed of one calibration: the base seed plus a fixed offset per
+    /// law and group, so a single calibration reproduces its part of `all`.
+    pub fn calibration_seed(base: u64, model: ModelKind, group: &str) -> u64 {
+        let m = ModelKind::ALL.iter().position(|&k| k == model).unwrap_or(0) as u64;
+        let g = if group == "B" { 1 } else { 0 };
+        base.wrapping_add(100 * m + g)
+    }
+
+    /// The calibration problem of a law and group.
+    pub fn calibration(&self, model: ModelKind, group: &str, objective: Objective) -> Result<Calibration> {
+        let table = format!("calibration.{model}");
+        let mc = self
+            .calibration
+            .get(&model)
+            .ok_or_else(|| Error::Spec(format!("no [{table}] table")))?;
+        let bounds = if group == "B" { &mc.group_b } else { &mc.group_a };
+        let mut base = ElementSpec::new(model);
+        base.a = mc.fixed.a;
+        base.b = mc.fixed.b;
+        base.beta_vec = mc.fixed.beta_vec.clone();
+        base.psi = mc.fixed.psi.clone();
+        let mut free = Vec::new();
+        for (name, b) in bounds {
+            free.push(ParamBound { name: name.clone(), start: b.start, min: b.min, max: b.max });
+        }
+        for name in calibrated_names(model) {
+            let fixed = base.get(name).is_some();
+            if !fixed && !bounds.contains_key(*name) {
+                return Err(Error::Spec(format!("[{table}.{group}]: missing key `{name}` (start, min, max)")));
+            }
+        }
+        let cal = Calibration {
+            model,
+            group: group.to_string(),
+            reference: self.group(group)?,
+            f_ref_hz: self.reference.f_ref_hz,
+            amplitudes: self.amplitudes(),
+            base,
+            free,
+            objective,
+        };
+        cal.validate().map_err(|e| Error::Spec(format!("[{table}.{group}]: {e}")))?;
+        Ok(cal)
+    }
+
+    fn validate(&self) -> Result<()> {
+        let r = &self.reference;
+        if !(r.f_ref_hz.is_finite() && r.f_ref_hz > 0.0) {
+            return Err(Error::param("reference.f_ref_hz", r.f_ref_hz, "must be finite and > 0"));
+        }
+        if !(r.amplitude_min_m.is_finite() && r.amplitude_min_m > 0.0) {
+            return Err(Error::param("reference.amplitude_min_m", r.amplitude_min_m, "must be finite and > 0"));
+        }
+        if !(r.amplitude_max_m.is_finite() && r.amplitude_max_m >= r.amplitude_min_m) {
+            return Err(Error::param("reference.amplitude_max_m", r.amplitude_max_m, "must be >= amplitude_min_m"));
+        }
+        if r.amplitude_count == 0 {
+            return Err(Error::param("reference.amplitude_count", 0.0, "must be >= 1"));
+        }
+        for g in ["A", "B"] {
+            self.group(g)?.validate().map_err(|e| Error::Spec(format!("[groups.{g}]: {e}")))?;
+        }
+        self.fit_options().validate().map_err(|e| Error::Spec(format!("[solver]: {e}")))?;
+        for &model in self.calibration.keys() {
+            for g in ["A", "B"] {
+                self.calibration(model, g, self.solver.objective)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_config_parses_with_24_paper_amplitudes() {
+        let c = Config::paper();
+        let a = c.amplitudes();
+        assert_eq!(a.len(), 24);
+        assert!((a[0] - 0.5e-3).abs() < 1e-15 && (a[23] - 12e-3).abs() < 1e-15);
+        assert!((a[1] - 1.0e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn unknown_key_is_reported_with_its_line() {
+        let text = PAPER_TOML.replacen("[reference]", "[reference]\nfoo = 1", 1);
+        let msg = Config::parse(&text, "x.toml").unwrap_err().to_string();
+        assert!(msg.starts_with("x.toml: line ") && msg.contains("foo"), "{msg}");
+        assert!(!msg.contains('\n'));
+    }
+}

@@ -1,0 +1,71 @@
+//! Files in and out: the only module (with [`crate::plot`]) that touches the
+//! file system. Readers turn text into validated library types and report
+//! bad input as one line naming the file, the line or field, the value and
+//! what is allowed; writers write to a temporary file beside the target and
+//! rename it, so a failed run never leaves half a file.
+
+pub mod config;
+pub mod elements;
+
+use crate::error::{Error, Result};
+use std::io::Write;
+use std::path::Path;
+
+/// Read a whole text file.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })
+}
+
+/// Write `bytes` to `path` atomically (temporary file in the same folder,
+/// then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io_err = |source| Error::Io { path: path.display().to_string(), source };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path.file_name().ok_or_else(|| Error::Input(format!("{}: not a file name", path.display())))?;
+    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io_err)
+}
+
+/// Check that `path` can be created (its folder exists and is writable),
+/// before a long computation, without leaving anything behind.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let probe = dir.join(format!(".hysfit-probe{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            if path.is_dir() {
+                return Err(Error::Input(format!("{}: is a folder, expected a file name", path.display())));
+            }
+            Ok(())
+        }
+        Err(source) => Err(Error::Io { path: path.display().to_string(), source }),
+    }
+}
+
+/// One-line message of a TOML error: `file: line N: message`.
+pub(crate) fn toml_error(origin: &str, text: &str, e: &toml::de::Error) -> Error {
+    let msg = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            Error::Input(format!("{origin}: line {line}: {msg}"))
+        }
+        None => Error::Input(format!("{origin}: {msg}")),
+    }
+}
