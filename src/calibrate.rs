@@ -318,6 +318,25 @@ pub fn calibrate(cal: &Calibration, opts: &FitOptions) -> Result<CalibrationResu
     })
 }
 
+/// Run several calibrations in parallel (rayon); `done` is called after
+/// each one (for a progress bar). Results come back in input order, each
+/// bit-identical to running it alone, whatever the thread count.
+pub fn calibrate_many(
+    jobs: &[(Calibration, FitOptions)],
+    done: &(dyn Fn(&CalibrationResult) + Sync),
+) -> Vec<Result<CalibrationResult>> {
+    use rayon::prelude::*;
+    jobs.par_iter()
+        .map(|(cal, opts)| {
+            let r = calibrate(cal, opts);
+            if let Ok(r) = &r {
+                done(r);
+            }
+            r
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

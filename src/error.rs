@@ -34,12 +34,12 @@ pub enum Error {
         detail: String,
     },
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {err}")]
     Io {
         /// The file.
         path: String,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error (in the message, not chained).
+        err: std::io::Error,
     },
     /// Plot rendering failed.
     #[error("plot {path}: {msg}")]

@@ -23,3 +23,4 @@ pub use error::{Error, Result};
 pub mod calibrate;
 pub mod fit;
 pub mod io;
+pub mod plot;

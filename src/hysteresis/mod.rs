@@ -32,6 +32,7 @@ pub mod generalized;
 pub mod linear;
 pub mod smooth;
 pub mod spec;
+pub mod trace;
 pub mod wang_wen;
 
 pub use bilinear::Bilinear;

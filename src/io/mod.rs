@@ -13,13 +13,13 @@ use std::path::Path;
 
 /// Read a whole text file.
 pub fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.display().to_string(), source })
+    std::fs::read_to_string(path).map_err(|err| Error::Io { path: path.display().to_string(), err })
 }
 
 /// Write `bytes` to `path` atomically (temporary file in the same folder,
 /// then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io_err = |source| Error::Io { path: path.display().to_string(), source };
+    let io_err = |err| Error::Io { path: path.display().to_string(), err };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
@@ -54,7 +54,7 @@ pub fn check_writable(path: &Path) -> Result<()> {
             }
             Ok(())
         }
-        Err(source) => Err(Error::Io { path: path.display().to_string(), source }),
+        Err(err) => Err(Error::Io { path: path.display().to_string(), err }),
     }
 }
 

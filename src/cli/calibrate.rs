@@ -1,0 +1,276 @@
+//! `hysfit calibrate`: the paper's energy calibration (§2.2, Fig. 5).
+
+use super::units::show_param;
+use super::{Outcome, UsageError};
+use anyhow::{Context, Result};
+use hysfit::calibrate::{calibrate_many, CalibrationResult, Objective};
+use hysfit::fit::Solver;
+use hysfit::hysteresis::{Element, ElementSpec, ModelKind};
+use hysfit::io::config::Config;
+use hysfit::io::elements::{set_to_toml, ElementSet};
+use hysfit::plot::{self, Format, Panel, Series};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Arguments of `hysfit calibrate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Law to calibrate: bilinear, bw, ww, gbw, or all.
+    #[arg(long, default_value = "all", value_name = "LAW")]
+    model: String,
+    /// Suspension group: A (body–bogie), B (bogie–wheel), or all.
+    #[arg(long, default_value = "all", value_name = "GROUP")]
+    group: String,
+    /// Configuration TOML (reference elements, amplitudes, start values,
+    /// bounds, solver settings). Default: the embedded configs/paper.toml.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Optimiser: nelder-mead, pso, or pso+nm (swarm, then Nelder–Mead
+    /// polish). Default: the config's [solver] method (pso+nm).
+    #[arg(long, value_name = "S")]
+    solver: Option<String>,
+    /// What to match: energy (the paper's: energy per cycle only) or
+    /// energy+stiffness (also the linear element's secant stiffness F(X)/X).
+    /// Default: the config's [solver] objective (energy).
+    #[arg(long, value_name = "O")]
+    objective: Option<String>,
+    /// Seed of the particle swarm (each law and group adds a fixed offset).
+    /// Default: the config's [solver] seed.
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+    /// Write the calibrated elements (and the linear references) as TOML,
+    /// in the form `hysfit simulate` and `hysfit loop --params` read.
+    #[arg(long, value_name = "FILE.toml")]
+    out: Option<PathBuf>,
+    /// Print one JSON document on stdout instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// Draw loop energy against amplitude for every law and the reference,
+    /// one panel per group (the paper's Fig. 5); .svg or .png.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+fn parse_list<T: std::str::FromStr>(s: &str, all: &[T]) -> Result<Vec<T>, T::Err>
+where
+    T: Clone,
+{
+    if s == "all" {
+        Ok(all.to_vec())
+    } else {
+        s.split(',').map(|x| x.trim().parse()).collect()
+    }
+}
+
+#[derive(Serialize)]
+struct JsonRow<'a> {
+    model: &'a str,
+    group: &'a str,
+    solver: &'a str,
+    objective: &'a str,
+    params: BTreeMap<String, serde_json::Value>,
+    #[serde(rename = "rms_J")]
+    rms_j: f64,
+    rms_rel: f64,
+    amplitudes_m: &'a [f64],
+    #[serde(rename = "energy_J")]
+    energy_j: &'a [f64],
+    #[serde(rename = "energy_ref_J")]
+    energy_ref_j: &'a [f64],
+    #[serde(rename = "secant_stiffness_N_per_m")]
+    secant_stiffness: &'a [f64],
+    evaluations: u64,
+    seconds: f64,
+    converged: bool,
+}
+
+/// Parameters as name → SI value (β⃗ as an array).
+pub fn params_json(e: &Element) -> BTreeMap<String, serde_json::Value> {
+    let mut m: BTreeMap<String, serde_json::Value> =
+        e.params().into_iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect();
+    if let Element::Gbw(g) = e {
+        m.insert("beta_vec".into(), serde_json::json!(g.beta_vec));
+    }
+    m
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    let models: Vec<ModelKind> = parse_list(&a.model, &ModelKind::NONLINEAR)?;
+    if models.contains(&ModelKind::Linear) {
+        return Err(UsageError("--model linear: the linear law is the reference; nothing to calibrate".into()).into());
+    }
+    let groups: Vec<String> = match a.group.as_str() {
+        "all" => vec!["A".into(), "B".into()],
+        "A" | "B" => vec![a.group.clone()],
+        g => return Err(UsageError(format!("--group {g}: expected A, B or all")).into()),
+    };
+    let cfg = Config::load(a.config.as_deref())?;
+    let mut opts = cfg.fit_options();
+    if let Some(s) = &a.solver {
+        opts.solver = s.parse::<Solver>().map_err(|e| UsageError(format!("--solver: {e}")))?;
+    }
+    if let Some(seed) = a.seed {
+        opts.seed = seed;
+    }
+    let objective: Objective = match &a.objective {
+        Some(o) => o.parse().map_err(|e| UsageError(format!("--objective: {e}")))?,
+        None => cfg.solver.objective,
+    };
+    let plot_format = a.plot.as_deref().map(Format::from_path).transpose()?;
+    for p in [&a.out, &a.plot].into_iter().flatten() {
+        hysfit::io::check_writable(p)?;
+    }
+
+    let mut jobs = Vec::new();
+    for &m in &models {
+        for g in &groups {
+            let cal = cfg.calibration(m, g, objective)?;
+            let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(opts.seed, m, g), ..opts.clone() };
+            jobs.push((cal, o));
+        }
+    }
+    let bar = ProgressBar::new(jobs.len() as u64);
+    bar.set_style(ProgressStyle::with_template("{spinner} calibrating [{bar:30}] {pos}/{len} {msg}").unwrap());
+    let results = calibrate_many(&jobs, &|r| {
+        bar.set_message(format!("{} {}", r.model, r.group));
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    let results: Vec<CalibrationResult> = results.into_iter().collect::<Result<_, _>>()?;
+
+    if a.json {
+        let rows: Vec<JsonRow> = results
+            .iter()
+            .map(|r| JsonRow {
+                model: r.model.name(),
+                group: &r.group,
+                solver: r.solver.name(),
+                objective: r.objective.name(),
+                params: params_json(&r.element),
+                rms_j: r.assessment.rms_j,
+                rms_rel: r.assessment.rms_rel,
+                amplitudes_m: &r.amplitudes,
+                energy_j: &r.assessment.energy,
+                energy_ref_j: &r.assessment.energy_ref,
+                secant_stiffness: &r.assessment.secant_stiffness,
+                evaluations: r.evaluations,
+                seconds: r.seconds,
+                converged: r.converged,
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print_tables(&cfg, &groups, &results, opts.solver, objective)?;
+    }
+
+    if let Some(path) = &a.out {
+        let mut set = ElementSet::new();
+        for g in &groups {
+            let lin = Element::Linear(cfg.group(g)?);
+            set.entry(g.clone()).or_default().insert(ModelKind::Linear, ElementSpec::from_element(&lin));
+        }
+        for r in &results {
+            set.entry(r.group.clone()).or_default().insert(r.model, ElementSpec::from_element(&r.element));
+        }
+        let header = format!(
+            "hysfit {} calibrate: solver {}, objective {}, seed {}, config {}\nSI units: k N/m, b N s/m, x_y m, beta gamma phi c m^-n",
+            env!("CARGO_PKG_VERSION"),
+            opts.solver,
+            objective,
+            opts.seed,
+            a.config.as_ref().map(|p| p.display().to_string()).unwrap_or("configs/paper.toml (embedded)".into())
+        );
+        hysfit::io::write_atomic(path, set_to_toml(&header, &set).as_bytes())?;
+    }
+    if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
+        let panels: Vec<Panel> = groups.iter().map(|g| energy_panel(g, &results)).collect();
+        let bytes = plot::render(&panels, fmt, 560 * panels.len() as u32, 460, &path.display().to_string())?;
+        hysfit::io::write_atomic(path, &bytes).with_context(|| "writing the plot")?;
+    }
+
+    let unconverged: Vec<String> =
+        results.iter().filter(|r| !r.converged).map(|r| format!("{}/{} ({})", r.model, r.group, r.termination)).collect();
+    if unconverged.is_empty() {
+        Ok(Outcome::Converged)
+    } else {
+        eprintln!("hysfit: warning: did not converge: {}", unconverged.join(", "));
+        Ok(Outcome::NotConverged)
+    }
+}
+
+/// Fig. 5: W against X for each law and the reference, one group.
+fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
+    let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
+    let mut series: Vec<Series> = mine
+        .iter()
+        .map(|r| Series {
+            label: format!("{} (RMS {:.3} J)", r.model.long_name(), r.assessment.rms_j),
+            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
+            y: r.assessment.energy.clone(),
+            dashed: false,
+            markers: true,
+        })
+        .collect();
+    if let Some(r) = mine.first() {
+        // drawn last, so the reference stays visible on top
+        series.push(Series {
+            label: "linear reference (π b ω X²)".into(),
+            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
+            y: r.assessment.energy_ref.clone(),
+            dashed: true,
+            markers: false,
+        });
+    }
+    Panel {
+        title: format!("group {group}: energy dissipated per cycle"),
+        x_label: "amplitude X (mm)".into(),
+        y_label: "loop energy W (J)".into(),
+        series,
+    }
+}
+
+fn print_tables(
+    cfg: &Config,
+    groups: &[String],
+    results: &[CalibrationResult],
+    solver: Solver,
+    objective: Objective,
+) -> Result<()> {
+    let amps = cfg.amplitudes();
+    for g in groups {
+        let lin = cfg.group(g)?;
+        println!(
+            "group {g}: linear reference k = {:.1} kN/m, b = {:.1} kN s/m, f_ref = {} Hz; {} amplitudes {}–{} mm; solver {solver}, objective {objective}",
+            lin.k / 1e3,
+            lin.b / 1e3,
+            cfg.reference.f_ref_hz,
+            amps.len(),
+            amps[0] * 1e3,
+            amps[amps.len() - 1] * 1e3
+        );
+        println!("  {:<9} {:>10} {:>9} {:>7} {:>8}  parameters", "law", "RMS (J)", "RMS (%)", "evals", "time (s)");
+        for r in results.iter().filter(|r| &r.group == g) {
+            let shown: Vec<String> = r
+                .element
+                .params()
+                .into_iter()
+                .filter(|(n, _)| !matches!(*n, "A" | "b"))
+                .map(|(n, v)| show_param(n, v))
+                .collect();
+            println!(
+                "  {:<9} {:>10.4} {:>9.3} {:>7} {:>8.2}  {}{}",
+                r.model.name(),
+                r.assessment.rms_j,
+                100.0 * r.assessment.rms_rel,
+                r.evaluations,
+                r.seconds,
+                shown.join(", "),
+                if r.converged { "" } else { "  (NOT CONVERGED)" }
+            );
+        }
+        println!();
+    }
+    Ok(())
+}

@@ -1,0 +1,159 @@
+//! `hysfit loop`: the steady hysteresis loop (δ, F) of one element.
+
+use super::units::parse_length;
+use super::{Outcome, UsageError};
+use anyhow::{Context, Result};
+use hysfit::calibrate::calibrate;
+use hysfit::hysteresis::energy::energy_per_cycle;
+use hysfit::hysteresis::trace::{trace_loop, Start};
+use hysfit::hysteresis::{Element, Hysteresis, ModelKind};
+use hysfit::io::config::Config;
+use hysfit::plot::{self, Format, Panel, Series};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `hysfit loop`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Law: linear, bilinear, bw, ww or gbw.
+    #[arg(long, value_name = "LAW")]
+    model: String,
+    /// Element parameters: a single-element TOML (`model = "bw"`, `k = …`),
+    /// or a calibrated set written by `hysfit calibrate --out` (then the
+    /// law is taken from --group, default A).
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "config")]
+    params: Option<PathBuf>,
+    /// Use the law calibrated for this group (A or B) now, with the config's
+    /// settings; with --params, picks the group in a calibrated set.
+    #[arg(long, value_name = "GROUP")]
+    group: Option<String>,
+    /// Configuration for --group (default: the embedded configs/paper.toml);
+    /// also gives the loading frequency f_ref.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Amplitude X of δ = X sin(2π f t): a length with unit, e.g. 8mm or 0.008m.
+    #[arg(long, value_parser = parse_length, value_name = "LENGTH")]
+    amplitude: f64,
+    /// Number of cycles. Without it: one cycle of the steady loop. With it:
+    /// N cycles from rest (z = 0 at δ = 0), so the transient shows.
+    #[arg(long, value_name = "N")]
+    cycles: Option<usize>,
+    /// Samples per cycle (multiple of 4).
+    #[arg(long, default_value_t = 400, value_name = "N")]
+    samples: usize,
+    /// Write the samples as CSV (time_s, displacement_m, velocity_mps, z_m, force_N).
+    #[arg(long, value_name = "FILE.csv")]
+    csv: Option<PathBuf>,
+    /// Draw the loop, force against deflection; .svg or .png.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Print the summary as one JSON document on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn element(a: &Args, model: ModelKind, cfg: &Config) -> Result<Element> {
+    if let Some(path) = &a.params {
+        let text = hysfit::io::read_text(path)?;
+        let origin = path.display().to_string();
+        let e = match hysfit::io::elements::parse_element(&text, &origin) {
+            Ok(e) => e,
+            Err(single) => {
+                let group = a.group.clone().unwrap_or_else(|| "A".into());
+                let set = hysfit::io::elements::parse_set(&text, &origin).map_err(|_| single)?;
+                let spec = set.get(&group).and_then(|g| g.get(&model)).ok_or_else(|| {
+                    UsageError(format!("{origin}: no element [{group}.{model}] in this calibrated set"))
+                })?;
+                spec.to_element()?
+            }
+        };
+        if e.kind() != model {
+            return Err(UsageError(format!("{origin}: holds model {}, but --model {model}", e.kind())).into());
+        }
+        return Ok(e);
+    }
+    let group = a
+        .group
+        .clone()
+        .ok_or_else(|| UsageError("give --params FILE.toml or --group A|B".into()))?;
+    cfg.group(&group).map_err(|e| UsageError(e.to_string()))?;
+    if model == ModelKind::Linear {
+        return Ok(Element::Linear(cfg.group(&group)?));
+    }
+    let cal = cfg.calibration(model, &group, cfg.solver.objective)?;
+    let mut o = cfg.fit_options();
+    o.seed = Config::calibration_seed(o.seed, model, &group);
+    Ok(calibrate(&cal, &o)?.element)
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    let model: ModelKind = a.model.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}")))?;
+    let cfg = Config::load(a.config.as_deref())?;
+    let plot_format = a.plot.as_deref().map(Format::from_path).transpose()?;
+    for p in [&a.csv, &a.plot].into_iter().flatten() {
+        hysfit::io::check_writable(p)?;
+    }
+    let e = element(&a, model, &cfg)?;
+    let f = cfg.reference.f_ref_hz;
+    let (cycles, start) = match a.cycles {
+        Some(n) => (n, Start::Virgin),
+        None => (1, Start::Steady),
+    };
+    let tr = trace_loop(&e, a.amplitude, f, cycles, a.samples, start)?;
+    let w = energy_per_cycle(&e, a.amplitude, 2.0 * std::f64::consts::PI * f)?;
+    let fmax = tr.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let fmin = tr.force.iter().cloned().fold(f64::INFINITY, f64::min);
+    let i_top = tr.delta.iter().enumerate().rev().max_by(|a, b| a.1.total_cmp(b.1)).map(|(i, _)| i).unwrap_or(0);
+    let secant = tr.force[i_top] / tr.delta[i_top];
+
+    if a.json {
+        let doc = serde_json::json!({
+            "model": model.name(),
+            "params": super::calibrate::params_json(&e),
+            "amplitude_m": a.amplitude,
+            "frequency_hz": f,
+            "cycles": cycles,
+            "start": if start == Start::Steady { "steady" } else { "virgin" },
+            "energy_per_cycle_J": w,
+            "force_max_N": fmax,
+            "force_min_N": fmin,
+            "secant_stiffness_N_per_m": secant,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        println!(
+            "{} loop at X = {:.4} mm, f = {f} Hz ({}): W = {w:.6} J per steady cycle, F from {:.2} to {:.2} N, secant stiffness F(X)/X = {:.3} kN/m, z_sat = {:.4} mm",
+            model.long_name(),
+            a.amplitude * 1e3,
+            if start == Start::Steady { "steady cycle".to_string() } else { format!("{cycles} cycles from rest") },
+            fmin,
+            fmax,
+            secant / 1e3,
+            e.z_saturation() * 1e3
+        );
+    }
+    if let Some(path) = &a.csv {
+        let mut s = String::from("time_s,displacement_m,velocity_mps,z_m,force_N\n");
+        for i in 0..tr.time.len() {
+            writeln!(s, "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", tr.time[i], tr.delta[i], tr.delta_dot[i], tr.z[i], tr.force[i])?;
+        }
+        hysfit::io::write_atomic(path, s.as_bytes())?;
+    }
+    if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
+        let panel = Panel {
+            title: format!("{} loop, X = {:.3} mm", model.long_name(), a.amplitude * 1e3),
+            x_label: "deflection δ (mm)".into(),
+            y_label: "force F (kN)".into(),
+            series: vec![Series {
+                label: format!("W = {w:.4} J per cycle"),
+                x: tr.delta.iter().map(|d| d * 1e3).collect(),
+                y: tr.force.iter().map(|f| f / 1e3).collect(),
+                dashed: false,
+                markers: false,
+            }],
+        };
+        let bytes = plot::render(&[panel], fmt, 640, 480, &path.display().to_string())?;
+        hysfit::io::write_atomic(path, &bytes).context("writing the plot")?;
+    }
+    Ok(Outcome::Converged)
+}

@@ -1,0 +1,101 @@
+//! Command-line interface: argument parsing (clap), loading through
+//! `hysfit::io`, calling the library, writing through `hysfit::io`. One
+//! subcommand per file.
+//!
+//! Exit codes: 0 success; 1 a computation that ran but did not converge (or
+//! failed); 2 bad input (arguments, files, parameters), with one line on
+//! stderr naming the problem.
+
+mod calibrate;
+mod loop_cmd;
+mod units;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// hysfit: hysteresis models of suspension elements, their energy
+/// calibration, and (soon) a rail-vehicle digital twin.
+#[derive(Debug, Parser)]
+#[command(name = "hysfit", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Calibrate nonlinear laws to dissipate the same energy per cycle as the
+    /// linear reference over the configured amplitudes (paper §2.2, Fig. 5).
+    Calibrate(calibrate::Args),
+    /// Trace the steady hysteresis loop (δ, F) of one element at one amplitude.
+    Loop(loop_cmd::Args),
+}
+
+/// Exit code of an error: 2 for bad input, 1 otherwise.
+fn exit_code(err: &anyhow::Error) -> u8 {
+    for cause in err.chain() {
+        if let Some(e) = cause.downcast_ref::<hysfit::Error>() {
+            return if e.is_input_error() { 2 } else { 1 };
+        }
+        if cause.downcast_ref::<UsageError>().is_some() {
+            return 2;
+        }
+    }
+    1
+}
+
+/// A command-line mistake found after parsing (exit 2).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// Outcome of a subcommand that ran: whether every computation converged.
+pub enum Outcome {
+    /// Everything converged.
+    Converged,
+    /// Results were produced, but something did not converge (exit 1).
+    NotConverged,
+}
+
+/// Parse arguments, run, and map the result to an exit code.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+                let _ = e.print();
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
+            }
+            // one line: clap's first line, without its usage block
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            eprintln!("hysfit: error: {first} (see hysfit --help)");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Calibrate(a) => calibrate::run(a),
+        Command::Loop(a) => loop_cmd::run(a),
+    };
+    match result {
+        Ok(Outcome::Converged) => ExitCode::SUCCESS,
+        Ok(Outcome::NotConverged) => ExitCode::from(1),
+        Err(e) => {
+            let msg: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            eprintln!("hysfit: error: {}", msg.join(": ").replace('\n', " "));
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}

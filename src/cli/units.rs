@@ -1,0 +1,47 @@
+//! Units on the command line and in printed tables.
+
+/// Parse a length: `8mm`, `0.008m`, `8 mm` or a bare number in metres.
+pub fn parse_length(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (num, scale) = if let Some(v) = t.strip_suffix("mm") {
+        (v, 1e-3)
+    } else if let Some(v) = t.strip_suffix("um") {
+        (v, 1e-6)
+    } else if let Some(v) = t.strip_suffix('m') {
+        (v, 1.0)
+    } else {
+        (t, 1.0)
+    };
+    let v: f64 = num.trim().parse().map_err(|_| format!("`{s}` is not a length: use e.g. 8mm or 0.008m"))?;
+    let v = v * scale;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}`: a length must be finite and > 0"))
+    }
+}
+
+/// A parameter value with its unit, for people (`k = 219.9 kN/m`).
+pub fn show_param(name: &str, v: f64) -> String {
+    match name {
+        "k" => format!("k = {:.4} kN/m", v / 1e3),
+        "b" => format!("b = {:.4} kN s/m", v / 1e3),
+        "x_y" => format!("x_y = {:.4} mm", v * 1e3),
+        "beta" | "gamma" | "phi" | "c" => format!("{name} = {v:.5e} m^-n"),
+        _ => format!("{name} = {v:.5}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lengths_with_units() {
+        assert_eq!(parse_length("8mm").unwrap(), 8e-3);
+        assert_eq!(parse_length("0.008m").unwrap(), 0.008);
+        assert_eq!(parse_length("0.5").unwrap(), 0.5);
+        assert!(parse_length("8 furlongs").is_err());
+        assert!(parse_length("-1mm").is_err());
+    }
+}

@@ -1,0 +1,126 @@
+//! Hysteresis loops in time: δ(t) = X sin(2π f t) applied to an element.
+//!
+//! Rate independence lets z follow from monotone sweeps between samples
+//! (the reversals at ωt = π/2, 3π/2 are samples), so the traced z is as
+//! accurate as the energy computation; the force adds the rate-dependent
+//! term b δ̇ at each sample.
+
+use super::energy::steady_cycle_with;
+use super::Hysteresis;
+use crate::error::{Error, Result};
+use std::f64::consts::PI;
+
+/// A sampled loop; all vectors have the same length.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoopTrace {
+    /// Time (s).
+    pub time: Vec<f64>,
+    /// Deflection δ (m).
+    pub delta: Vec<f64>,
+    /// Deflection rate δ̇ (m/s).
+    pub delta_dot: Vec<f64>,
+    /// Internal state z (m).
+    pub z: Vec<f64>,
+    /// Force F (N).
+    pub force: Vec<f64>,
+}
+
+/// Where the trace starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// On the steady cycle (one cycle is the closed loop).
+    Steady,
+    /// From rest, z = 0 at δ = 0 (the first cycles show the transient).
+    Virgin,
+}
+
+/// Trace `cycles` cycles of amplitude `x` (m) at `freq_hz` with
+/// `samples_per_cycle` samples (a multiple of 4, ≥ 8).
+pub fn trace_loop<H: Hysteresis + ?Sized>(
+    h: &H,
+    x: f64,
+    freq_hz: f64,
+    cycles: usize,
+    samples_per_cycle: usize,
+    start: Start,
+) -> Result<LoopTrace> {
+    if !(freq_hz.is_finite() && freq_hz > 0.0) {
+        return Err(Error::param("frequency", freq_hz, "must be finite and > 0"));
+    }
+    if cycles == 0 {
+        return Err(Error::param("cycles", 0.0, "must be >= 1"));
+    }
+    if samples_per_cycle < 8 || samples_per_cycle % 4 != 0 {
+        return Err(Error::param("samples_per_cycle", samples_per_cycle as f64, "must be a multiple of 4 and >= 8"));
+    }
+    let mut sw = h.sweeper(2.0 * x);
+    let mut z = match start {
+        Start::Virgin => 0.0,
+        Start::Steady => {
+            let c = steady_cycle_with(h, &mut *sw, x)?;
+            // on the loading branch at δ = 0
+            sw.sweep(-x, 0.0, c.z_bottom).z1
+        }
+    };
+    let w = 2.0 * PI * freq_hz;
+    let n = cycles * samples_per_cycle;
+    let mut tr = LoopTrace::default();
+    let mut prev = 0.0;
+    for i in 0..=n {
+        let phase = 2.0 * PI * i as f64 / samples_per_cycle as f64;
+        let t = phase / w;
+        // exact values at the quarter points keep the reversals sharp
+        let q = i % samples_per_cycle;
+        let d = match q * 4 / samples_per_cycle {
+            _ if q == 0 => 0.0,
+            _ if q * 4 == samples_per_cycle => x,
+            _ if q * 2 == samples_per_cycle => 0.0,
+            _ if q * 4 == 3 * samples_per_cycle => -x,
+            _ => x * phase.sin(),
+        };
+        if i > 0 && d != prev {
+            z = sw.sweep(prev, d, z).z1;
+        }
+        let v = x * w * phase.cos();
+        tr.time.push(t);
+        tr.delta.push(d);
+        tr.delta_dot.push(v);
+        tr.z.push(z);
+        tr.force.push(h.force(d, v, z));
+        prev = d;
+    }
+    Ok(tr)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::energy::energy_per_cycle;
+    use crate::hysteresis::{BoucWen, Linear};
+
+    /// Trapezoidal ∮ F dδ of a traced steady loop.
+    fn area(tr: &LoopTrace) -> f64 {
+        (1..tr.delta.len()).map(|i| 0.5 * (tr.force[i] + tr.force[i - 1]) * (tr.delta[i] - tr.delta[i - 1])).sum()
+    }
+
+    #[test]
+    fn traced_area_matches_energy_per_cycle() {
+        let e = BoucWen::default();
+        let x = 6e-3;
+        let tr = trace_loop(&e, x, 1.0, 1, 4000, Start::Steady).unwrap();
+        let w = energy_per_cycle(&e, x, 2.0 * PI).unwrap();
+        // trapezoidal rule on 4000 points: O(h²) ≈ 1e-5 relative
+        assert!((area(&tr) - w).abs() < 1e-4 * w, "{} vs {w}", area(&tr));
+        // a steady loop closes
+        assert!((tr.z[0] - tr.z[tr.z.len() - 1]).abs() < 1e-9 * x);
+    }
+
+    #[test]
+    fn linear_loop_is_the_viscous_ellipse() {
+        let e = Linear { k: 1e5, b: 1e3 };
+        let x = 1e-2;
+        let tr = trace_loop(&e, x, 2.0, 1, 4000, Start::Steady).unwrap();
+        let exact = PI * 1e3 * 4.0 * PI * x * x;
+        assert!((area(&tr) - exact).abs() < 1e-4 * exact);
+    }
+}
