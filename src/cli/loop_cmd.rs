@@ -21,7 +21,7 @@ pub struct Args {
     /// Element parameters: a single-element TOML (`model = "bw"`, `k = …`),
     /// or a calibrated set written by `hysfit calibrate --out` (then the
     /// law is taken from --group, default A).
-    #[arg(long, value_name = "FILE.toml", conflicts_with = "config")]
+    #[arg(long, value_name = "FILE.toml")]
     params: Option<PathBuf>,
     /// Use the law calibrated for this group (A or B) now, with the config's
     /// settings; with --params, picks the group in a calibrated set.

@@ -98,17 +98,21 @@ struct Curve {
 impl Curve {
     fn new(a: f64, n: f64, psi: f64, w_start: f64, scale: f64) -> Self {
         let rate0 = a - psi * w_start.powf(n);
+        // tolerances on this curve's own scale: a curve saturating far below
+        // the path length would otherwise be stiff and invisible to the
+        // error control
+        let scale_w = if psi > 0.0 { scale.min((a / psi).powf(1.0 / n)).max(f64::MIN_POSITIVE) } else { scale };
         let mut c = Curve {
             a,
             n,
             psi,
             m: if rate0 >= 0.0 { 1.0 } else { -1.0 },
-            atol: [SWEEP_RTOL * scale, SWEEP_RTOL * scale * scale],
+            atol: [SWEEP_RTOL * scale_w, SWEEP_RTOL * scale_w * scale],
             t: vec![0.0],
             y: vec![[w_start, 0.0]],
             steps: Vec::new(),
             k1: [0.0; 2],
-            h: 1e-4 * scale,
+            h: 1e-4 * scale_w,
             saturated: false,
             failed: false,
         };
@@ -366,7 +370,12 @@ fn direct_piece(a: f64, n: f64, psi: f64, away: bool, w0: f64, len: f64, scale: 
     let mut k1 = [0.0; 2];
     f(0.0, &y, &mut k1);
     let mut h = (len / 8.0).max(1e-300);
+    let mut steps = 0usize;
     while t < len {
+        steps += 1;
+        if steps > MAX_CURVE_STEPS {
+            return (f64::NAN, f64::NAN, len); // reported as non-finite: no steady cycle
+        }
         let hh = h.min(len - t);
         let st = dp5_step(&mut f, t, &y, &k1, hh, SWEEP_RTOL, &atol);
         if !(st.err <= 1.0) {
