@@ -3,5 +3,10 @@
 mod cli;
 
 fn main() -> std::process::ExitCode {
+    // `hysfit … | head` should end quietly, as other Unix tools do
+    #[cfg(unix)]
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     cli::run()
 }

@@ -239,6 +239,7 @@ fn print_tables(
     objective: Objective,
 ) -> Result<()> {
     let amps = cfg.amplitudes();
+    println!("K_sec/k: secant stiffness F(X)/X of the steady loop at the largest amplitude, over the linear k\n");
     for g in groups {
         let lin = cfg.group(g)?;
         println!(
@@ -250,7 +251,10 @@ fn print_tables(
             amps[0] * 1e3,
             amps[amps.len() - 1] * 1e3
         );
-        println!("  {:<9} {:>10} {:>9} {:>7} {:>8}  parameters", "law", "RMS (J)", "RMS (%)", "evals", "time (s)");
+        println!(
+            "  {:<9} {:>10} {:>9} {:>9} {:>7} {:>8}  parameters",
+            "law", "RMS (J)", "RMS (%)", "K_sec/k", "evals", "time (s)"
+        );
         for r in results.iter().filter(|r| &r.group == g) {
             let shown: Vec<String> = r
                 .element
@@ -259,11 +263,13 @@ fn print_tables(
                 .filter(|(n, _)| !matches!(*n, "A" | "b"))
                 .map(|(n, v)| show_param(n, v))
                 .collect();
+            let k_sec = r.assessment.secant_stiffness.last().copied().unwrap_or(f64::NAN);
             println!(
-                "  {:<9} {:>10.4} {:>9.3} {:>7} {:>8.2}  {}{}",
+                "  {:<9} {:>10.4} {:>9.3} {:>9.3} {:>7} {:>8.2}  {}{}",
                 r.model.name(),
                 r.assessment.rms_j,
                 100.0 * r.assessment.rms_rel,
+                k_sec / lin.k,
                 r.evaluations,
                 r.seconds,
                 shown.join(", "),

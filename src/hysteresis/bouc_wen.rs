@@ -10,8 +10,8 @@
 //! or z runs away after a reversal at saturation. References: R. Bouc (1967); Y.-K. Wen, J. Eng.
 //! Mech. Div. ASCE 102 (1976) 249–263.
 
-use super::smooth::{self, Shape};
-use super::{check, hysteretic_force, Hysteresis, Sweeper};
+use super::smooth::Shape;
+use super::check;
 use crate::error::Result;
 
 /// Parameters of the Bouc–Wen element.
@@ -79,28 +79,4 @@ impl Shape for BoucWen {
     }
 }
 
-impl Hysteresis for BoucWen {
-    #[inline]
-    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
-        hysteretic_force(self.k, self.alpha, self.b, delta, delta_dot, z)
-    }
-    #[inline]
-    fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
-        smooth::z_rate(self, delta, delta_dot, z)
-    }
-    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
-        Box::new(smooth::SmoothSweeper::new(self, scale))
-    }
-    fn damping(&self) -> f64 {
-        self.b
-    }
-    fn hysteretic_stiffness(&self) -> f64 {
-        (1.0 - self.alpha) * self.k
-    }
-    fn elastic_stiffness(&self) -> f64 {
-        self.alpha * self.k
-    }
-    fn z_saturation(&self) -> f64 {
-        self.saturation()
-    }
-}
+crate::impl_smooth_hysteresis!(BoucWen);

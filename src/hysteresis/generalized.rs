@@ -27,8 +27,8 @@
 //!
 //! Reference: J. Song, A. Der Kiureghian, J. Eng. Mech. 132(6) (2006) 610–618.
 
-use super::smooth::{self, Shape};
-use super::{check, hysteretic_force, Hysteresis, Sweeper};
+use super::smooth::Shape;
+use super::check;
 use crate::error::{Error, Result};
 use nalgebra::{Matrix6, Vector6};
 
@@ -153,31 +153,7 @@ impl Shape for GeneralizedBoucWen {
     }
 }
 
-impl Hysteresis for GeneralizedBoucWen {
-    #[inline]
-    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
-        hysteretic_force(self.k, self.alpha, self.b, delta, delta_dot, z)
-    }
-    #[inline]
-    fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
-        smooth::z_rate(self, delta, delta_dot, z)
-    }
-    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
-        Box::new(smooth::SmoothSweeper::new(self, scale))
-    }
-    fn damping(&self) -> f64 {
-        self.b
-    }
-    fn hysteretic_stiffness(&self) -> f64 {
-        (1.0 - self.alpha) * self.k
-    }
-    fn elastic_stiffness(&self) -> f64 {
-        self.alpha * self.k
-    }
-    fn z_saturation(&self) -> f64 {
-        self.saturation()
-    }
-}
+crate::impl_smooth_hysteresis!(GeneralizedBoucWen);
 
 #[cfg(test)]
 mod tests {

@@ -65,6 +65,40 @@ pub trait Shape {
     }
 }
 
+/// The [`super::Hysteresis`] impl of a smooth law: a [`Shape`] with fields
+/// `k`, `alpha`, `b`; F = α k δ + (1 − α) k z + b δ̇ and ż = (A − |z|ⁿ ψ) δ̇.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! impl_smooth_hysteresis {
+    ($t:ty) => {
+        impl $crate::hysteresis::Hysteresis for $t {
+            #[inline]
+            fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+                $crate::hysteresis::hysteretic_force(self.k, self.alpha, self.b, delta, delta_dot, z)
+            }
+            #[inline]
+            fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+                $crate::hysteresis::smooth::z_rate(self, delta, delta_dot, z)
+            }
+            fn sweeper(&self, scale: f64) -> Box<dyn $crate::hysteresis::Sweeper + '_> {
+                Box::new($crate::hysteresis::smooth::SmoothSweeper::new(self, scale))
+            }
+            fn damping(&self) -> f64 {
+                self.b
+            }
+            fn hysteretic_stiffness(&self) -> f64 {
+                (1.0 - self.alpha) * self.k
+            }
+            fn elastic_stiffness(&self) -> f64 {
+                self.alpha * self.k
+            }
+            fn z_saturation(&self) -> f64 {
+                $crate::hysteresis::smooth::Shape::saturation(self)
+            }
+        }
+    };
+}
+
 /// ż = (A − |z|ⁿ ψ) δ̇ in m/s.
 #[inline]
 pub fn z_rate<S: Shape + ?Sized>(s: &S, delta: f64, delta_dot: f64, z: f64) -> f64 {
