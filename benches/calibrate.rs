@@ -34,5 +34,11 @@ fn bench_calibrate(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_calibrate);
+criterion_group! {
+    name = benches;
+    // criterion's HTML plots need a system font, which the crate's plotters
+    // features leave out; the numbers are printed on stdout
+    config = Criterion::default().without_plots();
+    targets = bench_calibrate
+}
 criterion_main!(benches);

@@ -34,5 +34,11 @@ fn bench_energy(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_energy);
+criterion_group! {
+    name = benches;
+    // criterion's HTML plots need a system font, which the crate's plotters
+    // features leave out; the numbers are printed on stdout
+    config = Criterion::default().without_plots();
+    targets = bench_energy
+}
 criterion_main!(benches);

@@ -24,3 +24,4 @@ pub mod calibrate;
 pub mod fit;
 pub mod io;
 pub mod plot;
+pub mod signal;

@@ -10,9 +10,7 @@
 
 use hysfit::hysteresis::energy::{energies, energy_per_cycle, paper_amplitudes, steady_cycle, steady_cycles};
 use hysfit::hysteresis::trace::{trace_loop, Start};
-use hysfit::hysteresis::{
-    Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear, WangWen,
-};
+use hysfit::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear, WangWen};
 use hysfit::ode::rk4_step;
 use proptest::prelude::*;
 use std::cell::Cell;
@@ -52,8 +50,9 @@ struct SineRun {
 /// Integrates y = [z, E] with ż = `z_rate`, Ė = F δ̇ along δ = X sin(ωt),
 /// z(0) = 0, by fixed-step RK4 with `steps` steps per cycle over `cycles`
 /// cycles, or fewer: it stops once two consecutive cycle energies agree to
-/// `stop_when_steady` relative (0: never). E is integrated by the same RK4 steps as z, so the quadrature of
-/// ∮ F δ̇ dt has the integrator's own order and uses the integrator's own z.
+/// `stop_when_steady` relative (0: never stop early). E is integrated by the
+/// same RK4 steps as z, so the quadrature of ∮ F δ̇ dt has the integrator's
+/// own order and uses the integrator's own z.
 ///
 /// `one_sided`: the zero crossings of δ fall on step boundaries (`steps` is
 /// even), and a stage evaluated exactly there (|δ| < 1e-9 X: no other stage
@@ -106,7 +105,7 @@ fn sine_rk4<H: Hysteresis + ?Sized>(
         run.cycle_energy.push(y[1] - e_start);
         e_start = y[1];
         if let [.., p, q] = run.cycle_energy[..] {
-            if (p - q).abs() <= stop_when_steady * q.abs() {
+            if stop_when_steady > 0.0 && (p - q).abs() <= stop_when_steady * q.abs() {
                 break;
             }
         }
@@ -163,11 +162,11 @@ fn linear_energy_is_pi_b_omega_x2() {
 #[test]
 fn bilinear_energy_is_parallelogram_area() {
     let sets = [
-        (150e3, 0.2, 2e-3),  // defaults; X = x_y = 2 mm is a paper amplitude
+        (150e3, 0.2, 2e-3), // defaults; X = x_y = 2 mm is a paper amplitude
         (1.0e6, 0.05, 0.7e-3),
         (2.5e4, 0.6, 5.3e-3),
-        (3.0e5, 0.0, 11e-3), // α = 0: elastic–perfectly plastic
-        (8.0e4, 1.0, 1e-3),  // α = 1: no hysteretic part, W ≡ 0
+        (3.0e5, 0.0, 11e-3),  // α = 0: elastic–perfectly plastic
+        (8.0e4, 1.0, 1e-3),   // α = 1: no hysteretic part, W ≡ 0
         (4.0e5, 0.35, 12e-3), // never yields at the paper amplitudes
     ];
     let xs = paper_amplitudes();
@@ -198,12 +197,12 @@ fn bilinear_energy_is_parallelogram_area() {
 /// Bouc–Wen parameter sets (n, β, γ) for the identities and their saturation.
 fn bw_sets() -> Vec<BoucWen> {
     [
-        (1.0, 300.0, 200.0),    // z_u = 2 mm
-        (1.0, 600.0, -100.0),   // γ < 0: ψ on unloading = −700
-        (2.0, 1.5e5, 1.0e5),    // z_u = 2 mm
-        (2.0, 4.0e4, 6.0e4),    // ψ_unload > 0, z_u = 3.16 mm
-        (0.5, 15.0, 7.36),      // z_u ≈ 2 mm
-        (0.5, 30.0, 2.0),       // z_u ≈ 0.98 mm
+        (1.0, 300.0, 200.0),  // z_u = 2 mm
+        (1.0, 600.0, -100.0), // γ < 0: ψ on unloading = −700
+        (2.0, 1.5e5, 1.0e5),  // z_u = 2 mm
+        (2.0, 4.0e4, 6.0e4),  // ψ_unload > 0, z_u = 3.16 mm
+        (0.5, 15.0, 7.36),    // z_u ≈ 2 mm
+        (0.5, 30.0, 2.0),     // z_u ≈ 0.98 mm
     ]
     .into_iter()
     .map(|(n, beta, gamma)| BoucWen { k: 150e3, alpha: 0.2, n, beta, gamma, a: 1.0, b: 0.0 })
@@ -213,10 +212,10 @@ fn bw_sets() -> Vec<BoucWen> {
 /// Wang–Wen parameter sets (n, β, γ, φ): β ≥ |φ|, γ + β ± 2φ > 0.
 fn ww_sets() -> Vec<WangWen> {
     [
-        (1.0, 300.0, 200.0, 100.0),   // ψ₁ = 700, ψ₃ = 300, z_u = 3.3 mm
-        (1.0, 400.0, -50.0, -150.0),  // ψ₁ = 50, ψ₃ = 650: very asymmetric
-        (2.0, 1.5e5, 1.0e5, -5.0e4),  // ψ₁ = 1.5e5, ψ₃ = 3.5e5
-        (0.5, 15.0, 7.0, 5.0),        // ψ₁ = 32, ψ₃ = 12
+        (1.0, 300.0, 200.0, 100.0),  // ψ₁ = 700, ψ₃ = 300, z_u = 3.3 mm
+        (1.0, 400.0, -50.0, -150.0), // ψ₁ = 50, ψ₃ = 650: very asymmetric
+        (2.0, 1.5e5, 1.0e5, -5.0e4), // ψ₁ = 1.5e5, ψ₃ = 3.5e5
+        (0.5, 15.0, 7.0, 5.0),       // ψ₁ = 32, ψ₃ = 12
     ]
     .into_iter()
     .map(|(n, beta, gamma, phi)| WangWen { k: 150e3, alpha: 0.2, n, beta, gamma, phi, a: 1.0, b: 0.0 })
@@ -251,6 +250,7 @@ fn assert_same_history<A: Hysteresis, B: Hysteresis>(a: &A, b: &B, what: &str, m
         }
         checked += 1;
         let rb = sine_rk4(b, x, 1.0, 3, 4000, false, 0.0);
+        assert_eq!(ra.force.len(), rb.force.len());
         assert_eq!(rb.off_phase_evals, 0, "{what} X {x}: gbw run left the six phases, reference did not");
         let fmax = ra.force.iter().fold(0.0f64, |m, f| m.max(f.abs()));
         let dmax = ra.force.iter().zip(&rb.force).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
@@ -354,24 +354,36 @@ fn gbw_identities_through_steady_cycle() {
 /// Lipschitz at z = 0). At X ≥ z_u the cycles are steady after 10 cycles to
 /// 1e-13; thin loops (X = 1 mm, z_u = 2 mm) need more (7e-7 after 10).
 /// The runs below use 48 000 steps per cycle at 0.5 Hz (dt = 41.7 µs) and
-/// 20 000 at 5 Hz (dt = 10 µs): different steps, so the two time-domain
-/// results are independent computations, not the same arithmetic scaled.
-fn check_rate_independence<H: Hysteresis + ?Sized>(h: &H, what: &str, xs: &[f64], tol: f64) {
+/// 20 000 at 5 Hz (dt = 10 µs), n = 0.5: 96 000 and 64 000. Different
+/// steps, so the two time-domain results are independent computations, not
+/// the same arithmetic scaled. Observed at these steps (relative to
+/// `energy_per_cycle`): bw n = 1 ≤ 1.3e-9, bw n = 2 ≤ 6.9e-9 (X = 1 mm, the
+/// same at both frequencies: the library's own error), ww ≤ 7.9e-10,
+/// gbw ≤ 4.8e-10, bw n = 0.5 ≤ 1.8e-8.
+const STEPS: [(f64, usize); 2] = [(0.5, 48_000), (5.0, 20_000)];
+const STEPS_FINE: [(f64, usize); 2] = [(0.5, 96_000), (5.0, 64_000)];
+
+fn check_rate_independence<H: Hysteresis + ?Sized>(h: &H, what: &str, xs: &[f64], tol: f64, runs: [(f64, usize); 2]) {
     for &x in xs {
         let lib = energy_per_cycle(h, x, 2.0 * PI).unwrap();
         let mut w = Vec::new();
-        for (f_hz, steps) in [(0.5, 48_000), (5.0, 20_000)] {
+        for (f_hz, steps) in runs {
             // until steady: the last two cycles agree to 1e-11 relative. The
             // round-off floor of the quadrature is ~3e-13 (measured), and a
             // transient decaying by a factor ρ per cycle hides at most
             // 1e-11/(1 − ρ) behind it, far below `tol` for any ρ < 0.999
-            // (thin loops, the slowest here, show ρ ≈ 0.3).
+            // (the slowest here, thin loops at X = 1 mm, take 19 and 35
+            // cycles, ρ ≈ 0.3 and 0.5).
             let r = sine_rk4(h, x, f_hz, 80, steps, true, 1e-11);
             let e = &r.cycle_energy;
             let (last, prev) = (e[e.len() - 1], e[e.len() - 2]);
             assert!(rel(prev, last) <= 1e-11, "{what} X {x} f {f_hz}: not steady after 80 cycles, {prev} vs {last}");
             // the δ-domain claim: `tol`
-            assert!(rel(last, lib) <= tol, "{what} X {x} f {f_hz}: time domain {last} vs energy_per_cycle {lib} (rel {:.2e})", rel(last, lib));
+            assert!(
+                rel(last, lib) <= tol,
+                "{what} X {x} f {f_hz}: time domain {last} vs energy_per_cycle {lib} (rel {:.2e})",
+                rel(last, lib)
+            );
             w.push(last);
         }
         // and the two frequencies with each other (same `tol`: each is within
@@ -387,11 +399,11 @@ fn bouc_wen_energy_is_rate_independent_and_matches_time_domain() {
     // check W against closed forms "to 1e-6 relative"); the table above shows
     // the RK4 reference is 100× better than that at these steps.
     let bw1 = BoucWen { n: 1.0, beta: 300.0, gamma: 200.0, ..Default::default() };
-    check_rate_independence(&bw1, "bw n=1", &[1e-3, 3e-3, 8e-3], 1e-6);
+    check_rate_independence(&bw1, "bw n=1", &[1e-3, 3e-3, 8e-3], 1e-6, STEPS);
     let bw1b = BoucWen { n: 1.0, beta: 700.0, gamma: -150.0, k: 1e6, alpha: 0.05, ..Default::default() };
-    check_rate_independence(&bw1b, "bw n=1 (γ<0)", &[2e-3, 12e-3], 1e-6);
+    check_rate_independence(&bw1b, "bw n=1 (γ<0)", &[2e-3, 12e-3], 1e-6, STEPS);
     let bw2 = BoucWen { n: 2.0, beta: 1.5e5, gamma: 1.0e5, ..Default::default() };
-    check_rate_independence(&bw2, "bw n=2", &[1e-3, 3e-3, 8e-3], 1e-6);
+    check_rate_independence(&bw2, "bw n=2", &[1e-3, 3e-3, 8e-3], 1e-6, STEPS);
 }
 
 #[test]
@@ -399,16 +411,16 @@ fn other_smooth_laws_energy_is_rate_independent_and_matches_time_domain() {
     // ww and gbw (one-sided δ = 0 crossings): the table gives ≤ 5e-9 at
     // these steps, so the same 1e-6 applies.
     let ww = WangWen { n: 1.0, beta: 300.0, gamma: 200.0, phi: 100.0, ..Default::default() };
-    check_rate_independence(&ww, "ww n=1", &[3e-3, 8e-3], 1e-6);
+    check_rate_independence(&ww, "ww n=1", &[3e-3, 8e-3], 1e-6, STEPS);
     let gbw = GeneralizedBoucWen::default();
-    check_rate_independence(&gbw, "gbw default", &[3e-3, 8e-3], 1e-6);
+    check_rate_independence(&gbw, "gbw default", &[3e-3, 8e-3], 1e-6, STEPS);
     let gbw2 = GeneralizedBoucWen { n: 2.0, c: 1000.0 / 3e-3, ..Default::default() };
-    check_rate_independence(&gbw2, "gbw n=2", &[3e-3, 8e-3], 1e-6);
+    check_rate_independence(&gbw2, "gbw n=2", &[3e-3, 8e-3], 1e-6, STEPS);
     // n = 0.5: the RK4 reference itself is only good to ~1.3e-7 at 16 000
-    // and 5e-8 at 32 000 steps per cycle (table), so 1e-6 still has a
-    // factor ≥ 5 of margin at 20 000 steps.
+    // and 5e-8 at 32 000 steps per cycle (table; 2.9e-7 was seen at 20 000),
+    // so it runs at 64 000–96 000 steps, where 1e-6 has a margin of ≥ 10.
     let bw05 = BoucWen { n: 0.5, beta: 15.0, gamma: 7.0, ..Default::default() };
-    check_rate_independence(&bw05, "bw n=0.5", &[3e-3, 8e-3], 1e-6);
+    check_rate_independence(&bw05, "bw n=0.5", &[3e-3, 8e-3], 1e-6, STEPS_FINE);
 }
 
 /// The viscous part: with b > 0, W(ω) = π b ω X² + (1 − α) k ∮ z dδ; the
@@ -419,7 +431,7 @@ fn viscous_part_of_a_nonlinear_law() {
     let e = BoucWen { n: 1.0, beta: 300.0, gamma: 200.0, b: 2000.0, ..Default::default() };
     e.validate().unwrap();
     let x = 4e-3;
-    for (f_hz, steps) in [(0.5, 48_000), (5.0, 20_000)] {
+    for (f_hz, steps) in STEPS {
         let lib = energy_per_cycle(&e, x, 2.0 * PI * f_hz).unwrap();
         let r = sine_rk4(&e, x, f_hz, 80, steps, true, 1e-11);
         let last = *r.cycle_energy.last().unwrap();
@@ -449,12 +461,15 @@ fn trace_loop_virgin_matches_time_domain() {
             let zr = r.z[j * every - 1];
             worst = worst.max((zt - zr).abs());
         }
-        // 1e-7 of z_sat: RK4 at 20 000 steps per cycle reproduces the steady
-        // energy to ≤ 1e-8 (table above), its z history to the same order;
-        // the bilinear ż jumps at yield (RK4 then first order per event, a
-        // few events per cycle at h·δ̇ ≤ 2π X/20 000 = 1.6e-6 m) and gets
-        // 1e-3 of x_y = 2 mm, i.e. 2e-6 m, from the same bound. Measured:
-        // see the failure message.
+        // Smooth laws, 1e-7 of z_sat: RK4 at 20 000 steps per cycle gets the
+        // steady energy to ≤ 1e-8 (table above) and its z history to the
+        // same order (measured max: bw n = 1 3.4e-9, n = 2 6.6e-10, ww
+        // 1.2e-8, gbw 9.8e-9 of z_sat).
+        // Bilinear, 1e-3 of x_y = 2 mm: ż jumps to 0 at yield, and in the
+        // step that reaches yield RK4 may stop short of x_y by at most one
+        // step's travel h·max|δ̇| = 2πX/20 000 = 1.6e-6 m = 7.9e-4 x_y; the
+        // elastic stretches (ż = δ̇) carry that shift unchanged and the next
+        // yield resets it, so it never accumulates (measured 3.1e-4 x_y).
         let tol = if matches!(e, Element::Bilinear(_)) { 1e-3 } else { 1e-7 } * zsat;
         assert!(worst <= tol, "{:?}: max |z_trace − z_rk4| = {worst:e} (tol {tol:e})", e.kind());
     }
@@ -479,12 +494,7 @@ fn arb_law() -> impl Strategy<Value = Element> {
         let s = a / zu.powf(n);
         Element::Ww(WangWen { k, alpha, n, beta: rb * s, gamma: (1.0 - rb) * s, phi: 0.5 * u * s, a, b: 0.0 })
     });
-    let gbw = (
-        common,
-        any::<bool>(),
-        prop::array::uniform4(0.05f64..1.0),
-        prop::array::uniform2(-1.0f64..1.0),
-    )
+    let gbw = (common, any::<bool>(), prop::array::uniform4(0.05f64..1.0), prop::array::uniform2(-1.0f64..1.0))
         .prop_map(|((k, alpha, n, zu, a), default_shape, load, unload)| {
             let beta_vec = if default_shape {
                 hysfit::hysteresis::generalized::DEFAULT_BETA_VEC
@@ -521,11 +531,13 @@ fn config(cases: u32) -> ProptestConfig {
 /// z_sat; the sweeps integrate to relative tolerance 1e-10 (SWEEP_RTOL), and
 /// a master curve that overshoots saturation by its local error is frozen
 /// there (smooth.rs `extend`), so 10× the sweep tolerance bounds what is
-/// numerical. RK4 (time domain) approaches a stable saturation value
-/// monotonically for h·|∂ż/∂z| below its stability limit (its stability
-/// polynomial 1 − x + x²/2 − x³/6 + x⁴/24 is positive for every real x, and
-/// the steps used keep h|δ̇|·nψ z_sat^(n−1) ≤ 0.015), so it gets the same
-/// slack.
+/// numerical. RK4 (time domain) does not overshoot a stable equilibrium at
+/// small h·|∂ż/∂z| (for linear decay its amplification 1 − x + x²/2 − x³/6
+/// + x⁴/24 is positive for every x > 0; here h|δ̇|·nψ z_sat^(n−1) ≤ n/400
+/// at saturation), so it gets the same slack. Observed (96 draws each):
+/// max |z|/z_sat − 1 = −7.6e-12 over the sweeps and −4.4e-14 over 4.5
+/// million RK4 steps, never positive, with thousands of states within 1e-9
+/// of z_sat, so the bound is tight and the check not vacuous.
 const ZSAT_SLACK: f64 = 1e-9;
 
 proptest! {
@@ -555,8 +567,9 @@ proptest! {
                 prev = dj;
                 prop_assert!(zz.is_finite() && zz.abs() <= bound, "|z| = {} > z_sat = {} at δ = {}", zz.abs(), zsat, dj);
             }
-            // the flow property z(a→c) = z(b→c ∘ a→b): both are the same
-            // integral computed with tolerance 1e-10·z_sat, so 1e-8·z_sat
+            // the flow property z(a→c) = z(b→c ∘ a→b): the same integral
+            // computed once and in three sweeps, each to 1e-10 relative
+            // (SWEEP_RTOL), so 1e-8·z_sat is 25× the sum of their errors
             prop_assert!((whole - zz).abs() <= 1e-8 * zsat, "whole leg {} vs three pieces {}", whole, zz);
             d = p;
             z = zz;
@@ -564,10 +577,10 @@ proptest! {
     }
 
     /// The same kind of history in time: δ piecewise linear in t (1 s per
-    /// leg), ż = `z_rate` by RK4. Each leg is split at δ = 0 and stepped with
-    /// one-sided signs there (as in `sine_rk4`), with steps of at most
-    /// min(z_sat, 1 mm)/400 in δ. |z| ≤ z_sat at every step, and z at each turning
-    /// point agrees with the sweep result.
+    /// leg), ż = `z_rate` by RK4. Each leg is split at δ = 0 and stepped
+    /// with one-sided signs there (as in `sine_rk4`), with steps of at most
+    /// min(z_sat, 1 mm)/400 in δ. |z| ≤ z_sat at every step, and z at each
+    /// turning point agrees with the sweep result.
     #[test]
     fn time_domain_stays_within_saturation(
         e in arb_law(),
@@ -694,12 +707,10 @@ fn bw1_exact_loop(e: &BoucWen, x: f64) -> (f64, f64) {
     for _ in 0..100_000 {
         let (z_bot, i_down) = bw1_exact_sweep(e, x, -x, z_top);
         let (z_new, i_up) = bw1_exact_sweep(e, -x, x, z_bot);
-        // converged to round-off (the map contracts; 1e-15 of X is a few ulps)
+        // converged to round-off (the map contracts; 1e-15 of X is a few
+        // ulps of z): this cycle closes, its ∮ z dδ is the steady one
         if (z_new - z_top).abs() <= 1e-15 * x {
-            let _ = (i_down, i_up);
-            let (z_bot, i_down) = bw1_exact_sweep(e, x, -x, z_new);
-            let (_, i_up) = bw1_exact_sweep(e, -x, x, z_bot);
-            return (z_new, i_down + i_up);
+            return (z_top, i_down + i_up);
         }
         z_top = z_new;
     }
@@ -762,4 +773,3 @@ fn bw1_steady_loops_match_closed_form_at_paper_amplitudes() {
     }
     println!("bw n=1 closed form: worst relative deviation of steady_cycles {worst:.2e}");
 }
-

@@ -17,12 +17,12 @@
 //!
 //! **Accuracy.** Sweeps of the piecewise-linear bilinear law are exact. The
 //! smooth laws are integrated with adaptive Dormand–Prince 5(4) at relative
-//! tolerance 1e-11 with every switch of ψ (δ = 0, z = 0) located, and the
+//! tolerance 1e-10 with every switch of ψ (δ = 0, z = 0) located, and the
 //! fixed point is converged to |P(z) − z| ≤ 1e-9·X. The tests check W
 //! against closed forms to 1e-6 relative: the bilinear formula
 //! 4(1 − α) k x_y (X − x_y), and Bouc–Wen with n = 1, whose branches are
 //! exponentials in δ (`tests` below), plus an independent time-domain RK4
-//! integration of ż for n ≠ 1. Observed agreement is 1e-9 or better.
+//! integration of ż for n ≠ 1 (tests/oracles.rs). Observed agreement is 1e-8 or better.
 
 use super::{Hysteresis, Sweeper};
 use crate::error::{Error, Result};

@@ -74,7 +74,7 @@ pub trait Hysteresis {
     fn z_rate(&self, delta: f64, delta_dot: f64, z: f64) -> f64;
     /// A [`Sweeper`] for this law; `scale` (m) is the largest path length of
     /// interest (it sets absolute tolerances). Exact for piecewise-linear
-    /// laws; smooth laws are integrated to a relative tolerance of 1e-11.
+    /// laws; smooth laws are integrated to a relative tolerance of 1e-10 ([`smooth::SWEEP_RTOL`]).
     fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_>;
     /// Advance z along one monotone path `d0 → d1` from `z0` (a fresh
     /// [`Sweeper`]; use [`Hysteresis::sweeper`] for many paths).

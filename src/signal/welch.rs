@@ -1,0 +1,136 @@
+//! Welch's averaged periodogram with MATLAB `pwelch`'s defaults:
+//!
+//! * the signal is cut into 8 segments with 50 % overlap: segment length
+//!   L = ⌊N / 4.5⌋, overlap ⌊L/2⌋, K = ⌊(N − overlap)/(L − overlap)⌋
+//!   segments (trailing samples unused);
+//! * symmetric Hamming window w[j] = 0.54 − 0.46 cos(2πj/(L − 1));
+//! * nfft = max(256, 2^⌈log₂ L⌉), zero padding;
+//! * no detrending; one-sided PSD in unit²/Hz:
+//!   P(f_k) = c_k Σ_segments |X_k|² / (K f_s Σ w²), c_k = 2 except at DC and
+//!   Nyquist (c = 1), f_k = k f_s / nfft, k = 0 … nfft/2.
+//!
+//! Reference: P. D. Welch, IEEE Trans. Audio Electroacoust. 15 (1967)
+//! 70–73; MathWorks, `pwelch` documentation (defaults).
+
+use crate::error::{Error, Result};
+use realfft::RealFftPlanner;
+
+/// A one-sided power spectral density.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Psd {
+    /// Frequencies (Hz).
+    pub freq: Vec<f64>,
+    /// Density (unit²/Hz).
+    pub density: Vec<f64>,
+}
+
+/// Segmenting of a signal of length `n` as pwelch does by default:
+/// (segment length, overlap, number of segments, nfft).
+pub fn pwelch_layout(n: usize) -> (usize, usize, usize, usize) {
+    let l = (n as f64 / 4.5).floor() as usize;
+    let overlap = l / 2;
+    let k = if l > overlap { (n - overlap) / (l - overlap) } else { 0 };
+    let nfft = l.next_power_of_two().max(256);
+    (l, overlap, k, nfft)
+}
+
+/// Welch PSD of `x` sampled at `fs` (Hz) with MATLAB pwelch's defaults.
+pub fn welch(x: &[f64], fs: f64) -> Result<Psd> {
+    let (l, overlap, k, nfft) = pwelch_layout(x.len());
+    welch_with(x, fs, l, overlap, nfft).map(|p| {
+        debug_assert!(k >= 1);
+        p
+    })
+}
+
+/// Welch PSD with an explicit segment length, overlap and nfft (Hamming window).
+pub fn welch_with(x: &[f64], fs: f64, seg: usize, overlap: usize, nfft: usize) -> Result<Psd> {
+    if seg < 2 || overlap >= seg || nfft < seg || x.len() < seg {
+        return Err(Error::Input(format!(
+            "Welch PSD: {} samples, segment {seg}, overlap {overlap}, nfft {nfft}: need at least one segment of >= 2 samples",
+            x.len()
+        )));
+    }
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(Error::param("sample rate", fs, "must be finite and > 0"));
+    }
+    let w: Vec<f64> = (0..seg)
+        .map(|j| 0.54 - 0.46 * (2.0 * std::f64::consts::PI * j as f64 / (seg - 1) as f64).cos())
+        .collect();
+    let u: f64 = w.iter().map(|v| v * v).sum();
+    let step = seg - overlap;
+    let count = (x.len() - overlap) / step;
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(nfft);
+    let mut input = fft.make_input_vec();
+    let mut spec = fft.make_output_vec();
+    let mut acc = vec![0.0; nfft / 2 + 1];
+    for s in 0..count {
+        let seg_x = &x[s * step..s * step + seg];
+        for (i, v) in input.iter_mut().enumerate() {
+            *v = if i < seg { seg_x[i] * w[i] } else { 0.0 };
+        }
+        fft.process(&mut input, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+        for (a, c) in acc.iter_mut().zip(&spec) {
+            *a += c.norm_sqr();
+        }
+    }
+    let scale = 1.0 / (count as f64 * fs * u);
+    let last = acc.len() - 1;
+    let density: Vec<f64> = acc
+        .iter()
+        .enumerate()
+        .map(|(i, a)| a * scale * if i == 0 || (i == last && nfft % 2 == 0) { 1.0 } else { 2.0 })
+        .collect();
+    let freq = (0..acc.len()).map(|i| i as f64 * fs / nfft as f64).collect();
+    Ok(Psd { freq, density })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn layout_matches_pwelch_defaults() {
+        // N = 1000: L = 222, overlap 111, 8 segments, nfft 256
+        assert_eq!(pwelch_layout(1000), (222, 111, 8, 256));
+        // N = 360001 (one hour at 100 Hz): L = 80000, nfft 131072
+        let (l, o, k, nfft) = pwelch_layout(360_001);
+        assert_eq!((l, o, k, nfft), (80000, 40000, 8, 131072));
+    }
+
+    #[test]
+    fn parseval_for_white_noise() {
+        // The integral of a one-sided PSD equals the variance (Parseval).
+        // For unit-variance white noise the Welch estimate has relative
+        // error ~ 1/sqrt(8 segments · bins) on the integral: far below 2 %.
+        let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+        let x: Vec<f64> = (0..200_000).map(|_| rng.random::<f64>() * 12f64.sqrt() - 3f64.sqrt()).collect();
+        let fs = 50.0;
+        let p = welch(&x, fs).unwrap();
+        let df = p.freq[1] - p.freq[0];
+        let total: f64 = p.density.iter().sum::<f64>() * df;
+        assert!((total - 1.0).abs() < 0.02, "integral {total}");
+        // flat at 2σ²/fs per Hz (one-sided). One bin scatters by
+        // sqrt(2/16) ≈ 35 % (χ² with 2·8 degrees of freedom), so check the
+        // mean over the middle half of the band: scatter ≈ 35 %/sqrt(16000)
+        let n = p.density.len();
+        let mid = p.density[n / 4..3 * n / 4].iter().sum::<f64>() / (n / 2) as f64;
+        assert!((mid - 2.0 / fs).abs() < 0.02 * 2.0 / fs, "{mid}");
+    }
+
+    #[test]
+    fn sine_peak_at_its_frequency_with_its_power() {
+        let fs = 100.0;
+        let f0 = 3.125; // on a bin of nfft = 4096? no: check by peak location
+        let x: Vec<f64> = (0..20_000).map(|i| 2.0 * (2.0 * std::f64::consts::PI * f0 * i as f64 / fs).sin()).collect();
+        let p = welch(&x, fs).unwrap();
+        let (imax, _) = p.density.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
+        let df = p.freq[1] - p.freq[0];
+        assert!((p.freq[imax] - f0).abs() <= df, "peak at {}", p.freq[imax]);
+        // power of the sine, A²/2 = 2, is the integral around the peak
+        let power: f64 = p.density.iter().sum::<f64>() * df;
+        assert!((power - 2.0).abs() < 0.02 * 2.0, "power {power}");
+    }
+}
