@@ -156,6 +156,160 @@ pub fn rk4_step<const N: usize, F: Rhs<N>>(f: &mut F, t: f64, y: &[f64; N], h: f
     comb(y, h, &[(1.0 / 6.0, &k1), (1.0 / 3.0, &k2), (1.0 / 3.0, &k3), (1.0 / 6.0, &k4)])
 }
 
+/// A system with switching regimes: the right-hand side is smooth while
+/// every guard is positive; a guard crossing zero is an event, located on
+/// the dense output and handled by [`Switched::switch`] before integration
+/// goes on. This is how discontinuities (a bilinear yield, a sign change of
+/// δ in the generalised Bouc–Wen law) are stepped over exactly instead of
+/// being left to the error control, which would reject step after step.
+pub trait Switched<const N: usize>: Rhs<N> {
+    /// Number of guard functions.
+    fn guard_count(&self) -> usize;
+    /// Guard values at (t, y); positive while the current regimes hold.
+    fn guards(&mut self, t: f64, y: &[f64; N], out: &mut [f64]);
+    /// Guard `which` reached zero at (t, y): change regime, possibly snap y.
+    fn switch(&mut self, t: f64, y: &mut [f64; N], which: usize);
+}
+
+/// Settings of the adaptive Dormand–Prince driver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dp5Options<const N: usize> {
+    /// Relative tolerance (–).
+    pub rtol: f64,
+    /// Absolute tolerance per component (units of each state).
+    pub atol: [f64; N],
+    /// Largest step (s).
+    pub h_max: f64,
+    /// Most steps (accepted + rejected) before giving up.
+    pub max_steps: u64,
+}
+
+/// Counters of an integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Dp5Stats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: u64,
+    /// Events handled.
+    pub events: u64,
+}
+
+/// Integrate from (t0, y0) to t1 with adaptive DOPRI5, locating guard
+/// crossings, and call `observe(t, y)` at every time of `out_times`
+/// (increasing, within [t0, t1]) from the dense output. Returns the state at
+/// t1 and the counters, or an error message when the step size collapses or
+/// `max_steps` is exceeded.
+pub fn dp5_integrate<const N: usize, S: Switched<N>>(
+    sys: &mut S,
+    t0: f64,
+    y0: [f64; N],
+    t1: f64,
+    opts: &Dp5Options<N>,
+    out_times: &mut dyn Iterator<Item = f64>,
+    observe: &mut dyn FnMut(f64, &[f64; N]),
+) -> Result<([f64; N], Dp5Stats), String> {
+    let mut st = Dp5Stats::default();
+    let ng = sys.guard_count();
+    let mut g0 = vec![0.0; ng];
+    let mut g1 = vec![0.0; ng];
+    let mut t = t0;
+    let mut y = y0;
+    let mut k1 = [0.0; N];
+    sys.eval(t, &y, &mut k1);
+    st.rhs_evaluations += 1;
+    sys.guards(t, &y, &mut g0);
+    let mut next_out = out_times.next();
+    while let Some(to) = next_out {
+        if to > t0 {
+            break;
+        }
+        observe(to, &y);
+        next_out = out_times.next();
+    }
+    let mut h = (opts.h_max).min((t1 - t0).abs()).min(1e-3);
+    let tiny = 1e-14 * (1.0 + t1.abs());
+    while t < t1 {
+        if st.accepted + st.rejected >= opts.max_steps {
+            return Err(format!("more than {} steps at t = {t:.6} s", opts.max_steps));
+        }
+        let hh = h.min(t1 - t).min(opts.h_max);
+        let step = {
+            let mut counted = |tt: f64, yy: &[f64; N], dy: &mut [f64; N]| sys.eval(tt, yy, dy);
+            dp5_step(&mut counted, t, &y, &k1, hh, opts.rtol, &opts.atol)
+        };
+        st.rhs_evaluations += 6;
+        if !(step.err <= 1.0) {
+            st.rejected += 1;
+            h = dp5_new_step(hh, if step.err.is_finite() { step.err } else { 1e10 });
+            if h < tiny {
+                return Err(format!("step size underflow at t = {t:.6} s"));
+            }
+            continue;
+        }
+        // events: the earliest guard crossing inside the step
+        sys.guards(t + hh, &step.y, &mut g1);
+        let mut first: Option<(usize, f64)> = None;
+        for i in 0..ng {
+            if g0[i] >= 0.0 && g1[i] < 0.0 {
+                // bisection on the dense output for this guard
+                let (mut lo, mut hi) = (0.0f64, 1.0f64);
+                let mut g = vec![0.0; ng];
+                for _ in 0..50 {
+                    let mid = 0.5 * (lo + hi);
+                    let ym = dp5_dense(&y, &step, hh, mid);
+                    sys.guards(t + mid * hh, &ym, &mut g);
+                    if g[i] >= 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if (hi - lo) * hh < 1e-13 * (1.0 + t.abs()) {
+                        break;
+                    }
+                }
+                if first.is_none_or(|(_, th)| hi < th) {
+                    first = Some((i, hi));
+                }
+            }
+        }
+        let (t_new, mut y_new, event) = match first {
+            Some((i, th)) => (t + th * hh, dp5_dense(&y, &step, hh, th), Some(i)),
+            None => (t + hh, step.y, None),
+        };
+        // outputs inside the accepted (possibly truncated) step
+        while let Some(to) = next_out {
+            if to > t_new + tiny {
+                break;
+            }
+            let th = ((to - t) / hh).clamp(0.0, 1.0);
+            observe(to, &dp5_dense(&y, &step, hh, th));
+            next_out = out_times.next();
+        }
+        st.accepted += 1;
+        match event {
+            Some(i) => {
+                st.events += 1;
+                sys.switch(t_new, &mut y_new, i);
+                sys.eval(t_new, &y_new, &mut k1);
+                st.rhs_evaluations += 1;
+                // keep the step size: the regime change is not a reason to shrink it
+                h = hh.max(tiny * 10.0);
+            }
+            None => {
+                k1 = step.k[6];
+                h = dp5_new_step(hh, step.err);
+            }
+        }
+        t = t_new;
+        y = y_new;
+        sys.guards(t, &y, &mut g0);
+    }
+    Ok((y, st))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,5 +368,50 @@ mod tests {
         };
         let ratio = run(10) / run(20);
         assert!(ratio > 13.0 && ratio < 19.0, "ratio {ratio}");
+    }
+}
+
+#[cfg(test)]
+mod driver_tests {
+    use super::*;
+
+    /// A bouncing ball, y'' = −9.81 with a perfectly elastic floor: the
+    /// event (y = 0) flips the velocity. Exact: period 2·sqrt(2h/g).
+    struct Ball;
+    impl Rhs<2> for Ball {
+        fn eval(&mut self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
+            dy[0] = y[1];
+            dy[1] = -9.81;
+        }
+    }
+    impl Switched<2> for Ball {
+        fn guard_count(&self) -> usize {
+            1
+        }
+        fn guards(&mut self, _t: f64, y: &[f64; 2], out: &mut [f64]) {
+            out[0] = y[0];
+        }
+        fn switch(&mut self, _t: f64, y: &mut [f64; 2], _which: usize) {
+            y[0] = 0.0;
+            y[1] = y[1].abs();
+        }
+    }
+
+    #[test]
+    fn bouncing_ball_keeps_its_height_and_period() {
+        let opts = Dp5Options { rtol: 1e-10, atol: [1e-12; 2], h_max: 0.1, max_steps: 100_000 };
+        let period = 2.0 * (2.0f64 / 9.81).sqrt();
+        let mut heights = Vec::new();
+        let times: Vec<f64> = (0..=10).map(|i| i as f64 * period + 0.5 * period).collect();
+        let (_, st) = dp5_integrate(&mut Ball, 0.0, [1.0, 0.0], 10.75 * period, &opts, &mut times.into_iter(), &mut |_, y| {
+            heights.push(y[0])
+        })
+        .unwrap();
+        // at half periods the ball is at its apex... except it starts at the
+        // apex, so at (i + 1/2) periods it is on the floor, height 0
+        for h in &heights {
+            assert!(h.abs() < 1e-8, "{heights:?}");
+        }
+        assert_eq!(st.events, 11);
     }
 }
