@@ -20,7 +20,7 @@
 use crate::error::{Error, Result};
 use crate::fit::{self, BoxProblem, FitOptions};
 use crate::hysteresis::energy::{cycle_energy, steady_cycles};
-use crate::hysteresis::{Element, ElementSpec, Linear, ModelKind};
+use crate::hysteresis::{Element, ElementSpec, Hysteresis, Linear, ModelKind};
 use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
@@ -151,6 +151,11 @@ pub struct Calibration {
     pub free: Vec<ParamBound>,
     /// What is matched.
     pub objective: Objective,
+    /// Smallest admissible saturation value of z on any loading branch (m):
+    /// parameter sets whose z saturates below it are refused (penalty). A
+    /// loop that saturates within nanometres is a stiff switch, not a
+    /// suspension element, and no explicit time integrator can ride it.
+    pub min_saturation_m: f64,
 }
 
 /// How well an element matches the reference.
@@ -259,7 +264,14 @@ impl BoxProblem for Calibration {
         self.free.len()
     }
     fn cost(&self, u: &[f64]) -> f64 {
-        match self.element_at(u).and_then(|e| self.assess(&e)) {
+        let admissible = |e: Element| {
+            if e.z_saturation_min() < self.min_saturation_m {
+                Err(Error::param("z_saturation", e.z_saturation_min(), "below min_saturation_m"))
+            } else {
+                Ok(e)
+            }
+        };
+        match self.element_at(u).and_then(admissible).and_then(|e| self.assess(&e)) {
             Ok(a) if a.cost.is_finite() => a.cost,
             _ => PENALTY,
         }

@@ -25,3 +25,5 @@ pub mod fit;
 pub mod io;
 pub mod plot;
 pub mod signal;
+pub mod track;
+pub mod vehicle;

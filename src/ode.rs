@@ -200,7 +200,8 @@ pub struct Dp5Stats {
 /// Integrate from (t0, y0) to t1 with adaptive DOPRI5, locating guard
 /// crossings, and call `observe(t, y)` at every time of `out_times`
 /// (increasing, within [t0, t1]) from the dense output. Returns the state at
-/// t1 and the counters, or an error message when the step size collapses or
+/// t1 and the counters (`observe` gets the system too, for derived
+/// outputs in its current regimes), or an error message when the step size collapses or
 /// `max_steps` is exceeded.
 pub fn dp5_integrate<const N: usize, S: Switched<N>>(
     sys: &mut S,
@@ -209,7 +210,7 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
     t1: f64,
     opts: &Dp5Options<N>,
     out_times: &mut dyn Iterator<Item = f64>,
-    observe: &mut dyn FnMut(f64, &[f64; N]),
+    observe: &mut dyn FnMut(&mut S, f64, &[f64; N]),
 ) -> Result<([f64; N], Dp5Stats), String> {
     let mut st = Dp5Stats::default();
     let ng = sys.guard_count();
@@ -226,11 +227,16 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
         if to > t0 {
             break;
         }
-        observe(to, &y);
+        observe(sys, to, &y);
         next_out = out_times.next();
     }
     let mut h = (opts.h_max).min((t1 - t0).abs()).min(1e-3);
     let tiny = 1e-14 * (1.0 + t1.abs());
+    // PI step-size control (Hairer & Wanner's DOPRI5: β = 0.04) and no
+    // growth right after a rejection: fewer rejections where the forcing
+    // has kinks (a C¹ track interpolant has them at every node)
+    let mut err_old: f64 = 1e-4;
+    let mut last_rejected = false;
     while t < t1 {
         if st.accepted + st.rejected >= opts.max_steps {
             return Err(format!("more than {} steps at t = {t:.6} s", opts.max_steps));
@@ -243,6 +249,7 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
         st.rhs_evaluations += 6;
         if !(step.err <= 1.0) {
             st.rejected += 1;
+            last_rejected = true;
             h = dp5_new_step(hh, if step.err.is_finite() { step.err } else { 1e10 });
             if h < tiny {
                 return Err(format!("step size underflow at t = {t:.6} s"));
@@ -285,7 +292,7 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
                 break;
             }
             let th = ((to - t) / hh).clamp(0.0, 1.0);
-            observe(to, &dp5_dense(&y, &step, hh, th));
+            observe(sys, to, &dp5_dense(&y, &step, hh, th));
             next_out = out_times.next();
         }
         st.accepted += 1;
@@ -300,11 +307,16 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
             }
             None => {
                 k1 = step.k[6];
-                h = dp5_new_step(hh, step.err);
+                let err = step.err.max(1e-10);
+                let mut fac = 0.9 * err.powf(-0.17) * err_old.powf(0.04);
+                fac = fac.clamp(0.2, if last_rejected { 1.0 } else { 10.0 });
+                err_old = err;
+                h = hh * fac;
             }
         }
         t = t_new;
         y = y_new;
+        last_rejected = false;
         sys.guards(t, &y, &mut g0);
     }
     Ok((y, st))
@@ -403,7 +415,7 @@ mod driver_tests {
         let period = 2.0 * (2.0f64 / 9.81).sqrt();
         let mut heights = Vec::new();
         let times: Vec<f64> = (0..=10).map(|i| i as f64 * period + 0.5 * period).collect();
-        let (_, st) = dp5_integrate(&mut Ball, 0.0, [1.0, 0.0], 10.75 * period, &opts, &mut times.into_iter(), &mut |_, y| {
+        let (_, st) = dp5_integrate(&mut Ball, 0.0, [1.0, 0.0], 10.75 * period, &opts, &mut times.into_iter(), &mut |_, _, y| {
             heights.push(y[0])
         })
         .unwrap();

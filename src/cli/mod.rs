@@ -8,6 +8,7 @@
 
 mod calibrate;
 mod loop_cmd;
+mod simulate;
 mod units;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +30,10 @@ enum Command {
     Calibrate(calibrate::Args),
     /// Trace the steady hysteresis loop (δ, F) of one element at one amplitude.
     Loop(loop_cmd::Args),
+    /// Ride the 7-DOF vehicle over a random ORE B176 track at varying speed:
+    /// time series, statistics (paper Tables 1–3), Welch PSDs and dominant
+    /// frequencies (Table 4), for one law or all five.
+    Simulate(simulate::Args),
 }
 
 /// Exit code of an error: 2 for bad input, 1 otherwise.
@@ -88,6 +93,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Loop(a) => loop_cmd::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(Outcome::Converged) => ExitCode::SUCCESS,

@@ -78,6 +78,45 @@ impl Hysteresis for Bilinear {
     fn z_saturation(&self) -> f64 {
         self.x_y
     }
+    /// 0 elastic, +1 yielding upwards (z = x_y, δ̇ > 0), −1 downwards.
+    fn regime(&self, _delta: f64, delta_dot: f64, z: f64) -> i8 {
+        let edge = self.x_y * (1.0 - 1e-12);
+        if z >= edge && delta_dot > 0.0 {
+            1
+        } else if z <= -edge && delta_dot < 0.0 {
+            -1
+        } else {
+            0
+        }
+    }
+    #[inline]
+    fn z_rate_in(&self, regime: i8, _delta: f64, delta_dot: f64, _z: f64) -> f64 {
+        if regime == 0 {
+            delta_dot
+        } else {
+            0.0
+        }
+    }
+    #[inline]
+    fn guard(&self, regime: i8, _delta: f64, delta_dot: f64, z: f64) -> f64 {
+        match regime {
+            0 => self.x_y - z.abs(),
+            1 => delta_dot,
+            _ => -delta_dot,
+        }
+    }
+    fn switch(&self, regime: i8, _delta: f64, delta_dot: f64, z: f64) -> (i8, f64) {
+        if regime == 0 {
+            let zc = z.clamp(-self.x_y, self.x_y);
+            if zc * delta_dot > 0.0 {
+                (if zc > 0.0 { 1 } else { -1 }, zc)
+            } else {
+                (0, zc)
+            }
+        } else {
+            (0, z)
+        }
+    }
 }
 
 impl Sweeper for Bilinear {

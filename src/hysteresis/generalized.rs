@@ -142,6 +142,9 @@ impl Shape for GeneralizedBoucWen {
     fn a(&self) -> f64 {
         self.a
     }
+    fn depends_on_delta_sign(&self) -> bool {
+        self.beta_vec[1] != 0.0 || self.beta_vec[2] != 0.0 || self.beta_vec[3] != 0.0
+    }
     fn n(&self) -> f64 {
         self.n
     }

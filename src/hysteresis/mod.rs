@@ -93,6 +93,46 @@ pub trait Hysteresis {
     fn has_state(&self) -> bool {
         true
     }
+    /// The smallest |z| at which z saturates on some loading branch (m);
+    /// [`Hysteresis::z_saturation`] for laws with one value.
+    fn z_saturation_min(&self) -> f64 {
+        self.z_saturation()
+    }
+
+    // Regimes for time-domain integration. Where ż is discontinuous (a
+    // bilinear yield, the sgn(δ) terms of gbw), a simulation freezes the
+    // regime during a step, watches `guard` (positive while the regime
+    // holds), and calls `switch` at the located crossing. Laws whose ż is
+    // continuous keep the defaults: one regime, never a switch.
+
+    /// The regime at (δ, δ̇, z).
+    fn regime(&self, _delta: f64, _delta_dot: f64, _z: f64) -> i8 {
+        0
+    }
+    /// ż in a frozen regime (m/s).
+    #[inline]
+    fn z_rate_in(&self, _regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        self.z_rate(delta, delta_dot, z)
+    }
+    /// Positive while `regime` holds.
+    #[inline]
+    fn guard(&self, _regime: i8, _delta: f64, _delta_dot: f64, _z: f64) -> f64 {
+        1.0
+    }
+    /// The regime after its guard reached zero, and z snapped onto the switch.
+    fn switch(&self, regime: i8, _delta: f64, _delta_dot: f64, z: f64) -> (i8, f64) {
+        (regime, z)
+    }
+    /// Energy stored at (δ, z): ½ α k δ² + ½ (1 − α) k z² (J); with
+    /// [`Hysteresis::dissipation_rate`] it closes the energy balance
+    /// F δ̇ = d(stored)/dt + dissipation.
+    fn stored_energy(&self, delta: f64, z: f64) -> f64 {
+        0.5 * self.elastic_stiffness() * delta * delta + 0.5 * self.hysteretic_stiffness() * z * z
+    }
+    /// Power dissipated, b δ̇² + (1 − α) k z (δ̇ − ż) (W).
+    fn dissipation_rate(&self, delta_dot: f64, z: f64, z_dot: f64) -> f64 {
+        self.damping() * delta_dot * delta_dot + self.hysteretic_stiffness() * z * (delta_dot - z_dot)
+    }
 }
 
 /// The common force law of the nonlinear elements, F = αkδ + (1−α)kz + bδ̇.
@@ -249,8 +289,26 @@ impl Hysteresis for Element {
     fn z_saturation(&self) -> f64 {
         dispatch!(self, e => e.z_saturation())
     }
+    fn z_saturation_min(&self) -> f64 {
+        dispatch!(self, e => e.z_saturation_min())
+    }
     fn has_state(&self) -> bool {
         dispatch!(self, e => e.has_state())
+    }
+    #[inline]
+    fn regime(&self, delta: f64, delta_dot: f64, z: f64) -> i8 {
+        dispatch!(self, e => e.regime(delta, delta_dot, z))
+    }
+    #[inline]
+    fn z_rate_in(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        dispatch!(self, e => e.z_rate_in(regime, delta, delta_dot, z))
+    }
+    #[inline]
+    fn guard(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        dispatch!(self, e => e.guard(regime, delta, delta_dot, z))
+    }
+    fn switch(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> (i8, f64) {
+        dispatch!(self, e => e.switch(regime, delta, delta_dot, z))
     }
 }
 

@@ -48,6 +48,42 @@ pub trait Shape {
     /// ψ for the signs of δ, δ̇ and z (each −1, 0 or +1); unit m⁻ⁿ.
     fn psi(&self, s_delta: f64, s_dir: f64, s_z: f64) -> f64;
 
+    /// Whether ψ depends on sgn(δ) (only the generalised law's does).
+    fn depends_on_delta_sign(&self) -> bool {
+        false
+    }
+
+    /// The time-domain regime: sgn δ (frozen during a step) for a shape that
+    /// depends on it, else 0 (no switching needed: ż is continuous).
+    fn delta_regime(&self, delta: f64, delta_dot: f64) -> i8 {
+        if !self.depends_on_delta_sign() {
+            return 0;
+        }
+        let s = if delta != 0.0 { delta } else { delta_dot };
+        if s >= 0.0 {
+            1
+        } else {
+            -1
+        }
+    }
+
+    /// The smallest saturation value over the loading phases (m):
+    /// (A / ψ_max)^(1/n). A law whose z saturates within nanometres on one
+    /// side is a stiff switch in time, not a spring.
+    fn saturation_min(&self) -> f64 {
+        let mut psi_max: f64 = 0.0;
+        for sd in [-1.0, 1.0] {
+            for dir in [-1.0, 1.0] {
+                psi_max = psi_max.max(self.psi(sd, dir, dir));
+            }
+        }
+        if psi_max > 0.0 {
+            (self.a() / psi_max).powf(1.0 / self.n())
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Saturation bound of |z| (m): (A / ψ_min)^(1/n) over the loading
     /// phases (δ̇ z > 0); ∞ if some loading ψ ≤ 0 (inadmissible).
     fn saturation(&self) -> f64 {
@@ -95,8 +131,36 @@ macro_rules! impl_smooth_hysteresis {
             fn z_saturation(&self) -> f64 {
                 $crate::hysteresis::smooth::Shape::saturation(self)
             }
+            fn z_saturation_min(&self) -> f64 {
+                $crate::hysteresis::smooth::Shape::saturation_min(self)
+            }
+            fn regime(&self, delta: f64, delta_dot: f64, _z: f64) -> i8 {
+                $crate::hysteresis::smooth::Shape::delta_regime(self, delta, delta_dot)
+            }
+            #[inline]
+            fn z_rate_in(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
+                $crate::hysteresis::smooth::z_rate_frozen(self, regime, delta, delta_dot, z)
+            }
+            #[inline]
+            fn guard(&self, regime: i8, delta: f64, _delta_dot: f64, _z: f64) -> f64 {
+                if regime == 0 { 1.0 } else { regime as f64 * delta }
+            }
+            fn switch(&self, regime: i8, _delta: f64, delta_dot: f64, z: f64) -> (i8, f64) {
+                // δ crosses zero in the direction of δ̇
+                let s = if delta_dot > 0.0 { 1 } else if delta_dot < 0.0 { -1 } else { -regime };
+                (s, z)
+            }
         }
     };
+}
+
+/// ż with sgn(δ) frozen to `regime` (±1) when the shape depends on it; the
+/// live signs of δ̇ and z enter as usual (ż is continuous across those).
+#[inline]
+pub fn z_rate_frozen<S: Shape + ?Sized>(s: &S, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
+    let sd = if regime == 0 { super::sgn(delta) } else { regime as f64 };
+    let psi = s.psi(sd, super::sgn(delta_dot), super::sgn(z));
+    (s.a() - z.abs().powf(s.n()) * psi) * delta_dot
 }
 
 /// ż = (A − |z|ⁿ ψ) δ̇ in m/s.

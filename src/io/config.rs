@@ -26,6 +26,84 @@ pub struct Config {
     pub solver: SolverCfg,
     /// Start values and bounds per law and group.
     pub calibration: BTreeMap<ModelKind, ModelCal>,
+    /// Vehicle geometry and inertia.
+    pub vehicle: crate::vehicle::VehicleParams,
+    /// Track irregularity.
+    pub track: TrackCfg,
+    /// Speed profile and duration of the ride.
+    pub ride: RideCfg,
+    /// Time integration.
+    pub integrator: IntegratorCfg,
+    /// Outputs of `simulate`.
+    pub output: OutputCfg,
+}
+
+/// `[track]`: ORE B176 irregularity and its generator.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackCfg {
+    /// `good` (A = 4.032e-7 m rad) or `poor` (1.08e-6), or `custom` with the three values below.
+    pub quality: String,
+    /// Custom A (m rad).
+    #[serde(rename = "A_m_rad")]
+    pub big_a: Option<f64>,
+    /// Custom a (rad/m).
+    pub a_rad_per_m: Option<f64>,
+    /// Custom b (rad/m).
+    pub b_rad_per_m: Option<f64>,
+    /// `spatial` (exact shaping filter in distance) or `kanai-tajimi` (the
+    /// paper's time-domain form, consistent version of MODEL.md §4).
+    pub generator: String,
+    /// Node spacing of the spatial generator (m).
+    pub ds_m: f64,
+    /// Time step of the time-domain generator (s).
+    pub dt_s: f64,
+    /// Seed of the rails' white noise.
+    pub seed: u64,
+}
+
+/// `[ride]`: MODEL.md §5 speed profile.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RideCfg {
+    /// Ride duration T (s).
+    pub duration_s: f64,
+    /// Speed v₀ (m/s).
+    pub v0_mps: f64,
+    /// Speed v_M (m/s).
+    pub v_max_mps: f64,
+    /// Start of the ramp up t₁ (s).
+    pub t1_s: f64,
+    /// End of the ramp up t₂ (s).
+    pub t2_s: f64,
+    /// Start of the ramp down t₃ (s).
+    pub t3_s: f64,
+    /// End of the ramp down t₄ (s).
+    pub t4_s: f64,
+}
+
+/// `[integrator]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorCfg {
+    /// `dp5` (adaptive Dormand–Prince 5(4), what ode45 is) or `rk4` (fixed step h_max_s).
+    pub method: String,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance of displacements (m).
+    pub atol_m: f64,
+    /// Largest step (s); the step of rk4.
+    pub h_max_s: f64,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputCfg {
+    /// Time-series rate (Hz).
+    pub rate_hz: f64,
+    /// Channels whose Welch PSD and dominant frequencies are reported.
+    pub psd_channels: Vec<String>,
 }
 
 /// `[reference]`.
@@ -40,6 +118,8 @@ pub struct ReferenceCfg {
     pub amplitude_max_m: f64,
     /// Number of equally spaced amplitudes; paper 24.
     pub amplitude_count: usize,
+    /// Smallest saturation value of z a calibrated smooth law may have (m).
+    pub min_saturation_m: f64,
 }
 
 /// `[groups.A]`, `[groups.B]`: the linear elements of each group.
@@ -234,12 +314,74 @@ impl Config {
             base,
             free,
             objective,
+            min_saturation_m: self.reference.min_saturation_m,
         };
         cal.validate().map_err(|e| Error::Spec(format!("[{table}.{group}]: {e}")))?;
         Ok(cal)
     }
 
+    /// The track spectrum of `[track]`.
+    pub fn ore(&self) -> Result<crate::track::OreB176> {
+        let t = &self.track;
+        let o = match t.quality.as_str() {
+            "good" => crate::track::OreB176::good(),
+            "poor" => crate::track::OreB176::poor(),
+            "custom" => crate::track::OreB176 {
+                a: t.a_rad_per_m.ok_or_else(|| Error::Spec("[track] quality = \"custom\" needs a_rad_per_m".into()))?,
+                b: t.b_rad_per_m.ok_or_else(|| Error::Spec("[track] quality = \"custom\" needs b_rad_per_m".into()))?,
+                big_a: t.big_a.ok_or_else(|| Error::Spec("[track] quality = \"custom\" needs A_m_rad".into()))?,
+            },
+            q => return Err(Error::Spec(format!("[track] quality = \"{q}\": expected good, poor or custom"))),
+        };
+        o.validate()?;
+        Ok(o)
+    }
+
+    /// The speed profile of `[ride]`.
+    pub fn speed(&self) -> crate::track::SpeedProfile {
+        let r = &self.ride;
+        crate::track::SpeedProfile { v0: r.v0_mps, v_max: r.v_max_mps, t1: r.t1_s, t2: r.t2_s, t3: r.t3_s, t4: r.t4_s }
+    }
+
+    /// Integrator settings of `[integrator]` and `[output]`.
+    pub fn sim_options(&self) -> Result<crate::vehicle::SimOptions> {
+        let i = &self.integrator;
+        let adaptive = match i.method.as_str() {
+            "dp5" => true,
+            "rk4" => false,
+            m => return Err(Error::Spec(format!("[integrator] method = \"{m}\": expected dp5 or rk4"))),
+        };
+        let o = crate::vehicle::SimOptions {
+            adaptive,
+            rtol: i.rtol,
+            atol_m: i.atol_m,
+            h_max_s: i.h_max_s,
+            rate_hz: self.output.rate_hz,
+        };
+        o.validate()?;
+        Ok(o)
+    }
+
     fn validate(&self) -> Result<()> {
+        self.vehicle.validate()?;
+        self.ore()?;
+        self.speed().validate()?;
+        if !(self.ride.duration_s.is_finite() && self.ride.duration_s > 0.0) {
+            return Err(Error::param("ride.duration_s", self.ride.duration_s, "must be finite and > 0"));
+        }
+        if !matches!(self.track.generator.as_str(), "spatial" | "kanai-tajimi") {
+            return Err(Error::Spec(format!(
+                "[track] generator = \"{}\": expected spatial or kanai-tajimi",
+                self.track.generator
+            )));
+        }
+        for (name, v) in [("track.ds_m", self.track.ds_m), ("track.dt_s", self.track.dt_s)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::param(name, v, "must be finite and > 0"));
+            }
+        }
+        self.sim_options()?;
+        crate::vehicle::channels::Recorder::new(&self.output.psd_channels)?;
         let r = &self.reference;
         if !(r.f_ref_hz.is_finite() && r.f_ref_hz > 0.0) {
             return Err(Error::param("reference.f_ref_hz", r.f_ref_hz, "must be finite and > 0"));

@@ -6,6 +6,7 @@
 
 pub mod config;
 pub mod elements;
+pub mod track_csv;
 
 use crate::error::{Error, Result};
 use std::io::Write;
@@ -36,6 +37,57 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(io_err)
+}
+
+/// A file written through a temporary sibling and renamed into place on
+/// [`AtomicWriter::commit`]; dropped without commit, it leaves nothing.
+pub struct AtomicWriter {
+    tmp: std::path::PathBuf,
+    path: std::path::PathBuf,
+    out: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl AtomicWriter {
+    /// Start writing `path`.
+    pub fn create(path: &Path) -> Result<Self> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        let name = path.file_name().ok_or_else(|| Error::Input(format!("{}: not a file name", path.display())))?;
+        let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+        let f = std::fs::File::create(&tmp).map_err(|err| Error::Io { path: path.display().to_string(), err })?;
+        Ok(AtomicWriter { tmp, path: path.to_path_buf(), out: Some(std::io::BufWriter::with_capacity(1 << 20, f)) })
+    }
+
+    /// Append bytes.
+    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
+        let out = self.out.as_mut().expect("not committed yet");
+        out.write_all(bytes).map_err(|err| Error::Io { path: self.path.display().to_string(), err })
+    }
+
+    /// Flush and rename into place.
+    pub fn commit(mut self) -> Result<()> {
+        let out = self.out.take().expect("not committed yet");
+        let io_err = |err| Error::Io { path: self.path.display().to_string(), err };
+        let f = out.into_inner().map_err(|e| io_err(e.into_error()))?;
+        f.sync_all().map_err(io_err)?;
+        std::fs::rename(&self.tmp, &self.path).map_err(io_err)
+    }
+}
+
+impl Drop for AtomicWriter {
+    fn drop(&mut self) {
+        if self.out.is_some() {
+            self.out = None;
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Create a folder (and parents) for outputs; the error names it.
+pub fn create_dir(path: &Path) -> Result<()> {
+    std::fs::create_dir_all(path).map_err(|err| Error::Io { path: path.display().to_string(), err })
 }
 
 /// Check that `path` can be created (its folder exists and is writable),

@@ -1,0 +1,456 @@
+//! `hysfit simulate`: the 7-DOF vehicle over an ORE B176 track at varying
+//! speed (paper §3–6), for one law or all five.
+
+use super::{Outcome, UsageError};
+use anyhow::{Context, Result};
+use hysfit::calibrate::calibrate_many;
+use hysfit::hysteresis::{Element, ModelKind};
+use hysfit::io::config::Config;
+use hysfit::io::AtomicWriter;
+use hysfit::signal::peaks::dominant;
+use hysfit::signal::stats::Stats;
+use hysfit::signal::welch::welch;
+use hysfit::track::{Profile, SpeedProfile};
+use hysfit::vehicle::channels::{channel_names, channel_values, Recorder};
+use hysfit::vehicle::excitation::TrackExcitation;
+use hysfit::vehicle::model::simulate;
+use hysfit::vehicle::{SimSummary, Vehicle};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `hysfit simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Law of every element (each group gets its calibrated law): linear,
+    /// bilinear, bw, ww, gbw, or all (the five rides in parallel, compared).
+    #[arg(long, default_value = "all", value_name = "LAW")]
+    model: String,
+    /// Configuration TOML (vehicle, track, ride, integrator, outputs, and the
+    /// calibration used for the nonlinear laws). Default: the embedded
+    /// configs/paper.toml.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Calibrated elements written by `hysfit calibrate --out` (default:
+    /// calibrate now with the config; about a second).
+    #[arg(long, value_name = "FILE.toml")]
+    calibrated: Option<PathBuf>,
+    /// Replace one element, e.g. `--element 7=worn.toml` (a single-element
+    /// TOML: model = "bw", k = …). Repeatable. Elements 1–4 body–bogie
+    /// (rear left, rear right, front left, front right), 5–8 bogie–wheel.
+    #[arg(long, value_name = "N=FILE.toml")]
+    element: Vec<String>,
+    /// Ride duration (s); default: the config's [ride] duration_s (3600).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// A constant-speed ride at V m/s instead of the config's speed profile.
+    #[arg(long, value_name = "V")]
+    speed: Option<f64>,
+    /// Seed of the track's white noise (default: the config's [track] seed).
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+    /// Track quality: good or poor (ORE B176 A values).
+    #[arg(long, value_name = "Q")]
+    track_quality: Option<String>,
+    /// Ride over a measured or exported profile (CSV with columns
+    /// distance_m,left_m,right_m) instead of a generated one.
+    #[arg(long, value_name = "FILE.csv")]
+    track: Option<PathBuf>,
+    /// Write the track profile used (distance_m,left_m,right_m).
+    #[arg(long, value_name = "FILE.csv")]
+    export_track: Option<PathBuf>,
+    /// Time-series rate (Hz) of the CSV and the PSDs (default: the config's 100 Hz).
+    #[arg(long, value_name = "HZ")]
+    rate: Option<f64>,
+    /// A further channel for the PSD and dominant frequencies (e.g. y_2_m). Repeatable.
+    #[arg(long, value_name = "CHANNEL")]
+    psd: Vec<String>,
+    /// Folder for the outputs: per law, timeseries.csv, stats.csv, psd.csv,
+    /// dominant.csv; and summary.json.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print one JSON document on stdout (a summary per law) instead of tables.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The result of one ride.
+struct Ride {
+    model: ModelKind,
+    summary: SimSummary,
+    stats: BTreeMap<String, Stats>,
+    #[allow(dead_code)] // kept for the coming report (issue 5)
+    psd: Vec<(String, hysfit::signal::welch::Psd)>,
+    dominant: BTreeMap<String, Vec<f64>>,
+    duration: f64,
+    distance: f64,
+    energy_residual: f64,
+}
+
+fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Element)>> {
+    let mut out = Vec::new();
+    for item in list {
+        let (n, file) = item
+            .split_once('=')
+            .ok_or_else(|| UsageError(format!("--element {item}: expected N=FILE.toml, N in 1..8")))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .ok()
+            .filter(|n| (1..=8).contains(n))
+            .ok_or_else(|| UsageError(format!("--element {item}: element number must be 1..8")))?;
+        let path = Path::new(file);
+        let text = hysfit::io::read_text(path)?;
+        let e = hysfit::io::elements::parse_element(&text, &path.display().to_string())?;
+        out.push((n - 1, e));
+    }
+    Ok(out)
+}
+
+/// The group laws: calibrated now or read from a calibrated set.
+fn group_elements(a: &Args, cfg: &Config, models: &[ModelKind]) -> Result<BTreeMap<(ModelKind, String), Element>> {
+    let mut out = BTreeMap::new();
+    for g in ["A", "B"] {
+        out.insert((ModelKind::Linear, g.to_string()), Element::Linear(cfg.group(g)?));
+    }
+    let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
+    if needed.is_empty() {
+        return Ok(out);
+    }
+    if let Some(path) = &a.calibrated {
+        let text = hysfit::io::read_text(path)?;
+        let origin = path.display().to_string();
+        let set = hysfit::io::elements::parse_set(&text, &origin)?;
+        for &m in &needed {
+            for g in ["A", "B"] {
+                let spec = set
+                    .get(g)
+                    .and_then(|laws| laws.get(&m))
+                    .ok_or_else(|| UsageError(format!("{origin}: no element [{g}.{m}]")))?;
+                out.insert((m, g.to_string()), spec.to_element()?);
+            }
+        }
+        return Ok(out);
+    }
+    let mut jobs = Vec::new();
+    for &m in &needed {
+        for g in ["A", "B"] {
+            let cal = cfg.calibration(m, g, cfg.solver.objective)?;
+            let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
+            jobs.push((cal, o));
+        }
+    }
+    for r in calibrate_many(&jobs, &|_| {}) {
+        let r = r?;
+        out.insert((r.model, r.group.clone()), r.element);
+    }
+    Ok(out)
+}
+
+fn header_line() -> String {
+    channel_names().join(",") + "\n"
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    let models: Vec<ModelKind> = if a.model == "all" {
+        ModelKind::ALL.to_vec()
+    } else {
+        vec![a.model.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}")))?]
+    };
+    let mut cfg = Config::load(a.config.as_deref())?;
+    if let Some(q) = &a.track_quality {
+        if !matches!(q.as_str(), "good" | "poor") {
+            return Err(UsageError(format!("--track-quality {q}: expected good or poor")).into());
+        }
+        cfg.track.quality = q.clone();
+    }
+    if let Some(s) = a.seed {
+        cfg.track.seed = s;
+    }
+    let duration = a.duration.unwrap_or(cfg.ride.duration_s);
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(UsageError(format!("--duration {duration}: must be a positive number of seconds")).into());
+    }
+    let speed = match a.speed {
+        Some(v) if v.is_finite() && v > 0.0 => SpeedProfile::constant(v),
+        Some(v) => return Err(UsageError(format!("--speed {v}: must be a positive speed in m/s")).into()),
+        None => cfg.speed(),
+    };
+    speed.validate()?;
+    let mut opts = cfg.sim_options()?;
+    if let Some(r) = a.rate {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(UsageError(format!("--rate {r}: must be a positive rate in Hz")).into());
+        }
+        opts.rate_hz = r;
+    }
+    let mut psd_channels = cfg.output.psd_channels.clone();
+    psd_channels.extend(a.psd.iter().cloned());
+    Recorder::new(&psd_channels).map_err(|e| UsageError(format!("--psd: {e}")))?;
+    let overrides = parse_element_overrides(&a.element)?;
+    if let Some(dir) = &a.out {
+        hysfit::io::create_dir(dir)?;
+        hysfit::io::check_writable(&dir.join("summary.json"))?;
+    }
+    if let Some(p) = &a.export_track {
+        hysfit::io::check_writable(p)?;
+    }
+
+    // the track
+    let wheelbase = cfg.vehicle.wheelbase();
+    let s_end = speed.distance(duration);
+    let profile: Profile = match &a.track {
+        Some(path) => {
+            let text = hysfit::io::read_text(path)?;
+            hysfit::io::track_csv::parse_profile_csv(&text, &path.display().to_string())?
+        }
+        None => {
+            let ore = cfg.ore()?;
+            let margin = 1.0;
+            if cfg.track.generator == "spatial" {
+                hysfit::track::spatial_filter(&ore, -wheelbase - margin, s_end + margin, cfg.track.ds_m, cfg.track.seed)?
+            } else {
+                // start the clock L/v0 + margin early so the rear wheelset is covered
+                let lead = (wheelbase + margin) / speed.v0;
+                let shifted = SpeedProfile { t1: speed.t1 + lead, t2: speed.t2 + lead, t3: speed.t3 + lead, t4: speed.t4 + lead, ..speed };
+                hysfit::track::kanai_tajimi_time(&ore, &shifted, -wheelbase - margin, duration + lead + 1.0, cfg.track.dt_s, cfg.track.seed)?
+            }
+        }
+    };
+    // checks coverage with a clear message (a measured profile may be short)
+    TrackExcitation::new(&profile, speed, wheelbase, duration).map_err(|e| match &a.track {
+        Some(p) => anyhow::Error::from(hysfit::Error::Input(format!("{}: {e}", p.display()))),
+        None => anyhow::Error::from(e),
+    })?;
+    if let Some(p) = &a.export_track {
+        hysfit::io::write_atomic(p, hysfit::io::track_csv::profile_to_csv(&profile).as_bytes())?;
+    }
+
+    let groups = group_elements(&a, &cfg, &models)?;
+    let vehicles: Vec<(ModelKind, Vehicle)> = models
+        .iter()
+        .map(|&m| {
+            let el = |i: usize| groups[&(m, if i < 4 { "A".to_string() } else { "B".to_string() })].clone();
+            let mut elements: [Element; 8] = std::array::from_fn(el);
+            for (i, e) in &overrides {
+                elements[*i] = e.clone();
+            }
+            (m, Vehicle { params: cfg.vehicle, elements })
+        })
+        .collect();
+
+    let show_bar = !a.json && duration >= 60.0;
+    let bar = ProgressBar::new((duration * vehicles.len() as f64) as u64);
+    if show_bar {
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} riding [{bar:30}] {pos}/{len} simulated s ({elapsed}, eta {eta})").unwrap(),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let rides: Vec<Result<Ride>> = vehicles
+        .par_iter()
+        .map(|(m, v)| ride(*m, v, &profile, speed, wheelbase, duration, &opts, &psd_channels, a.out.as_deref(), &bar))
+        .collect();
+    bar.finish_and_clear();
+    let rides: Vec<Ride> = rides.into_iter().collect::<Result<_>>()?;
+
+    let json = summary_json(&rides);
+    if let Some(dir) = &a.out {
+        hysfit::io::write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        print_tables(&rides, duration, &speed);
+    }
+    Ok(Outcome::Converged)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn ride(
+    model: ModelKind,
+    v: &Vehicle,
+    profile: &Profile,
+    speed: SpeedProfile,
+    wheelbase: f64,
+    duration: f64,
+    opts: &hysfit::vehicle::SimOptions,
+    psd_channels: &[String],
+    out: Option<&Path>,
+    bar: &ProgressBar,
+) -> Result<Ride> {
+    let mut ex = TrackExcitation::new(profile, speed, wheelbase, duration)?;
+    let mut rec = Recorder::new(psd_channels)?;
+    let dir = out.map(|d| d.join(model.name()));
+    let mut csv = match &dir {
+        Some(d) => {
+            hysfit::io::create_dir(d)?;
+            let mut w = AtomicWriter::create(&d.join("timeseries.csv"))?;
+            w.write(header_line().as_bytes())?;
+            Some(w)
+        }
+        None => None,
+    };
+    let mut line = String::with_capacity(1024);
+    let mut io_err: Option<hysfit::Error> = None;
+    let mut last_tick = 0u64;
+    let summary = simulate(v, &mut ex, duration, opts, &mut |s| {
+        rec.push(s);
+        if let Some(w) = csv.as_mut() {
+            line.clear();
+            for (i, x) in channel_values(s).iter().enumerate() {
+                if i > 0 {
+                    line.push(',');
+                }
+                let _ = write!(line, "{x:.9e}");
+            }
+            line.push('\n');
+            if let Err(e) = w.write(line.as_bytes()) {
+                io_err.get_or_insert(e);
+            }
+        }
+        let tick = s.t as u64;
+        if tick > last_tick {
+            bar.inc(tick - last_tick);
+            last_tick = tick;
+        }
+    })
+    .with_context(|| format!("{model} ride"))?;
+    if let Some(e) = io_err {
+        return Err(e.into());
+    }
+    let mut psd = Vec::new();
+    let mut dom: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for (name, series) in rec.series() {
+        let p = welch(series, opts.rate_hz)?;
+        dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
+        psd.push((name.to_string(), p));
+    }
+    let last = rec.last.clone().expect("at least one sample");
+    let stats = rec.stats();
+    if let (Some(d), Some(w)) = (&dir, csv) {
+        w.commit()?;
+        let mut s = String::from("channel,mean,std,min,max,rms\n");
+        for (n, st) in &stats {
+            let _ = writeln!(s, "{n},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", st.mean, st.std, st.min, st.max, st.rms);
+        }
+        hysfit::io::write_atomic(&d.join("stats.csv"), s.as_bytes())?;
+        let mut s = String::from("frequency_hz");
+        for (n, _) in &psd {
+            let _ = write!(s, ",{n}_per_hz");
+        }
+        s.push('\n');
+        if let Some((_, p0)) = psd.first() {
+            for k in 0..p0.freq.len() {
+                let _ = write!(s, "{:.9e}", p0.freq[k]);
+                for (_, p) in &psd {
+                    let _ = write!(s, ",{:.9e}", p.density[k]);
+                }
+                s.push('\n');
+            }
+        }
+        hysfit::io::write_atomic(&d.join("psd.csv"), s.as_bytes())?;
+        let mut s = String::from("channel,f1_hz,f2_hz,f3_hz\n");
+        for (n, f) in &dom {
+            let cells: Vec<String> = f.iter().map(|x: &f64| format!("{x:.6}")).collect();
+            let _ = writeln!(s, "{n},{}", cells.join(","));
+        }
+        hysfit::io::write_atomic(&d.join("dominant.csv"), s.as_bytes())?;
+    }
+    let residual = (last.work_in - last.dissipated - last.stored_change) / last.work_in.abs().max(1e-300);
+    Ok(Ride {
+        model,
+        summary,
+        stats,
+        psd,
+        dominant: dom,
+        duration,
+        distance: last.s,
+        energy_residual: residual,
+    })
+}
+
+fn summary_json(rides: &[Ride]) -> serde_json::Value {
+    let one = |r: &Ride| {
+        serde_json::json!({
+            "model": r.model.name(),
+            "duration_s": r.duration,
+            "distance_m": r.distance,
+            "seconds": r.summary.seconds,
+            "rhs_evaluations": r.summary.stats.rhs_evaluations,
+            "steps_accepted": r.summary.stats.accepted,
+            "steps_rejected": r.summary.stats.rejected,
+            "events": r.summary.stats.events,
+            "energy_balance_residual": r.energy_residual,
+            "stats": r.stats,
+            "dominant_hz": r.dominant,
+        })
+    };
+    if rides.len() == 1 {
+        one(&rides[0])
+    } else {
+        serde_json::Value::Array(rides.iter().map(one).collect())
+    }
+}
+
+fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
+    let r0 = &rides[0];
+    println!(
+        "ride: {duration} s, {:.3} km, speed {}–{} m/s; {} samples per law",
+        r0.distance / 1e3,
+        speed.v0,
+        speed.v_max,
+        r0.summary.samples
+    );
+    let head: Vec<String> = rides.iter().map(|r| format!("{:>22}", r.model.name())).collect();
+    let table = |title: &str, channels: &[(&str, f64, &str)]| {
+        println!("\n{title} (mean / std)\n  {:<14}{}", "channel", head.join(""));
+        for (ch, scale, unit) in channels {
+            let cells: Vec<String> = rides
+                .iter()
+                .map(|r| {
+                    let s = r.stats[*ch];
+                    format!("{:>22}", format!("{:.4} / {:.4}", s.mean * scale, s.std * scale))
+                })
+                .collect();
+            println!("  {:<14}{}", format!("{ch} ({unit})"), cells.join(""));
+        }
+    };
+    table(
+        "Table 1: body and bogies",
+        &[("y_C_m", 1e3, "mm"), ("theta_C_rad", 1e3, "mrad"), ("y_1_m", 1e3, "mm"), ("y_2_m", 1e3, "mm")],
+    );
+    table(
+        "Table 2: deflections of the front elements",
+        &[("delta_3_m", 1e3, "mm"), ("delta_4_m", 1e3, "mm"), ("delta_7_m", 1e3, "mm"), ("delta_8_m", 1e3, "mm")],
+    );
+    table("Table 3: forces of the front elements", &[("F_3_N", 1e-3, "kN"), ("F_4_N", 1e-3, "kN"), ("F_7_N", 1e-3, "kN"), ("F_8_N", 1e-3, "kN")]);
+    println!("\nTable 4: dominant frequencies (Hz, highest peak first)\n  {:<14}{}", "channel", head.join(""));
+    let names: Vec<&String> = r0.dominant.keys().collect();
+    for n in names {
+        let cells: Vec<String> = rides
+            .iter()
+            .map(|r| {
+                let f: Vec<String> = r.dominant[n].iter().map(|x| format!("{x:.2}")).collect();
+                format!("{:>22}", f.join(" "))
+            })
+            .collect();
+        println!("  {:<14}{}", n, cells.join(""));
+    }
+    println!("\ncost:");
+    for r in rides {
+        println!(
+            "  {:<9} {:.2} s wall, {} steps ({} rejected), {} events, {} RHS evaluations; energy balance residual {:.1e}",
+            r.model.name(),
+            r.summary.seconds,
+            r.summary.stats.accepted,
+            r.summary.stats.rejected,
+            r.summary.stats.events,
+            r.summary.stats.rhs_evaluations,
+            r.energy_residual
+        );
+    }
+}

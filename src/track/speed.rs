@@ -1,0 +1,232 @@
+//! Speed profile of a ride (MODEL.md §5).
+//!
+//! ```text
+//! v(t) = v₀                                          t ≤ t₁
+//!      = v₀ + (v_M − v₀) (1 − cos(π (t − t₁)/(t₂ − t₁)))/2   t₁ < t < t₂
+//!      = v_M                                         t₂ ≤ t ≤ t₃
+//!      = v_M − (v_M − v₀) (1 − cos(π (t − t₃)/(t₄ − t₃)))/2  t₃ < t < t₄
+//!      = v₀                                          t ≥ t₄
+//! s(t) = ∫₀ᵗ v dτ   (closed form: a ramp of length T_r contributes
+//!        v_start τ ± (Δv/2)(τ − (T_r/π) sin(π τ/T_r)))
+//! ```
+//!
+//! The half-cosine ramps make v continuous and C¹ (v̇ = 0 at both ends of a
+//! ramp). A ramp of zero length (t₁ = t₂ or t₃ = t₄) is a jump in v. Before
+//! t = 0 the speed is taken as v₀, so s(t) = v₀ t for t < 0 ≤ t₁.
+//!
+//! The paper (Sága et al., CMES 146(3), 2026, §3.3) gives v₀ = 10 m/s,
+//! v_M = 25 m/s and T = 3600 s; the ramp times are an assumption of
+//! MODEL.md (t₁ … t₄ = 600, 900, 2700, 3000 s: 67.5 km in one hour).
+
+use crate::error::{Error, Result};
+use std::f64::consts::PI;
+
+/// Speed as a function of time: constant, half-cosine ramp up, constant,
+/// half-cosine ramp down, constant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedProfile {
+    /// Initial and final speed v₀ (m/s), > 0. Default 10 m/s.
+    pub v0: f64,
+    /// Cruise speed v_M (m/s), > 0. Default 25 m/s.
+    pub v_max: f64,
+    /// Start of the ramp up t₁ (s). Default 600 s (assumption).
+    pub t1: f64,
+    /// End of the ramp up t₂ (s). Default 900 s (assumption).
+    pub t2: f64,
+    /// Start of the ramp down t₃ (s). Default 2700 s (assumption).
+    pub t3: f64,
+    /// End of the ramp down t₄ (s). Default 3000 s (assumption).
+    pub t4: f64,
+}
+
+impl Default for SpeedProfile {
+    fn default() -> Self {
+        SpeedProfile { v0: 10.0, v_max: 25.0, t1: 600.0, t2: 900.0, t3: 2700.0, t4: 3000.0 }
+    }
+}
+
+/// Where `t` falls: a constant piece (its speed) or a ramp (elapsed time τ,
+/// ramp length T_r, speed at its start, signed change Δv).
+enum Phase {
+    Const(f64),
+    Ramp { tau: f64, len: f64, start: f64, dv: f64 },
+}
+
+impl SpeedProfile {
+    /// A constant speed `v` (m/s) for all t (v₀ = v_M = v, no ramps).
+    pub fn constant(v: f64) -> Self {
+        SpeedProfile { v0: v, v_max: v, t1: 0.0, t2: 0.0, t3: 0.0, t4: 0.0 }
+    }
+
+    /// v₀, v_M finite and > 0; t₁ … t₄ finite with 0 ≤ t₁ ≤ t₂ ≤ t₃ ≤ t₄.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("v0", self.v0), ("v_max", self.v_max)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::param(name, v, "must be finite and > 0 (m/s)"));
+            }
+        }
+        let times = [("t1", self.t1), ("t2", self.t2), ("t3", self.t3), ("t4", self.t4)];
+        let mut prev = ("0", 0.0);
+        for (name, t) in times {
+            if !t.is_finite() || t < prev.1 {
+                return Err(Error::param(name, t, format!("must be finite and >= {} = {} s", prev.0, prev.1)));
+            }
+            prev = (name, t);
+        }
+        Ok(())
+    }
+
+    fn phase(&self, t: f64) -> Phase {
+        if t <= self.t1 {
+            Phase::Const(self.v0)
+        } else if t < self.t2 {
+            Phase::Ramp { tau: t - self.t1, len: self.t2 - self.t1, start: self.v0, dv: self.v_max - self.v0 }
+        } else if t <= self.t3 {
+            Phase::Const(self.v_max)
+        } else if t < self.t4 {
+            Phase::Ramp { tau: t - self.t3, len: self.t4 - self.t3, start: self.v_max, dv: self.v0 - self.v_max }
+        } else {
+            Phase::Const(self.v0)
+        }
+    }
+
+    /// Speed v(t) (m/s) at time `t` (s).
+    #[inline]
+    pub fn v(&self, t: f64) -> f64 {
+        match self.phase(t) {
+            Phase::Const(v) => v,
+            Phase::Ramp { tau, len, start, dv } => start + 0.5 * dv * (1.0 - (PI * tau / len).cos()),
+        }
+    }
+
+    /// Acceleration v̇(t) (m/s²) at time `t` (s); 0 outside the ramps.
+    #[inline]
+    pub fn accel(&self, t: f64) -> f64 {
+        match self.phase(t) {
+            Phase::Const(_) => 0.0,
+            Phase::Ramp { tau, len, dv, .. } => 0.5 * dv * PI / len * (PI * tau / len).sin(),
+        }
+    }
+
+    /// Distance s(t) = ∫₀ᵗ v dτ (m) travelled by time `t` (s), in closed form.
+    pub fn distance(&self, t: f64) -> f64 {
+        // distance from 0 to the start of each piece, then the part inside it
+        let up = self.t2 - self.t1;
+        let down = self.t4 - self.t3;
+        let dv = self.v_max - self.v0;
+        // ∫₀^τ (1 − cos(π x/T))/2 dx = (τ − (T/π) sin(π τ/T))/2
+        let ramp_part = |tau: f64, len: f64| 0.5 * (tau - len / PI * (PI * tau / len).sin());
+        if t <= self.t1 {
+            return self.v0 * t;
+        }
+        let s1 = self.v0 * self.t1;
+        if t < self.t2 {
+            let tau = t - self.t1;
+            return s1 + self.v0 * tau + dv * ramp_part(tau, up);
+        }
+        let s2 = s1 + 0.5 * (self.v0 + self.v_max) * up;
+        if t <= self.t3 {
+            return s2 + self.v_max * (t - self.t2);
+        }
+        let s3 = s2 + self.v_max * (self.t3 - self.t2);
+        if t < self.t4 {
+            let tau = t - self.t3;
+            return s3 + self.v_max * tau - dv * ramp_part(tau, down);
+        }
+        let s4 = s3 + 0.5 * (self.v0 + self.v_max) * down;
+        s4 + self.v0 * (t - self.t4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_model_md() {
+        let p = SpeedProfile::default();
+        assert_eq!((p.v0, p.v_max, p.t1, p.t2, p.t3, p.t4), (10.0, 25.0, 600.0, 900.0, 2700.0, 3000.0));
+        assert!(p.validate().is_ok());
+    }
+
+    #[test]
+    fn paper_ride_is_67_5_km() {
+        // 10·600 + 17.5·300 + 25·1800 + 17.5·300 + 10·600 = 67 500 m
+        let s = SpeedProfile::default().distance(3600.0);
+        assert!((s - 67_500.0).abs() < 1e-9, "{s}");
+    }
+
+    #[test]
+    fn distance_matches_quadrature_of_v() {
+        // composite Simpson on 0.01 s steps (v is C¹ and piecewise smooth
+        // with breaks on the grid, so the error is ~1e-10 m): distance must
+        // agree to 1e-6 m everywhere.
+        let p = SpeedProfile { t1: 100.0, t2: 137.0, t3: 250.0, t4: 251.5, ..Default::default() };
+        let h = 0.01;
+        let mut s = 0.0;
+        let mut t = 0.0;
+        for k in 0..30_000 {
+            s += h / 6.0 * (p.v(t) + 4.0 * p.v(t + 0.5 * h) + p.v(t + h));
+            t = (k + 1) as f64 * h;
+            if k % 997 == 0 || k == 29_999 {
+                assert!((p.distance(t) - s).abs() < 1e-6, "t = {t}: {} vs {s}", p.distance(t));
+            }
+        }
+    }
+
+    #[test]
+    fn accel_is_the_derivative_of_v() {
+        let p = SpeedProfile::default();
+        for t in [650.0, 777.0, 899.0, 2701.0, 2850.0, 2999.0] {
+            let h = 1e-3;
+            let fd = (p.v(t + h) - p.v(t - h)) / (2.0 * h);
+            assert!((fd - p.accel(t)).abs() < 1e-8, "t = {t}: {fd} vs {}", p.accel(t));
+        }
+    }
+
+    #[test]
+    fn v_is_continuous_and_c1_at_ramp_ends() {
+        let p = SpeedProfile::default();
+        let eps = 1e-7;
+        for t in [p.t1, p.t2, p.t3, p.t4] {
+            // value: a jump would show as |Δv| ≫ v̇_max ε = 0.08 · 1e-7
+            assert!((p.v(t + eps) - p.v(t - eps)).abs() < 1e-7, "v jumps at {t}");
+            // slope: v̇ → 0 from both sides; |v̇(t ± ε)| ≤ v̈_max ε ≈ 8e-4 · 1e-7
+            assert!(p.accel(t - eps).abs() < 1e-9 && p.accel(t + eps).abs() < 1e-9, "v̇ jumps at {t}");
+        }
+        // peak acceleration of the ramp up: Δv π / (2 T_r)
+        assert!((p.accel(750.0) - 15.0 * PI / 600.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn constant_profile() {
+        let p = SpeedProfile::constant(25.0);
+        assert!(p.validate().is_ok());
+        for t in [0.0, 1.0, 1000.0] {
+            assert_eq!(p.v(t), 25.0);
+            assert_eq!(p.accel(t), 0.0);
+            assert!((p.distance(t) - 25.0 * t).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn zero_length_ramp_is_a_jump_with_consistent_distance() {
+        let p = SpeedProfile { t1: 10.0, t2: 10.0, t3: 20.0, t4: 20.0, ..Default::default() };
+        assert!(p.validate().is_ok());
+        assert_eq!(p.v(9.0), 10.0);
+        assert_eq!(p.v(11.0), 25.0);
+        assert!((p.distance(30.0) - (100.0 + 250.0 + 100.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn validate_names_the_bad_value() {
+        let e = SpeedProfile { v0: 0.0, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("`v0` = 0"), "{e}");
+        let e = SpeedProfile { t3: 800.0, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("`t3` = 800") && e.contains("t2 = 900"), "{e}");
+        let e = SpeedProfile { t1: -1.0, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("`t1` = -1"), "{e}");
+        let e = SpeedProfile { v_max: f64::INFINITY, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("v_max"), "{e}");
+    }
+}

@@ -1,0 +1,51 @@
+//! Wheel inputs from a track profile and a speed profile: the front
+//! wheelset sees u(s(t)), the rear one u(s(t) − L), with s(t) the distance
+//! travelled (MODEL.md §4), and u̇ = u′(s) v(t) from the profile's C¹
+//! cubic-Hermite interpolant.
+
+use super::model::Excitation;
+use crate::error::{Error, Result};
+use crate::track::{Profile, SpeedProfile};
+
+/// Rails under the wheels of a vehicle moving along a profile.
+#[derive(Debug, Clone)]
+pub struct TrackExcitation<'a> {
+    profile: &'a Profile,
+    speed: SpeedProfile,
+    wheelbase: f64,
+    hint_front: usize,
+    hint_rear: usize,
+}
+
+impl<'a> TrackExcitation<'a> {
+    /// Check that the profile covers the ride: from −L (the rear wheelset
+    /// at the start) to the distance reached at `duration` (s).
+    pub fn new(profile: &'a Profile, speed: SpeedProfile, wheelbase: f64, duration: f64) -> Result<Self> {
+        speed.validate()?;
+        let s_end = speed.distance(duration);
+        if !profile.covers(-wheelbase, s_end) {
+            return Err(Error::Input(format!(
+                "track profile covers {:.3} … {:.3} m, but the ride needs {:.3} … {:.3} m (rear wheelset {wheelbase} m behind the front one)",
+                profile.start(),
+                profile.end(),
+                -wheelbase,
+                s_end
+            )));
+        }
+        Ok(TrackExcitation { profile, speed, wheelbase, hint_front: 0, hint_rear: 0 })
+    }
+}
+
+impl Excitation for TrackExcitation<'_> {
+    #[inline]
+    fn inputs(&mut self, t: f64) -> ([f64; 4], [f64; 4]) {
+        let s = self.speed.distance(t);
+        let v = self.speed.v(t);
+        let (fl, fr) = self.profile.eval_with_hint(s, &mut self.hint_front);
+        let (rl, rr) = self.profile.eval_with_hint(s - self.wheelbase, &mut self.hint_rear);
+        ([rl[0], rr[0], fl[0], fr[0]], [rl[1] * v, rr[1] * v, fl[1] * v, fr[1] * v])
+    }
+    fn speed_distance(&mut self, t: f64) -> (f64, f64) {
+        (self.speed.v(t), self.speed.distance(t))
+    }
+}

@@ -1,0 +1,364 @@
+//! Equations of motion, the switched right-hand side and the ride driver.
+
+use super::VehicleParams;
+use crate::error::{Error, Result};
+use crate::hysteresis::{Element, Hysteresis};
+use crate::ode::{dp5_integrate, rk4_step, Dp5Options, Dp5Stats, Rhs, Switched};
+use std::time::Instant;
+
+/// Number of generalised coordinates.
+pub const NQ: usize = 7;
+/// Number of suspension elements.
+pub const NE: usize = 8;
+/// State size: q, q̇, z, work in, energy dissipated.
+pub const NS: usize = 2 * NQ + NE + 2;
+const IZ: usize = 2 * NQ;
+const IW: usize = 2 * NQ + NE;
+const ENERGY_ATOL: f64 = 1e-3;
+
+/// Rail heights under the four wheels and their time derivatives:
+/// order [rear left, rear right, front left, front right] (m, m/s).
+pub trait Excitation {
+    /// (u, u̇) at time t (s).
+    fn inputs(&mut self, t: f64) -> ([f64; 4], [f64; 4]);
+    /// Speed v (m/s) and distance s (m) of the front wheelset at time t.
+    fn speed_distance(&mut self, t: f64) -> (f64, f64);
+}
+
+/// The vehicle: geometry, inertia and its eight elements (1–4 body–bogie,
+/// group A; 5–8 bogie–wheel, group B; numbering of MODEL.md §3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    /// Geometry and inertia.
+    pub params: VehicleParams,
+    /// The elements, index 0 = element 1.
+    pub elements: [Element; NE],
+}
+
+impl Vehicle {
+    /// D_q: row i gives δ_i in terms of q (MODEL.md §3 table).
+    pub fn d_q(&self) -> [[f64; NQ]; NE] {
+        let p = &self.params;
+        let (a1, a2, c1, c2) = (p.a1_m, p.a2_m, p.c1_m, p.c2_m);
+        [
+            [1.0, -a1, c1, -1.0, -c1, 0.0, 0.0],
+            [1.0, -a1, -c1, -1.0, c1, 0.0, 0.0],
+            [1.0, a2, c1, 0.0, 0.0, -1.0, -c1],
+            [1.0, a2, -c1, 0.0, 0.0, -1.0, c1],
+            [0.0, 0.0, 0.0, 1.0, c2, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0, -c2, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, c2],
+            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, -c2],
+        ]
+    }
+
+    /// Check geometry and every element.
+    pub fn validate(&self) -> Result<()> {
+        self.params.validate()?;
+        for (i, e) in self.elements.iter().enumerate() {
+            e.validate().map_err(|err| Error::Spec(format!("element {}: {err}", i + 1)))?;
+        }
+        Ok(())
+    }
+}
+
+/// δ and δ̇ of all elements.
+#[inline]
+fn deflections(dq: &[[f64; NQ]; NE], y: &[f64; NS], u: &[f64; 4], ud: &[f64; 4]) -> ([f64; NE], [f64; NE]) {
+    let mut d = [0.0; NE];
+    let mut dd = [0.0; NE];
+    for i in 0..NE {
+        let (mut a, mut b) = (0.0, 0.0);
+        for j in 0..NQ {
+            a += dq[i][j] * y[j];
+            b += dq[i][j] * y[NQ + j];
+        }
+        if i >= 4 {
+            a -= u[i - 4];
+            b -= ud[i - 4];
+        }
+        d[i] = a;
+        dd[i] = b;
+    }
+    (d, dd)
+}
+
+/// One output sample of a ride.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// q (m, rad).
+    pub q: [f64; NQ],
+    /// q̇ (m/s, rad/s).
+    pub qd: [f64; NQ],
+    /// Deflections δ (m).
+    pub delta: [f64; NE],
+    /// Forces F (N).
+    pub force: [f64; NE],
+    /// Internal states z (m; 0 for linear elements).
+    pub z: [f64; NE],
+    /// Wheel inputs u (m), order [RL, RR, FL, FR].
+    pub u: [f64; 4],
+    /// Speed (m/s).
+    pub v: f64,
+    /// Distance travelled by the front wheelset (m).
+    pub s: f64,
+    /// Work done by the wheel inputs since t = 0 (J).
+    pub work_in: f64,
+    /// Energy dissipated since t = 0 (J).
+    pub dissipated: f64,
+    /// Change of the stored energy (kinetic plus elements') since t = 0 (J);
+    /// work_in = dissipated + stored_change closes the balance.
+    pub stored_change: f64,
+}
+
+/// How to integrate a ride.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
+    /// Adaptive Dormand–Prince (true) or fixed-step RK4 (false). Default true.
+    pub adaptive: bool,
+    /// Relative tolerance. Default 1e-6.
+    pub rtol: f64,
+    /// Absolute tolerance of displacements and z (m); velocities use
+    /// 10 s⁻¹ times this, angles this / 1 m. Default 1e-8.
+    pub atol_m: f64,
+    /// Largest step of the adaptive method, and the step of RK4 (s).
+    /// Default 0.01.
+    pub h_max_s: f64,
+    /// Output rate (Hz). Default 100.
+    pub rate_hz: f64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions { adaptive: true, rtol: 1e-6, atol_m: 1e-8, h_max_s: 0.01, rate_hz: 100.0 }
+    }
+}
+
+impl SimOptions {
+    /// Check the settings; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("rtol", self.rtol), ("atol_m", self.atol_m), ("h_max_s", self.h_max_s), ("rate_hz", self.rate_hz)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::param(&format!("solver.{name}"), v, "must be finite and > 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What a ride cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSummary {
+    /// Integrator counters.
+    pub stats: Dp5Stats,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Samples delivered.
+    pub samples: u64,
+}
+
+struct System<'a, E: Excitation> {
+    v: &'a Vehicle,
+    ex: &'a mut E,
+    dq: [[f64; NQ]; NE],
+    minv: [f64; NQ],
+    mass: [f64; NQ],
+    regime: [i8; NE],
+    stored0: f64,
+}
+
+impl<E: Excitation> System<'_, E> {
+    fn forces(&mut self, t: f64, y: &[f64; NS]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.dq, y, &u, &ud);
+        let mut f = [0.0; NE];
+        let mut zd = [0.0; NE];
+        for i in 0..NE {
+            let e = &self.v.elements[i];
+            let z = y[IZ + i];
+            f[i] = e.force(d[i], dd[i], z);
+            zd[i] = e.z_rate_in(self.regime[i], d[i], dd[i], z);
+        }
+        (d, dd, f, zd, u, ud)
+    }
+
+    fn stored(&self, y: &[f64; NS], d: &[f64; NE]) -> f64 {
+        let mut e = 0.0;
+        for j in 0..NQ {
+            e += 0.5 * self.mass[j] * y[NQ + j] * y[NQ + j];
+        }
+        for i in 0..NE {
+            e += self.v.elements[i].stored_energy(d[i], y[IZ + i]);
+        }
+        e
+    }
+}
+
+impl<E: Excitation> Rhs<NS> for System<'_, E> {
+    fn eval(&mut self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
+        let (_d, dd, f, zd, _u, ud) = self.forces(t, y);
+        for j in 0..NQ {
+            dy[j] = y[NQ + j];
+            let mut q = 0.0;
+            for i in 0..NE {
+                q -= self.dq[i][j] * f[i];
+            }
+            dy[NQ + j] = q * self.minv[j];
+        }
+        let mut p_in = 0.0;
+        let mut p_diss = 0.0;
+        for i in 0..NE {
+            dy[IZ + i] = zd[i];
+            p_diss += self.v.elements[i].dissipation_rate(dd[i], y[IZ + i], zd[i]);
+            if i >= 4 {
+                p_in -= f[i] * ud[i - 4];
+            }
+        }
+        dy[IW] = p_in;
+        dy[IW + 1] = p_diss;
+    }
+}
+
+impl<E: Excitation> Switched<NS> for System<'_, E> {
+    fn guard_count(&self) -> usize {
+        NE
+    }
+    fn guards(&mut self, t: f64, y: &[f64; NS], out: &mut [f64]) {
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.dq, y, &u, &ud);
+        for i in 0..NE {
+            out[i] = self.v.elements[i].guard(self.regime[i], d[i], dd[i], y[IZ + i]);
+        }
+    }
+    fn switch(&mut self, t: f64, y: &mut [f64; NS], which: usize) {
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.dq, y, &u, &ud);
+        let (r, z) = self.v.elements[which].switch(self.regime[which], d[which], dd[which], y[IZ + which]);
+        self.regime[which] = r;
+        y[IZ + which] = z;
+    }
+}
+
+/// Ride the vehicle from rest (q = q̇ = z = 0) over `excitation` for
+/// `duration` seconds, calling `observe` at the output rate (t = 0, 1/rate, …).
+pub fn simulate<E: Excitation>(
+    vehicle: &Vehicle,
+    excitation: &mut E,
+    duration: f64,
+    opts: &SimOptions,
+    observe: &mut dyn FnMut(&Sample),
+) -> Result<SimSummary> {
+    vehicle.validate()?;
+    opts.validate()?;
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(Error::param("duration", duration, "must be finite and > 0"));
+    }
+    let t0 = Instant::now();
+    let mass = vehicle.params.mass_diagonal();
+    let mut sys = System {
+        v: vehicle,
+        ex: excitation,
+        dq: vehicle.d_q(),
+        minv: mass.map(|m| 1.0 / m),
+        mass,
+        regime: [0; NE],
+        stored0: 0.0,
+    };
+    let y0 = [0.0; NS];
+    {
+        let (u, ud) = sys.ex.inputs(0.0);
+        let (d, dd) = deflections(&sys.dq, &y0, &u, &ud);
+        for i in 0..NE {
+            sys.regime[i] = vehicle.elements[i].regime(d[i], dd[i], 0.0);
+        }
+        // at rest, but the rails under the wheels already deflect 5–8
+        sys.stored0 = sys.stored(&y0, &d);
+    }
+    let n_out = (duration * opts.rate_hz).floor() as u64;
+    let mut samples = 0u64;
+    let dt_out = 1.0 / opts.rate_hz;
+    let mut out_iter = (0..=n_out).map(|k| k as f64 * dt_out);
+    let stats;
+    let atol = {
+        let mut a = [opts.atol_m; NS];
+        for j in 0..NQ {
+            let angle = matches!(j, 1 | 2 | 4 | 6);
+            a[j] = opts.atol_m;
+            a[NQ + j] = 10.0 * opts.atol_m;
+            if angle {
+                a[j] = opts.atol_m; // per metre of lever arm
+            }
+        }
+        // energies (J): controlled like the rest, so the balance closes
+        a[IW] = ENERGY_ATOL;
+        a[IW + 1] = ENERGY_ATOL;
+        a
+    };
+    if opts.adaptive {
+        // a budget of 20 000 steps per simulated second (a smooth ride needs ~50)
+        let max_steps = (20_000.0 * duration).max(1e6) as u64;
+        let dp = Dp5Options { rtol: opts.rtol, atol, h_max: opts.h_max_s, max_steps };
+        let mut obs = |sys: &mut System<'_, E>, t: f64, y: &[f64; NS]| {
+            observe(&sample(sys, t, y));
+            samples += 1;
+        };
+        let (_, st) = dp5_integrate(&mut sys, 0.0, y0, duration, &dp, &mut out_iter, &mut obs)
+            .map_err(|e| Error::NoConvergence { what: "vehicle integration".into(), detail: e })?;
+        stats = st;
+    } else {
+        let h = opts.h_max_s;
+        let mut y = y0;
+        let mut t = 0.0;
+        let mut st = Dp5Stats::default();
+        let mut next = out_iter.next();
+        let mut g = [0.0; NE];
+        while let Some(to) = next {
+            while t + 1e-12 < to {
+                let hh = h.min(to - t);
+                y = rk4_step(&mut sys, t, &y, hh);
+                t += hh;
+                st.accepted += 1;
+                st.rhs_evaluations += 4;
+                sys.guards(t, &y, &mut g);
+                for i in 0..NE {
+                    if g[i] < 0.0 {
+                        sys.switch(t, &mut y, i);
+                        st.events += 1;
+                    }
+                }
+            }
+            observe(&sample(&mut sys, to, &y));
+            samples += 1;
+            next = out_iter.next();
+        }
+        stats = st;
+    }
+    Ok(SimSummary { stats, seconds: t0.elapsed().as_secs_f64(), samples })
+}
+
+fn sample<E: Excitation>(sys: &mut System<'_, E>, t: f64, y: &[f64; NS]) -> Sample {
+    let (d, _dd, f, _zd, u, _ud) = sys.forces(t, y);
+    let (v, s) = sys.ex.speed_distance(t);
+    let mut q = [0.0; NQ];
+    let mut qd = [0.0; NQ];
+    q.copy_from_slice(&y[..NQ]);
+    qd.copy_from_slice(&y[NQ..2 * NQ]);
+    let mut z = [0.0; NE];
+    z.copy_from_slice(&y[IZ..IZ + NE]);
+    Sample {
+        t,
+        q,
+        qd,
+        delta: d,
+        force: f,
+        z,
+        u,
+        v,
+        s,
+        work_in: y[IW],
+        dissipated: y[IW + 1],
+        stored_change: sys.stored(y, &d) - sys.stored0,
+    }
+}
