@@ -191,8 +191,9 @@ pub fn run(a: Args) -> Result<Outcome> {
     Recorder::new(&psd_channels).map_err(|e| UsageError(format!("--psd: {e}")))?;
     let overrides = parse_element_overrides(&a.element)?;
     if let Some(dir) = &a.out {
-        hysfit::io::create_dir(dir)?;
-        hysfit::io::check_writable(&dir.join("summary.json"))?;
+        // the folder is made only once every input has been checked
+        let probe = if dir.is_dir() { dir.join("summary.json") } else { dir.clone() };
+        hysfit::io::check_writable(&probe)?;
     }
     if let Some(p) = &a.export_track {
         hysfit::io::check_writable(p)?;
@@ -241,6 +242,9 @@ pub fn run(a: Args) -> Result<Outcome> {
         })
         .collect();
 
+    if let Some(dir) = &a.out {
+        hysfit::io::create_dir(dir)?;
+    }
     let show_bar = !a.json && duration >= 60.0;
     let bar = ProgressBar::new((duration * vehicles.len() as f64) as u64);
     if show_bar {
