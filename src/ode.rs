@@ -300,6 +300,15 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
             Some(i) => {
                 st.events += 1;
                 sys.switch(t_new, &mut y_new, i);
+                // every other guard that crossed at the same instant (e.g.
+                // symmetric elements on identical rails) switches too
+                sys.guards(t_new, &y_new, &mut g1);
+                for j in 0..ng {
+                    if j != i && g0[j] >= 0.0 && g1[j] <= 0.0 {
+                        st.events += 1;
+                        sys.switch(t_new, &mut y_new, j);
+                    }
+                }
                 sys.eval(t_new, &y_new, &mut k1);
                 st.rhs_evaluations += 1;
                 // keep the step size: the regime change is not a reason to shrink it

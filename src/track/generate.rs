@@ -149,7 +149,7 @@ fn steps_to_cover(start: f64, end: f64, h: f64, name: &str, unit: &str) -> Resul
 /// `s_start`, `s_end` in m (s_end > s_start), `ds` in m (> 0). Left and
 /// right rails are independent (streams `seed` and `seed ^ 0x9E3779B97F4A7C15`).
 ///
-/// References: ORE B176 (1989) for the spectrum; the filter is the
+/// References: ORE B176 for the spectrum (see [`OreB176`]); the filter is the
 /// Kanai–Tajimi filter of Sága et al., CMES 146(3), 2026, Eqs. (21)–(25),
 /// written in space (MODEL.md §4).
 pub fn spatial_filter(ore: &OreB176, s_start: f64, s_end: f64, ds: f64, seed: u64) -> Result<Profile> {

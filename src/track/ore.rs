@@ -11,9 +11,9 @@
 //! with a = 0.0206 rad/m, b = 0.8246 rad/m and A = 4.032e−7 m·rad (good
 //! track, σ = 5.48 mm) or 1.08e−6 m·rad (poor track, σ = 8.96 mm).
 //!
-//! Reference: ORE B176, "Bogies with steered or steering wheelsets",
-//! Report 1 (1989); as used by Sága et al., CMES 146(3), 2026, Eq. (19).
-//! MODEL.md §4.
+//! Reference: the ORE B176 spectrum (ORE, the research office of the UIC)
+//! as given by Sága et al., CMES 146(3), 2026, Eq. (19) and its refs.
+//! [29, 30]; MODEL.md §4.
 
 use crate::error::{Error, Result};
 use crate::hysteresis::check;
