@@ -169,6 +169,12 @@ pub trait Switched<const N: usize>: Rhs<N> {
     fn guards(&mut self, t: f64, y: &[f64; N], out: &mut [f64]);
     /// Guard `which` reached zero at (t, y): change regime, possibly snap y.
     fn switch(&mut self, t: f64, y: &mut [f64; N], which: usize);
+    /// The next time after `t` at which the right-hand side loses
+    /// smoothness for a known reason (a node of an interpolated input); the
+    /// driver ends a step there instead of stepping across the kink.
+    fn next_breakpoint(&mut self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// Settings of the adaptive Dormand–Prince driver.
@@ -241,7 +247,11 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
         if st.accepted + st.rejected >= opts.max_steps {
             return Err(format!("more than {} steps at t = {t:.6} s", opts.max_steps));
         }
-        let hh = h.min(t1 - t).min(opts.h_max);
+        let mut hh = h.min(t1 - t).min(opts.h_max);
+        let bp = sys.next_breakpoint(t);
+        if bp > t + tiny && bp < t + hh {
+            hh = bp - t;
+        }
         let step = {
             let mut counted = |tt: f64, yy: &[f64; N], dy: &mut [f64; N]| sys.eval(tt, yy, dy);
             dp5_step(&mut counted, t, &y, &k1, hh, opts.rtol, &opts.atol)

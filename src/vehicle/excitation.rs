@@ -15,6 +15,9 @@ pub struct TrackExcitation<'a> {
     wheelbase: f64,
     hint_front: usize,
     hint_rear: usize,
+    cached_from: f64,
+    cached_until: f64,
+    cached_bp: f64,
 }
 
 impl<'a> TrackExcitation<'a> {
@@ -32,7 +35,16 @@ impl<'a> TrackExcitation<'a> {
                 s_end
             )));
         }
-        Ok(TrackExcitation { profile, speed, wheelbase, hint_front: 0, hint_rear: 0 })
+        Ok(TrackExcitation {
+            profile,
+            speed,
+            wheelbase,
+            hint_front: 0,
+            hint_rear: 0,
+            cached_from: f64::INFINITY,
+            cached_until: f64::NEG_INFINITY,
+            cached_bp: f64::INFINITY,
+        })
     }
 }
 
@@ -47,5 +59,38 @@ impl Excitation for TrackExcitation<'_> {
     }
     fn speed_distance(&mut self, t: f64) -> (f64, f64) {
         (self.speed.v(t), self.speed.distance(t))
+    }
+    /// The next time a wheelset passes a profile node (the interpolant's
+    /// second derivative jumps there): found by Newton on s(t) = node.
+    fn next_breakpoint(&mut self, t: f64) -> f64 {
+        if t < self.cached_until && t >= self.cached_from {
+            return self.cached_bp;
+        }
+        let s = self.speed.distance(t);
+        let nodes = self.profile.distances();
+        let next_after = |x: f64| -> Option<f64> {
+            let i = nodes.partition_point(|&n| n <= x + 1e-12);
+            nodes.get(i).copied()
+        };
+        let front = next_after(s);
+        let rear = next_after(s - self.wheelbase).map(|n| n + self.wheelbase);
+        let target = match (front, rear) {
+            (Some(a), Some(b)) => a.min(b),
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => return f64::INFINITY,
+        };
+        // time at which the front wheelset reaches `target`
+        let mut tb = t + (target - s) / self.speed.v(t).max(1e-9);
+        for _ in 0..8 {
+            let r = self.speed.distance(tb) - target;
+            tb -= r / self.speed.v(tb).max(1e-9);
+            if r.abs() < 1e-12 {
+                break;
+            }
+        }
+        self.cached_from = t;
+        self.cached_until = tb;
+        self.cached_bp = tb;
+        tb
     }
 }

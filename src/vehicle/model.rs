@@ -16,6 +16,36 @@ const IZ: usize = 2 * NQ;
 const IW: usize = 2 * NQ + NE;
 const ENERGY_ATOL: f64 = 1e-3;
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The written-out rows and columns equal D_q and −D_qᵀ (exactly: the
+    /// same products in a different order differ by round-off only).
+    #[test]
+    fn written_out_kinematics_equal_d_q() {
+        let p = VehicleParams { a1_m: 11.0, a2_m: 13.5, c1_m: 0.9, c2_m: 1.1, ..Default::default() };
+        let v = Vehicle { params: p, elements: std::array::from_fn(|_| Element::Linear(Default::default())) };
+        let dq = v.d_q();
+        let q = [0.3, -0.02, 0.05, 0.7, -0.11, 0.13, 0.017];
+        let u = [0.01, -0.02, 0.03, 0.04];
+        let d = deflect(&p, &q, &u);
+        for i in 0..NE {
+            let mut x: f64 = (0..NQ).map(|j| dq[i][j] * q[j]).sum();
+            if i >= 4 {
+                x -= u[i - 4];
+            }
+            assert!((d[i] - x).abs() < 1e-14, "row {i}");
+        }
+        let f = [1.0, -2.0, 3.5, 0.25, 7.0, -1.5, 2.0, 0.5];
+        let g = generalized_forces(&p, &f);
+        for j in 0..NQ {
+            let x: f64 = -(0..NE).map(|i| dq[i][j] * f[i]).sum::<f64>();
+            assert!((g[j] - x).abs() < 1e-12, "column {j}");
+        }
+    }
+}
+
 /// Rail heights under the four wheels and their time derivatives:
 /// order [rear left, rear right, front left, front right] (m, m/s).
 pub trait Excitation {
@@ -23,6 +53,11 @@ pub trait Excitation {
     fn inputs(&mut self, t: f64) -> ([f64; 4], [f64; 4]);
     /// Speed v (m/s) and distance s (m) of the front wheelset at time t.
     fn speed_distance(&mut self, t: f64) -> (f64, f64);
+    /// The next time after `t` at which an input loses smoothness (a wheel
+    /// passes a node of the profile); ∞ if none is known.
+    fn next_breakpoint(&mut self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// The vehicle: geometry, inertia and its eight elements (1–4 body–bogie,
@@ -62,25 +97,43 @@ impl Vehicle {
     }
 }
 
+/// δ = D_q q + D_u u of all elements, written out row by row (MODEL.md §3
+/// table; `Vehicle::d_q` is the same matrix, and the tests hold them equal).
+#[inline]
+fn deflect(p: &VehicleParams, q: &[f64], u: &[f64; 4]) -> [f64; NE] {
+    let (a1, a2, c1, c2) = (p.a1_m, p.a2_m, p.c1_m, p.c2_m);
+    let (yc, th, ph, y1, p1, y2, p2) = (q[0], q[1], q[2], q[3], q[4], q[5], q[6]);
+    [
+        yc - a1 * th + c1 * ph - y1 - c1 * p1,
+        yc - a1 * th - c1 * ph - y1 + c1 * p1,
+        yc + a2 * th + c1 * ph - y2 - c1 * p2,
+        yc + a2 * th - c1 * ph - y2 + c1 * p2,
+        y1 + c2 * p1 - u[0],
+        y1 - c2 * p1 - u[1],
+        y2 + c2 * p2 - u[2],
+        y2 - c2 * p2 - u[3],
+    ]
+}
+
 /// δ and δ̇ of all elements.
 #[inline]
-fn deflections(dq: &[[f64; NQ]; NE], y: &[f64; NS], u: &[f64; 4], ud: &[f64; 4]) -> ([f64; NE], [f64; NE]) {
-    let mut d = [0.0; NE];
-    let mut dd = [0.0; NE];
-    for i in 0..NE {
-        let (mut a, mut b) = (0.0, 0.0);
-        for j in 0..NQ {
-            a += dq[i][j] * y[j];
-            b += dq[i][j] * y[NQ + j];
-        }
-        if i >= 4 {
-            a -= u[i - 4];
-            b -= ud[i - 4];
-        }
-        d[i] = a;
-        dd[i] = b;
-    }
-    (d, dd)
+fn deflections(p: &VehicleParams, y: &[f64; NS], u: &[f64; 4], ud: &[f64; 4]) -> ([f64; NE], [f64; NE]) {
+    (deflect(p, &y[..NQ], u), deflect(p, &y[NQ..2 * NQ], ud))
+}
+
+/// Generalised forces −D_qᵀ F, written out column by column.
+#[inline]
+fn generalized_forces(p: &VehicleParams, f: &[f64; NE]) -> [f64; NQ] {
+    let (a1, a2, c1, c2) = (p.a1_m, p.a2_m, p.c1_m, p.c2_m);
+    [
+        -(f[0] + f[1] + f[2] + f[3]),
+        a1 * (f[0] + f[1]) - a2 * (f[2] + f[3]),
+        -c1 * (f[0] - f[1] + f[2] - f[3]),
+        f[0] + f[1] - f[4] - f[5],
+        c1 * (f[0] - f[1]) - c2 * (f[4] - f[5]),
+        f[2] + f[3] - f[6] - f[7],
+        c1 * (f[2] - f[3]) - c2 * (f[6] - f[7]),
+    ]
 }
 
 /// One output sample of a ride.
@@ -162,7 +215,6 @@ pub struct SimSummary {
 struct System<'a, E: Excitation> {
     v: &'a Vehicle,
     ex: &'a mut E,
-    dq: [[f64; NQ]; NE],
     minv: [f64; NQ],
     mass: [f64; NQ],
     regime: [i8; NE],
@@ -172,7 +224,7 @@ struct System<'a, E: Excitation> {
 impl<E: Excitation> System<'_, E> {
     fn forces(&mut self, t: f64, y: &[f64; NS]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
         let (u, ud) = self.ex.inputs(t);
-        let (d, dd) = deflections(&self.dq, y, &u, &ud);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         let mut f = [0.0; NE];
         let mut zd = [0.0; NE];
         for i in 0..NE {
@@ -199,13 +251,10 @@ impl<E: Excitation> System<'_, E> {
 impl<E: Excitation> Rhs<NS> for System<'_, E> {
     fn eval(&mut self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
         let (_d, dd, f, zd, _u, ud) = self.forces(t, y);
+        let qf = generalized_forces(&self.v.params, &f);
         for j in 0..NQ {
             dy[j] = y[NQ + j];
-            let mut q = 0.0;
-            for i in 0..NE {
-                q -= self.dq[i][j] * f[i];
-            }
-            dy[NQ + j] = q * self.minv[j];
+            dy[NQ + j] = qf[j] * self.minv[j];
         }
         let mut p_in = 0.0;
         let mut p_diss = 0.0;
@@ -227,14 +276,17 @@ impl<E: Excitation> Switched<NS> for System<'_, E> {
     }
     fn guards(&mut self, t: f64, y: &[f64; NS], out: &mut [f64]) {
         let (u, ud) = self.ex.inputs(t);
-        let (d, dd) = deflections(&self.dq, y, &u, &ud);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         for i in 0..NE {
             out[i] = self.v.elements[i].guard(self.regime[i], d[i], dd[i], y[IZ + i]);
         }
     }
+    fn next_breakpoint(&mut self, t: f64) -> f64 {
+        self.ex.next_breakpoint(t)
+    }
     fn switch(&mut self, t: f64, y: &mut [f64; NS], which: usize) {
         let (u, ud) = self.ex.inputs(t);
-        let (d, dd) = deflections(&self.dq, y, &u, &ud);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         let (r, z) = self.v.elements[which].switch(self.regime[which], d[which], dd[which], y[IZ + which]);
         self.regime[which] = r;
         y[IZ + which] = z;
@@ -260,7 +312,6 @@ pub fn simulate<E: Excitation>(
     let mut sys = System {
         v: vehicle,
         ex: excitation,
-        dq: vehicle.d_q(),
         minv: mass.map(|m| 1.0 / m),
         mass,
         regime: [0; NE],
@@ -269,7 +320,7 @@ pub fn simulate<E: Excitation>(
     let y0 = [0.0; NS];
     {
         let (u, ud) = sys.ex.inputs(0.0);
-        let (d, dd) = deflections(&sys.dq, &y0, &u, &ud);
+        let (d, dd) = deflections(&sys.v.params, &y0, &u, &ud);
         for i in 0..NE {
             sys.regime[i] = vehicle.elements[i].regime(d[i], dd[i], 0.0);
         }
