@@ -393,7 +393,7 @@ fn energy_balance_closes_over_a_ride() {
 
 #[test]
 fn halving_the_tolerances_barely_changes_the_statistics() {
-    // Same track and seed, defaults (rtol 1e-6, atol 1e-8 m) against both
+    // Same track and seed, defaults (rtol 1e-5, atol 1e-7 m) against both
     // halved. For a stable, dissipative system the global error is of the
     // order of the tolerances times a modest factor (the histories differ by
     // 1e-4–1e-2 of σ, measured), so σ moves by ~1e-5 relative (measured);

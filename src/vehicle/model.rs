@@ -171,13 +171,13 @@ pub struct Sample {
 pub struct SimOptions {
     /// Adaptive Dormand–Prince (true) or fixed-step RK4 (false). Default true.
     pub adaptive: bool,
-    /// Relative tolerance. Default 1e-6.
+    /// Relative tolerance. Default 1e-5 (MATLAB ode45's default is 1e-3).
     pub rtol: f64,
     /// Absolute tolerance of displacements and z (m); velocities use
-    /// 10 s⁻¹ times this, angles this / 1 m. Default 1e-8.
+    /// 10 s⁻¹ times this, angles this / 1 m. Default 1e-7.
     pub atol_m: f64,
     /// Largest step of the adaptive method, and the step of RK4 (s).
-    /// Default 0.01.
+    /// Default 0.02.
     pub h_max_s: f64,
     /// Output rate (Hz). Default 100.
     pub rate_hz: f64,
@@ -185,7 +185,7 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { adaptive: true, rtol: 1e-6, atol_m: 1e-8, h_max_s: 0.01, rate_hz: 100.0 }
+        SimOptions { adaptive: true, rtol: 1e-5, atol_m: 1e-7, h_max_s: 0.02, rate_hz: 100.0 }
     }
 }
 
