@@ -222,6 +222,7 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
     let ng = sys.guard_count();
     let mut g0 = vec![0.0; ng];
     let mut g1 = vec![0.0; ng];
+    let mut g_mid = vec![0.0; ng];
     let mut t = t0;
     let mut y = y0;
     let mut k1 = [0.0; N];
@@ -273,12 +274,11 @@ pub fn dp5_integrate<const N: usize, S: Switched<N>>(
             if g0[i] >= 0.0 && g1[i] < 0.0 {
                 // bisection on the dense output for this guard
                 let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                let mut g = vec![0.0; ng];
                 for _ in 0..50 {
                     let mid = 0.5 * (lo + hi);
                     let ym = dp5_dense(&y, &step, hh, mid);
-                    sys.guards(t + mid * hh, &ym, &mut g);
-                    if g[i] >= 0.0 {
+                    sys.guards(t + mid * hh, &ym, &mut g_mid);
+                    if g_mid[i] >= 0.0 {
                         lo = mid;
                     } else {
                         hi = mid;

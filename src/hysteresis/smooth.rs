@@ -154,7 +154,7 @@ macro_rules! impl_smooth_hysteresis {
     };
 }
 
-/// ż with sgn(δ) frozen to `regime` (±1) when the shape depends on it; the
+/// ż with sgn(δ) frozen to `regime` (±1; 0 uses the live sign) when the shape depends on it; the
 /// live signs of δ̇ and z enter as usual (ż is continuous across those).
 #[inline]
 pub fn z_rate_frozen<S: Shape + ?Sized>(s: &S, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
@@ -166,8 +166,7 @@ pub fn z_rate_frozen<S: Shape + ?Sized>(s: &S, regime: i8, delta: f64, delta_dot
 /// ż = (A − |z|ⁿ ψ) δ̇ in m/s.
 #[inline]
 pub fn z_rate<S: Shape + ?Sized>(s: &S, delta: f64, delta_dot: f64, z: f64) -> f64 {
-    let psi = s.psi(super::sgn(delta), super::sgn(delta_dot), super::sgn(z));
-    (s.a() - z.abs().powf(s.n()) * psi) * delta_dot
+    z_rate_frozen(s, 0, delta, delta_dot, z)
 }
 
 /// Most steps of one master curve before the sweeper gives up on it.

@@ -20,23 +20,17 @@ pub fn read_text(path: &Path) -> Result<String> {
 /// Write `bytes` to `path` atomically (temporary file in the same folder,
 /// then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io_err = |err| Error::Io { path: path.display().to_string(), err };
-    let dir = match path.parent() {
+    let mut w = AtomicWriter::create(path)?;
+    w.write(bytes)?;
+    w.commit()
+}
+
+/// The folder a file path lives in (`.` for a bare name).
+fn folder_of(path: &Path) -> std::path::PathBuf {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
-    };
-    let name = path.file_name().ok_or_else(|| Error::Input(format!("{}: not a file name", path.display())))?;
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
     }
-    result.map_err(io_err)
 }
 
 /// A file written through a temporary sibling and renamed into place on
@@ -50,10 +44,7 @@ pub struct AtomicWriter {
 impl AtomicWriter {
     /// Start writing `path`.
     pub fn create(path: &Path) -> Result<Self> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
+        let dir = folder_of(path);
         let name = path.file_name().ok_or_else(|| Error::Input(format!("{}: not a file name", path.display())))?;
         let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
         let f = std::fs::File::create(&tmp).map_err(|err| Error::Io { path: path.display().to_string(), err })?;
@@ -93,10 +84,7 @@ pub fn create_dir(path: &Path) -> Result<()> {
 /// Check that `path` can be created (its folder exists and is writable),
 /// before a long computation, without leaving anything behind.
 pub fn check_writable(path: &Path) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
+    let dir = folder_of(path);
     let probe = dir.join(format!(".hysfit-probe{}", std::process::id()));
     match std::fs::File::create(&probe) {
         Ok(_) => {

@@ -36,11 +36,8 @@ pub fn pwelch_layout(n: usize) -> (usize, usize, usize, usize) {
 
 /// Welch PSD of `x` sampled at `fs` (Hz) with MATLAB pwelch's defaults.
 pub fn welch(x: &[f64], fs: f64) -> Result<Psd> {
-    let (l, overlap, k, nfft) = pwelch_layout(x.len());
-    welch_with(x, fs, l, overlap, nfft).map(|p| {
-        debug_assert!(k >= 1);
-        p
-    })
+    let (l, overlap, _segments, nfft) = pwelch_layout(x.len());
+    welch_with(x, fs, l, overlap, nfft)
 }
 
 /// Welch PSD with an explicit segment length, overlap and nfft (Hamming window).

@@ -16,7 +16,6 @@ pub struct TrackExcitation<'a> {
     hint_front: usize,
     hint_rear: usize,
     cached_from: f64,
-    cached_until: f64,
     cached_bp: f64,
 }
 
@@ -42,8 +41,7 @@ impl<'a> TrackExcitation<'a> {
             hint_front: 0,
             hint_rear: 0,
             cached_from: f64::INFINITY,
-            cached_until: f64::NEG_INFINITY,
-            cached_bp: f64::INFINITY,
+            cached_bp: f64::NEG_INFINITY,
         })
     }
 }
@@ -63,7 +61,8 @@ impl Excitation for TrackExcitation<'_> {
     /// The next time a wheelset passes a profile node (the interpolant's
     /// second derivative jumps there): found by Newton on s(t) = node.
     fn next_breakpoint(&mut self, t: f64) -> f64 {
-        if t < self.cached_until && t >= self.cached_from {
+        // the breakpoint found from `cached_from` holds until it is reached
+        if t >= self.cached_from && t < self.cached_bp {
             return self.cached_bp;
         }
         let s = self.speed.distance(t);
@@ -89,7 +88,6 @@ impl Excitation for TrackExcitation<'_> {
             }
         }
         self.cached_from = t;
-        self.cached_until = tb;
         self.cached_bp = tb;
         tb
     }

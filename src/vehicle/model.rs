@@ -333,14 +333,11 @@ pub fn simulate<E: Excitation>(
     let mut out_iter = (0..=n_out).map(|k| k as f64 * dt_out);
     let stats;
     let atol = {
+        // displacements, angles (per metre of lever arm) and z: atol_m;
+        // velocities: 10 s⁻¹ times it
         let mut a = [opts.atol_m; NS];
-        for j in 0..NQ {
-            let angle = matches!(j, 1 | 2 | 4 | 6);
-            a[j] = opts.atol_m;
-            a[NQ + j] = 10.0 * opts.atol_m;
-            if angle {
-                a[j] = opts.atol_m; // per metre of lever arm
-            }
+        for v in &mut a[NQ..2 * NQ] {
+            *v = 10.0 * opts.atol_m;
         }
         // energies (J): controlled like the rest, so the balance closes
         a[IW] = ENERGY_ATOL;
