@@ -22,6 +22,7 @@ pub mod ode;
 pub use error::{Error, Result};
 pub mod calibrate;
 pub mod fit;
+pub mod identify;
 pub mod io;
 pub mod plot;
 pub mod signal;

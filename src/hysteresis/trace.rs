@@ -92,6 +92,28 @@ pub fn trace_loop<H: Hysteresis + ?Sized>(
     Ok(tr)
 }
 
+/// z along a sampled deflection record δ₀, δ₁, … (m), starting from `z0`
+/// (m) at δ₀. The path between samples is taken as linear in δ, so each
+/// step is one monotone sweep; a rate-independent law's z is then exact (to
+/// the sweep tolerance) for that path. Writes into `z` (resized to
+/// `delta.len()`).
+pub fn z_along<H: Hysteresis + ?Sized>(h: &H, delta: &[f64], z0: f64, z: &mut Vec<f64>) {
+    z.clear();
+    if delta.is_empty() {
+        return;
+    }
+    let scale = delta.iter().fold(0.0f64, |m, d| m.max(d.abs())).max(f64::MIN_POSITIVE) * 2.0;
+    let mut sw = h.sweeper(scale);
+    let mut zi = z0;
+    z.push(zi);
+    for w in delta.windows(2) {
+        if w[1] != w[0] {
+            zi = sw.sweep(w[0], w[1], zi).z1;
+        }
+        z.push(zi);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

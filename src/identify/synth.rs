@@ -1,0 +1,1 @@
+//! Synthetic measured records from a known element (to be written).
