@@ -293,6 +293,9 @@ impl Curve {
 
     /// τ with w(τ) = w (extends the curve as needed); None if unreachable.
     fn tau_of(&mut self, w: f64) -> Option<f64> {
+        if !w.is_finite() {
+            return None;
+        }
         let m = self.m;
         let w_start = self.y[0][0];
         if m * (w - w_start) <= 0.0 {
@@ -430,6 +433,10 @@ impl Sweeper for SmoothSweeper {
         let (mut d, mut z) = (d0, z0);
         let (mut integral, mut sens, mut dint) = (0.0, 1.0, 0.0);
         while (d1 - d) * dir > 0.0 {
+            if !z.is_finite() {
+                // a failed piece earlier (reported as non-finite): stays so
+                return Sweep { z1: f64::NAN, integral: f64::NAN, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN };
+            }
             let sd = if d != 0.0 { d.signum() } else { dir };
             let end = if d * d1 < 0.0 { 0.0 } else { d1 };
             let sz = if z != 0.0 { z.signum() } else { dir };

@@ -96,7 +96,8 @@ pub fn trace_loop<H: Hysteresis + ?Sized>(
 /// (m) at δ₀. The path between samples is taken as linear in δ, so each
 /// step is one monotone sweep; a rate-independent law's z is then exact (to
 /// the sweep tolerance) for that path. Writes into `z` (resized to
-/// `delta.len()`).
+/// `delta.len()`). A sweep that fails (an inadmissible shape running away)
+/// leaves z non-finite from there on.
 pub fn z_along<H: Hysteresis + ?Sized>(h: &H, delta: &[f64], z0: f64, z: &mut Vec<f64>) {
     z.clear();
     if delta.is_empty() {
@@ -107,7 +108,7 @@ pub fn z_along<H: Hysteresis + ?Sized>(h: &H, delta: &[f64], z0: f64, z: &mut Ve
     let mut zi = z0;
     z.push(zi);
     for w in delta.windows(2) {
-        if w[1] != w[0] {
+        if w[1] != w[0] && zi.is_finite() {
             zi = sw.sweep(w[0], w[1], zi).z1;
         }
         z.push(zi);

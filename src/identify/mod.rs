@@ -1,13 +1,23 @@
 //! Identification: fit element laws to what a sensor measured (MODEL.md §7).
 //!
 //! * [`Record`]: a measured force–displacement record, validated.
+//! * [`force`]: output-error identification of a law from a
+//!   force–displacement record, with [`shape`] (how each law is searched and
+//!   reported), [`linear_ls`] (the constrained linear part, Clarabel) and
+//!   [`uncertainty`] (95 % intervals).
 //! * [`synth`]: synthetic records from a known element, for identifiability
 //!   studies and tests.
 //!
 //! Everything here works on in-memory slices; files are read and written by
 //! [`crate::io`] only.
 
+pub mod force;
+pub mod linear_ls;
+pub mod shape;
 pub mod synth;
+pub mod uncertainty;
+
+pub use force::{identify, identify_auto, Identified, IdentifyOptions, Metrics};
 
 use crate::error::{Error, Result};
 
@@ -79,6 +89,31 @@ impl Record {
         self.delta.is_empty()
     }
 
+    /// The samples `keep` (indices, increasing) as a record of their own.
+    fn subset(&self, keep: &[usize]) -> Record {
+        let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        Record { delta: pick(&self.delta), force: pick(&self.force), time: self.time.as_deref().map(pick) }
+    }
+
+    /// A thinned copy with about `target` samples: every m-th sample, plus
+    /// every turning point of δ and the last sample. Since z of a
+    /// rate-independent law depends only on the sequence of turning points,
+    /// z at a kept sample is the same as in the full record, so the thinned
+    /// output-error cost is the full one restricted to the kept samples.
+    /// The record itself when it is not longer than `target`.
+    pub fn thinned(&self, target: usize) -> Record {
+        let n = self.len();
+        if n <= target || target < 2 {
+            return self.clone();
+        }
+        let m = n.div_ceil(target);
+        let d = &self.delta;
+        let keep: Vec<usize> = (0..n)
+            .filter(|&i| i % m == 0 || i == n - 1 || (i > 0 && (d[i] - d[i - 1]) * (d[i + 1] - d[i]) <= 0.0))
+            .collect();
+        self.subset(&keep)
+    }
+
     /// Largest |δ| (m).
     pub fn max_abs_delta(&self) -> f64 {
         self.delta.iter().fold(0.0, |m, d| m.max(d.abs()))
@@ -123,6 +158,19 @@ mod tests {
         t[7] = t[6];
         let msg = Record::new(ramp(30), ramp(30), Some(t)).unwrap_err().to_string();
         assert!(msg.contains("sample 8") && msg.contains("does not increase"), "{msg}");
+    }
+
+    #[test]
+    fn thinning_keeps_turning_points_and_the_ends() {
+        let d: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.02).sin()).collect();
+        let r = Record::new(d.clone(), d.clone(), None).unwrap();
+        let t = r.thinned(100);
+        assert!(t.len() >= 100 && t.len() < 120, "{}", t.len());
+        assert_eq!(t.delta.last(), d.last());
+        // the extremes of the record survive
+        let max = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(max(&t.delta), max(&d));
+        assert_eq!(r.thinned(5000), r);
     }
 
     #[test]

@@ -1,0 +1,379 @@
+//! Output-error identification from a force–displacement record (MODEL.md
+//! §7): run a law along the measured δ(t) and minimise
+//!
+//! ```text
+//! S(θ) = Σᵢ (F_meas,i − F_model,i(θ))²
+//! ```
+//!
+//! The force is linear in (α k, (1 − α) k, b) for a fixed shape, so the
+//! problem separates (variable projection, Golub & Pereyra 1973): the outer
+//! search runs over the shape only ([`super::shape::ShapeSpace`]: argmin's
+//! particle swarm, then Nelder–Mead), and for each candidate shape the linear
+//! part is the bound-constrained least squares of [`super::linear_ls`]
+//! (Clarabel). z starts at 0 at the first sample (a virgin element) and
+//! follows the record piecewise linearly in δ ([`crate::hysteresis::trace::z_along`]),
+//! which is exact for rate-independent laws on that path.
+//!
+//! Reported with every fit: the parameters with 95 % confidence intervals
+//! ([`super::uncertainty`]), RMSE (N), NRMSE (% of the measured force
+//! range), R², and the information criteria for Gaussian errors with p free
+//! parameters and N samples:
+//!
+//! ```text
+//! AIC = N ln(S/N) + 2p,     BIC = N ln(S/N) + p ln N.
+//! ```
+//!
+//! The law with the smallest BIC is the best ([`identify_auto`]).
+
+use super::linear_ls::{nonnegative_least_squares, LinearFit};
+use super::shape::{element_from_natural, natural_names, natural_of, shape_element, ShapeSpace};
+use super::uncertainty::{confidence_intervals, Estimate};
+use super::Record;
+use crate::error::{Error, Result};
+use crate::fit::{minimize, BoxProblem, FitOptions, Solver};
+use crate::hysteresis::trace::z_along;
+use crate::hysteresis::{Element, Hysteresis, ModelKind};
+
+/// Samples of the thinned record on which the swarm explores.
+pub const SWARM_SAMPLES: usize = 2000;
+
+/// Settings of a force–displacement identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IdentifyOptions {
+    /// Optimiser settings of the shape search. Default: [`FitOptions`]'s
+    /// defaults (particle swarm 32 × 40, then Nelder–Mead), seed 2026.
+    pub fit: FitOptions,
+    /// Fit a viscous part b δ̇ (needs time in the record). Default true; it is
+    /// dropped when the record has no time.
+    pub viscous: bool,
+    /// An element to start the shape search from (its law must be nested in
+    /// the identified one, see [`ShapeSpace::coords_of`]; ignored
+    /// otherwise). Default None: the search box's own start.
+    pub start: Option<Element>,
+}
+
+impl Default for IdentifyOptions {
+    fn default() -> Self {
+        IdentifyOptions { fit: FitOptions::default(), viscous: true, start: None }
+    }
+}
+
+/// Goodness of fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics {
+    /// Samples N.
+    pub samples: usize,
+    /// Free parameters p.
+    pub free_params: usize,
+    /// Root-mean-square error √(S/N) (N).
+    pub rmse_n: f64,
+    /// RMSE as a percentage of the measured force range max F − min F (%).
+    pub nrmse_pct: f64,
+    /// Coefficient of determination 1 − S / Σ (F − F̄)² (–).
+    pub r2: f64,
+    /// Akaike information criterion N ln(S/N) + 2p (–).
+    pub aic: f64,
+    /// Bayesian information criterion N ln(S/N) + p ln N (–).
+    pub bic: f64,
+}
+
+impl Metrics {
+    /// Metrics of a fit with residual sum of squares `sse` (N²) and `p` free
+    /// parameters to the measured forces `f`.
+    pub fn new(f: &[f64], sse: f64, p: usize) -> Metrics {
+        let n = f.len();
+        let nf = n as f64;
+        let mean = f.iter().sum::<f64>() / nf;
+        let sst: f64 = f.iter().map(|x| (x - mean) * (x - mean)).sum();
+        let (lo, hi) = f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let rmse = (sse / nf).sqrt();
+        // S = 0 (a perfect fit) would give −∞; floor at round-off of the data
+        let s = (sse / nf).max(f64::MIN_POSITIVE);
+        Metrics {
+            samples: n,
+            free_params: p,
+            rmse_n: rmse,
+            nrmse_pct: 100.0 * rmse / (hi - lo).max(f64::MIN_POSITIVE),
+            r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
+            aic: nf * s.ln() + 2.0 * p as f64,
+            bic: nf * s.ln() + p as f64 * nf.ln(),
+        }
+    }
+}
+
+/// One identified law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identified {
+    /// The law.
+    pub model: ModelKind,
+    /// The identified element (A = 1; gbw with c = 1 and β⃗ = M⁻¹ψ).
+    pub element: Element,
+    /// Every reported parameter with its interval, in file names (SI).
+    pub params: Vec<Estimate>,
+    /// Goodness of fit.
+    pub metrics: Metrics,
+    /// The model's force along the record (N).
+    pub fitted: Vec<f64>,
+    /// Cost evaluations of the shape search.
+    pub evaluations: u64,
+    /// Whether the shape search met its tolerance.
+    pub converged: bool,
+    /// The search's termination reason.
+    pub termination: String,
+}
+
+impl Identified {
+    /// The estimate of parameter `name`.
+    pub fn param(&self, name: &str) -> Option<&Estimate> {
+        self.params.iter().find(|e| e.name == name)
+    }
+}
+
+/// The force–displacement problem of one law: the shape search as a
+/// [`BoxProblem`] whose cost is S / Σ F² (the linear part solved inside).
+pub struct ForceProblem<'a> {
+    model: ModelKind,
+    record: &'a Record,
+    delta_dot: Option<Vec<f64>>,
+    space: ShapeSpace,
+    start: Vec<f64>,
+    ff: f64,
+}
+
+impl<'a> ForceProblem<'a> {
+    /// The problem of `model` on `record`; `viscous` adds b δ̇ when the
+    /// record has time.
+    pub fn new(model: ModelKind, record: &'a Record, viscous: bool) -> Self {
+        let delta_dot = if viscous { record.delta_dot() } else { None };
+        let ff = record.force.iter().map(|f| f * f).sum::<f64>().max(f64::MIN_POSITIVE);
+        let space = ShapeSpace::new(model, record.max_abs_delta());
+        let start = space.start();
+        ForceProblem { model, record, delta_dot, space, start, ff }
+    }
+
+    /// Start the search from an element's shape (see [`ShapeSpace::coords_of`]);
+    /// no change if its law is not nested in this one.
+    pub fn start_from(&mut self, e: &Element) {
+        if let Some(c) = self.space.coords_of(e) {
+            self.start = self.space.bounds.iter().zip(&c).map(|(b, &v)| b.to_unit(v)).collect();
+        }
+    }
+
+    /// Whether b is fitted.
+    pub fn viscous(&self) -> bool {
+        self.delta_dot.is_some()
+    }
+
+    /// The shape search space.
+    pub fn space(&self) -> &ShapeSpace {
+        &self.space
+    }
+
+    /// z along the record for a shape (natural shape parameters); None if
+    /// the shape is inadmissible. Empty for the linear law.
+    pub fn z_for(&self, shape: &[f64]) -> Option<Vec<f64>> {
+        let mut z = Vec::new();
+        if self.model != ModelKind::Linear {
+            let e = shape_element(self.model, shape)?;
+            z_along(&e, &self.record.delta, 0.0, &mut z);
+            if z.iter().any(|v| !v.is_finite()) {
+                return None;
+            }
+        }
+        Some(z)
+    }
+
+    /// The best linear part for a z history.
+    fn linear_part(&self, z: &[f64]) -> Result<LinearFit> {
+        let mut cols: Vec<&[f64]> = vec![&self.record.delta];
+        if self.model != ModelKind::Linear {
+            cols.push(z);
+        }
+        if let Some(v) = &self.delta_dot {
+            cols.push(v);
+        }
+        nonnegative_least_squares(&cols, &self.record.force)
+    }
+
+    /// Natural parameters (see [`natural_names`]) from a shape and the
+    /// linear coefficients p = (α k, (1 − α) k, b).
+    fn natural(&self, shape: &[f64], p: &[f64]) -> Vec<f64> {
+        let mut theta = Vec::new();
+        if self.model == ModelKind::Linear {
+            theta.push(p[0]);
+        } else {
+            let k = (p[0] + p[1]).max(f64::MIN_POSITIVE);
+            theta.push(k);
+            theta.push((p[0] / k).clamp(0.0, 1.0));
+        }
+        theta.extend_from_slice(shape);
+        if self.viscous() {
+            theta.push(*p.last().unwrap());
+        }
+        theta
+    }
+
+    /// The model force along the record for natural parameters θ; None if
+    /// they are inadmissible.
+    pub fn force_for(&self, theta: &[f64]) -> Option<Vec<f64>> {
+        let e = element_from_natural(self.model, self.viscous(), theta).ok()?;
+        let mut z = Vec::new();
+        z_along(&e, &self.record.delta, 0.0, &mut z);
+        let d = &self.record.delta;
+        let out: Vec<f64> = (0..d.len())
+            .map(|i| {
+                let v = self.delta_dot.as_ref().map_or(0.0, |v| v[i]);
+                e.force(d[i], v, if z.is_empty() { 0.0 } else { z[i] })
+            })
+            .collect();
+        out.iter().all(|f| f.is_finite()).then_some(out)
+    }
+}
+
+impl BoxProblem for ForceProblem<'_> {
+    fn dim(&self) -> usize {
+        self.space.dim()
+    }
+    fn cost(&self, u: &[f64]) -> f64 {
+        let shape = self.space.shape_params(&self.space.coords(u));
+        // S/ΣF² ≤ 1 for every admissible shape (p = 0 is feasible), so 2 is
+        // worse than any of them
+        let Some(z) = self.z_for(&shape) else { return 2.0 };
+        match self.linear_part(&z) {
+            Ok(fit) => fit.sse / self.ff,
+            Err(_) => 2.0,
+        }
+    }
+    fn start(&self) -> Vec<f64> {
+        self.start.clone()
+    }
+}
+
+/// Identify one law from a record.
+pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Result<Identified> {
+    let mut prob = ForceProblem::new(model, record, opts.viscous);
+    if let Some(e) = &opts.start {
+        prob.start_from(e);
+    }
+    let (shape, evaluations, converged, termination) = if prob.dim() == 0 {
+        (vec![], 1, true, "linear least squares".to_string())
+    } else {
+        let r = if opts.fit.solver == Solver::PsoNm {
+            // the swarm explores on a thinned record (the same cost on fewer
+            // samples, see Record::thinned), Nelder–Mead polishes on all
+            let coarse_record = record.thinned(SWARM_SAMPLES);
+            let mut coarse = ForceProblem::new(model, &coarse_record, opts.viscous);
+            coarse.start = prob.start.clone();
+            let swarm = minimize(&coarse, &FitOptions { solver: Solver::Pso, ..opts.fit.clone() })?;
+            prob.start = swarm.u;
+            let mut polish = minimize(&prob, &FitOptions { solver: Solver::NelderMead, ..opts.fit.clone() })?;
+            polish.evaluations += swarm.evaluations;
+            polish
+        } else {
+            minimize(&prob, &opts.fit)?
+        };
+        (prob.space.shape_params(&prob.space.coords(&r.u)), r.evaluations, r.converged, r.termination)
+    };
+    let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
+        what: format!("identification of {model}"),
+        detail: "no admissible shape found".into(),
+    })?;
+    let lin = prob.linear_part(&z)?;
+    let theta = prob.natural(&shape, &lin.p);
+    let element = element_from_natural(model, prob.viscous(), &theta).map_err(|e| Error::NoConvergence {
+        what: format!("identification of {model}"),
+        detail: format!("the fitted parameters are inadmissible: {e}"),
+    })?;
+    let fitted = prob.force_for(&theta).ok_or_else(|| Error::NoConvergence {
+        what: format!("identification of {model}"),
+        detail: "the fitted model diverges along the record".into(),
+    })?;
+    let residual: Vec<f64> = record.force.iter().zip(&fitted).map(|(m, f)| m - f).collect();
+    let sse: f64 = residual.iter().map(|r| r * r).sum();
+    let names = natural_names(model, prob.viscous());
+    let params = confidence_intervals(&names, &theta, &residual, |t| prob.force_for(t))?;
+    let metrics = Metrics::new(&record.force, sse, names.len());
+    debug_assert_eq!(natural_of(&element, prob.viscous()).len(), names.len());
+    Ok(Identified { model, element, params, metrics, fitted, evaluations, converged, termination })
+}
+
+/// Identify each of `models` (in order) and return them with the index of
+/// the best by BIC. A law's search starts from the best-fitting law already
+/// identified that is nested in it (bw ⊂ ww ⊂ gbw), so a richer law never
+/// fits worse than a simpler one it contains.
+pub fn identify_auto(record: &Record, models: &[ModelKind], opts: &IdentifyOptions) -> Result<(Vec<Identified>, usize)> {
+    let mut out: Vec<Identified> = Vec::with_capacity(models.len());
+    for &m in models {
+        let space = ShapeSpace::new(m, record.max_abs_delta());
+        let nested = out
+            .iter()
+            .filter(|id| id.model != m && space.coords_of(&id.element).is_some())
+            .min_by(|a, b| a.metrics.rmse_n.total_cmp(&b.metrics.rmse_n))
+            .map(|id| id.element.clone());
+        let o = IdentifyOptions { start: nested.or_else(|| opts.start.clone()), ..opts.clone() };
+        out.push(identify(record, m, &o)?);
+    }
+    let best = (0..out.len())
+        .min_by(|&a, &b| out[a].metrics.bic.total_cmp(&out[b].metrics.bic))
+        .ok_or_else(|| Error::Spec("no law to identify".into()))?;
+    Ok((out, best))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::{BoucWen, Linear};
+
+    fn sine_record(e: &Element, n: usize) -> Record {
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+        let tend = t[n - 1];
+        let d: Vec<f64> = t.iter().map(|t| (1e-3 + 8e-3 * t / tend) * (2.0 * std::f64::consts::PI * t).sin()).collect();
+        let v: Vec<f64> = {
+            let r = Record::new(d.clone(), vec![0.0; n], Some(t.clone())).unwrap();
+            r.delta_dot().unwrap()
+        };
+        let mut z = Vec::new();
+        z_along(e, &d, 0.0, &mut z);
+        let f = (0..n).map(|i| e.force(d[i], v[i], if z.is_empty() { 0.0 } else { z[i] })).collect();
+        Record::new(d, f, Some(t)).unwrap()
+    }
+
+    #[test]
+    fn noise_free_linear_record_is_recovered_exactly() {
+        let e = Element::Linear(Linear { k: 2e5, b: 3e3 });
+        let r = sine_record(&e, 400);
+        let id = identify(&r, ModelKind::Linear, &IdentifyOptions::default()).unwrap();
+        // the rate is the record's own finite difference, so the fit is exact
+        // to the least-squares round-off
+        assert!((id.param("k").unwrap().value - 2e5).abs() < 1e-6 * 2e5);
+        assert!((id.param("b").unwrap().value - 3e3).abs() < 1e-6 * 3e3);
+        assert!(id.metrics.r2 > 1.0 - 1e-12);
+    }
+
+    #[test]
+    fn noise_free_bouc_wen_record_is_recovered() {
+        let truth = BoucWen { k: 1.5e5, alpha: 0.25, n: 1.3, beta: 400.0, gamma: 150.0, a: 1.0, b: 0.0 };
+        let r = sine_record(&Element::Bw(truth), 1500);
+        let opts = IdentifyOptions { viscous: false, ..Default::default() };
+        let id = identify(&r, ModelKind::Bw, &opts).unwrap();
+        let want = [("k", truth.k), ("alpha", truth.alpha), ("n", truth.n), ("beta", truth.beta), ("gamma", truth.gamma)];
+        // noise-free data: the optimum is the truth; Nelder–Mead's tolerance
+        // leaves it within 1e-3 relative
+        for (name, v) in want {
+            let got = id.param(name).unwrap().value;
+            assert!((got - v).abs() < 1e-3 * v.abs(), "{name}: {got} vs {v}");
+        }
+        assert!(id.metrics.nrmse_pct < 1e-2, "{:?}", id.metrics);
+    }
+
+    #[test]
+    fn metrics_of_a_known_residual() {
+        let f = [0.0, 1.0, 2.0, 3.0];
+        let m = Metrics::new(&f, 0.4, 2);
+        assert!((m.rmse_n - 0.1f64.sqrt()).abs() < 1e-15);
+        assert!((m.nrmse_pct - 100.0 * 0.1f64.sqrt() / 3.0).abs() < 1e-12);
+        assert!((m.r2 - (1.0 - 0.4 / 5.0)).abs() < 1e-15);
+        assert!((m.aic - (4.0 * 0.1f64.ln() + 4.0)).abs() < 1e-12);
+        assert!((m.bic - (4.0 * 0.1f64.ln() + 2.0 * 4.0f64.ln())).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,190 @@
+//! The linear part of an output-error fit: for a fixed shape, the force of
+//! every law is linear in its coefficients,
+//!
+//! ```text
+//! F = p₁ δ + p₂ z + p₃ δ̇,    p₁ = α k,  p₂ = (1 − α) k,  p₃ = b,
+//! ```
+//!
+//! so the best coefficients solve the bound-constrained least-squares problem
+//!
+//! ```text
+//! minimise ‖C p − F‖²   subject to p ≥ 0
+//! ```
+//!
+//! (p ≥ 0 is exactly k > 0, α ∈ [0, 1], b ≥ 0). It is posed as the quadratic
+//! program ½ pᵀ (CᵀC) p − (CᵀF)ᵀ p with the cone constraint −p + s = 0,
+//! s ≥ 0, and solved by the interior-point solver Clarabel (Goulart & Chen,
+//! arXiv:2405.12762, 2024). The columns are scaled to unit norm first, and
+//! the interior-point answer is polished by solving the normal equations on
+//! its inactive set (the coefficients it left clearly positive), so that the
+//! outer search sees a cost that is exact to round-off.
+
+use crate::error::{Error, Result};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::{DMatrix, DVector};
+
+/// The solution of the constrained least-squares problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearFit {
+    /// Coefficients p (units of F over the units of each column), all ≥ 0.
+    pub p: Vec<f64>,
+    /// Residual sum of squares ‖C p − F‖² (N²).
+    pub sse: f64,
+}
+
+/// Minimise ‖C p − y‖² over p ≥ 0, where `columns` are the columns of C.
+/// A column of zeros gets p = 0.
+pub fn nonnegative_least_squares(columns: &[&[f64]], y: &[f64]) -> Result<LinearFit> {
+    let m = columns.len();
+    let n = y.len();
+    if columns.iter().any(|c| c.len() != n) {
+        return Err(Error::Spec("least squares: columns and data differ in length".into()));
+    }
+    let norms: Vec<f64> = columns.iter().map(|c| c.iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
+    let yy: f64 = y.iter().map(|x| x * x).sum();
+    let ynorm = yy.sqrt().max(f64::MIN_POSITIVE);
+    // Gram matrix and right-hand side of the scaled problem
+    let mut g = DMatrix::<f64>::zeros(m, m);
+    let mut r = DVector::<f64>::zeros(m);
+    for i in 0..m {
+        if norms[i] == 0.0 {
+            continue;
+        }
+        r[i] = dot(columns[i], y) / (norms[i] * ynorm);
+        for j in i..m {
+            if norms[j] == 0.0 {
+                continue;
+            }
+            let v = dot(columns[i], columns[j]) / (norms[i] * norms[j]);
+            g[(i, j)] = v;
+            g[(j, i)] = v;
+        }
+    }
+    for i in 0..m {
+        if norms[i] == 0.0 {
+            g[(i, i)] = 1.0; // decoupled; its p is forced to 0 below
+        }
+    }
+    let mut ps = clarabel_qp(&g, &r)?;
+    polish(&g, &r, &mut ps);
+    for i in 0..m {
+        if norms[i] == 0.0 {
+            ps[i] = 0.0;
+        }
+    }
+    let p: Vec<f64> = (0..m).map(|i| if norms[i] > 0.0 { ps[i] * ynorm / norms[i] } else { 0.0 }).collect();
+    let sse = (0..n)
+        .map(|k| {
+            let f: f64 = (0..m).map(|i| p[i] * columns[i][k]).sum();
+            (y[k] - f) * (y[k] - f)
+        })
+        .sum();
+    Ok(LinearFit { p, sse })
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Clarabel on ½ pᵀ G p − rᵀ p, p ≥ 0 (G is m × m, symmetric).
+fn clarabel_qp(g: &DMatrix<f64>, r: &DVector<f64>) -> Result<Vec<f64>> {
+    let m = g.nrows();
+    // upper triangle of G in compressed-column form
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    for j in 0..m {
+        for i in 0..=j {
+            rowval.push(i);
+            nzval.push(g[(i, j)]);
+        }
+        colptr.push(rowval.len());
+    }
+    let p_mat = CscMatrix::new(m, m, colptr, rowval, nzval);
+    let q: Vec<f64> = r.iter().map(|x| -x).collect();
+    // −I p + s = 0, s ∈ ℝ₊ᵐ
+    let a_mat = CscMatrix::new(m, m, (0..=m).collect(), (0..m).collect(), vec![-1.0; m]);
+    let b = vec![0.0; m];
+    let cones = [SupportedConeT::NonnegativeConeT(m)];
+    let settings = DefaultSettings { verbose: false, tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, tol_feas: 1e-12, ..Default::default() };
+    let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings)
+        .map_err(|e| Error::NoConvergence { what: "least squares (clarabel setup)".into(), detail: format!("{e:?}") })?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x.iter().map(|x| x.max(0.0)).collect()),
+        s => Err(Error::NoConvergence { what: "least squares (clarabel)".into(), detail: format!("status {s:?}") }),
+    }
+}
+
+/// Re-solve the normal equations on the coefficients the interior point left
+/// clearly positive; keep the result if it stays feasible and is no worse.
+fn polish(g: &DMatrix<f64>, r: &DVector<f64>, p: &mut [f64]) {
+    let free: Vec<usize> = (0..p.len()).filter(|&i| p[i] > 1e-9).collect();
+    if free.is_empty() {
+        return;
+    }
+    let gf = DMatrix::from_fn(free.len(), free.len(), |i, j| g[(free[i], free[j])]);
+    let rf = DVector::from_fn(free.len(), |i, _| r[free[i]]);
+    let Some(ch) = gf.cholesky() else { return };
+    let x = ch.solve(&rf);
+    if x.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+        return;
+    }
+    let cost = |p: &[f64]| {
+        let pv = DVector::from_column_slice(p);
+        0.5 * (pv.transpose() * g * &pv)[0] - r.dot(&pv)
+    };
+    let mut cand = vec![0.0; p.len()];
+    for (k, &i) in free.iter().enumerate() {
+        cand[i] = x[k];
+    }
+    if cost(&cand) <= cost(p) {
+        p.copy_from_slice(&cand);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_exact_coefficients_of_consistent_data() {
+        let a: Vec<f64> = (0..50).map(|i| (i as f64 * 0.3).sin() * 1e-3).collect();
+        let b: Vec<f64> = (0..50).map(|i| (i as f64 * 0.17).cos() * 2e-3).collect();
+        let y: Vec<f64> = a.iter().zip(&b).map(|(a, b)| 1.2e5 * a + 3.4e4 * b).collect();
+        let fit = nonnegative_least_squares(&[&a, &b], &y).unwrap();
+        // consistent data: the polish reaches round-off (relative 1e-9 is
+        // far above it and far below any physical meaning)
+        assert!((fit.p[0] - 1.2e5).abs() < 1e-9 * 1.2e5, "{:?}", fit.p);
+        assert!((fit.p[1] - 3.4e4).abs() < 1e-9 * 3.4e4, "{:?}", fit.p);
+        assert!(fit.sse < 1e-18 * y.iter().map(|v| v * v).sum::<f64>());
+    }
+
+    #[test]
+    fn active_bound_matches_the_one_dimensional_answer() {
+        // y = 2a − b: the unconstrained fit wants p₂ = −1; with p ≥ 0 the
+        // answer is p₂ = 0 and p₁ = the 1-D least squares aᵀy / aᵀa
+        let a: Vec<f64> = (0..40).map(|i| 1.0 + (i as f64 * 0.5).sin()).collect();
+        let b: Vec<f64> = (0..40).map(|i| (i as f64 * 0.9).cos()).collect();
+        let y: Vec<f64> = a.iter().zip(&b).map(|(a, b)| 2.0 * a - b).collect();
+        let fit = nonnegative_least_squares(&[&a, &b], &y).unwrap();
+        let p1 = dot(&a, &y) / dot(&a, &a);
+        assert!(fit.p[1].abs() < 1e-9, "{:?}", fit.p);
+        assert!((fit.p[0] - p1).abs() < 1e-7 * p1, "{:?} vs {p1}", fit.p);
+        // and no feasible point does better (spot checks around it)
+        for (d0, d1) in [(1e-3, 0.0), (-1e-3, 0.0), (0.0, 1e-3)] {
+            let q = [fit.p[0] + d0, fit.p[1] + d1];
+            let sse: f64 = (0..40).map(|k| (y[k] - q[0] * a[k] - q[1] * b[k]).powi(2)).sum();
+            assert!(sse >= fit.sse);
+        }
+    }
+
+    #[test]
+    fn zero_column_gets_zero_coefficient() {
+        let a: Vec<f64> = (0..30).map(|i| i as f64).collect();
+        let z = vec![0.0; 30];
+        let y: Vec<f64> = a.iter().map(|a| 3.0 * a).collect();
+        let fit = nonnegative_least_squares(&[&a, &z], &y).unwrap();
+        assert_eq!(fit.p[1], 0.0);
+        assert!((fit.p[0] - 3.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,366 @@
+//! How each law's parameters are searched and reported in identification.
+//!
+//! The force of every law is linear in (α k, (1 − α) k, b) for a fixed
+//! *shape*, so only the shape is searched ([`ShapeSpace`]); the linear part is
+//! the constrained least squares of [`super::linear_ls`]. The shape is
+//! searched in coordinates that keep every candidate admissible and make the
+//! box independent of the record's scale (X = largest |δ| of the record):
+//!
+//! | law | searched | maps to |
+//! |---|---|---|
+//! | bilinear | x_y ∈ [10⁻³ X, X] | x_y |
+//! | bw | n, z_u, ρ | ψ_load = z_u⁻ⁿ = β + γ, ψ_unload = ρ ψ_load = γ − β |
+//! | ww | n, z_u⁺, z_u⁻, ρ | ψ₁ = (z_u⁺)⁻ⁿ, ψ₃ = (z_u⁻)⁻ⁿ, ψ₂ = ρ min(ψ₁, ψ₃) |
+//! | gbw | n, z_u1, z_u3, z_u4, z_u6, ρ₂, ρ₅ | ψᵢ = z_ui⁻ⁿ, ψ₂ = ρ₂ min(ψ₁, ψ₆), ψ₅ = ρ₅ min(ψ₃, ψ₄) |
+//!
+//! z_u is the saturation value of |z| on a loading branch (m), searched on a
+//! log scale in [10⁻³ X, 20 X]; n ∈ [0.1, 10] (log); ρ ∈ [−4, 1] is the
+//! ratio of unloading to loading ψ (ρ ≤ 1 is the admissibility rule of
+//! MODEL.md §1 and of the element docs). A = 1 throughout (MODEL.md §1).
+//! Wang–Wen: β = ((ψ₁ + ψ₃)/2 − ψ₂)/2, γ = ((ψ₁ + ψ₃)/2 + ψ₂)/2,
+//! φ = (ψ₁ − ψ₃)/4. The generalised law is reported by its six phase values
+//! ψ₁…ψ₆ (c = 1, β⃗ = M⁻¹ ψ), since c and β⃗ are not separately identifiable.
+//!
+//! The reported ("natural") parameters are those of the element files:
+//! k, α, the shape (x_y; n, β, γ; φ; ψ₁…ψ₆) and b when the record has time.
+
+use crate::calibrate::ParamBound;
+use crate::error::Result;
+use crate::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear, ModelKind, WangWen};
+
+/// The searched shape coordinates of one law, for a record whose largest
+/// |δ| is `x` (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeSpace {
+    /// The law.
+    pub model: ModelKind,
+    /// Bounds and start of each searched coordinate.
+    pub bounds: Vec<ParamBound>,
+}
+
+fn bound(name: &str, start: f64, min: f64, max: f64) -> ParamBound {
+    ParamBound { name: name.into(), start, min, max }
+}
+
+trait Clamp {
+    fn clamp(&self, v: f64) -> f64;
+}
+
+impl Clamp for ParamBound {
+    fn clamp(&self, v: f64) -> f64 {
+        if v.is_finite() {
+            v.clamp(self.min, self.max)
+        } else {
+            self.start
+        }
+    }
+}
+
+impl ShapeSpace {
+    /// The default search space of `model` for a record of largest |δ| `x` (m).
+    pub fn new(model: ModelKind, x: f64) -> Self {
+        let n = || bound("n", 1.0, 0.1, 10.0);
+        let zu = |name: &str| bound(name, 0.5 * x, 1e-3 * x, 20.0 * x);
+        let rho = |name: &str| bound(name, 0.0, -4.0, 1.0);
+        let bounds = match model {
+            ModelKind::Linear => vec![],
+            ModelKind::Bilinear => vec![bound("x_y", 0.3 * x, 1e-3 * x, x)],
+            ModelKind::Bw => vec![n(), zu("z_u"), rho("rho")],
+            ModelKind::Ww => vec![n(), zu("z_u_pos"), zu("z_u_neg"), rho("rho")],
+            ModelKind::Gbw => {
+                vec![n(), zu("z_u1"), zu("z_u3"), zu("z_u4"), zu("z_u6"), rho("rho2"), rho("rho5")]
+            }
+        };
+        ShapeSpace { model, bounds }
+    }
+
+    /// Number of searched coordinates.
+    pub fn dim(&self) -> usize {
+        self.bounds.len()
+    }
+
+    /// Physical coordinates at u ∈ [0, 1]ᵈ.
+    pub fn coords(&self, u: &[f64]) -> Vec<f64> {
+        self.bounds.iter().zip(u).map(|(b, &u)| b.from_unit(u)).collect()
+    }
+
+    /// The start in u.
+    pub fn start(&self) -> Vec<f64> {
+        self.bounds.iter().map(|b| b.to_unit(b.start)).collect()
+    }
+
+    /// The searched coordinates (physical, clamped into the box) of an
+    /// element's shape, when the element's law is nested in this one
+    /// (bw ⊂ ww ⊂ gbw within the six phases, MODEL.md §1; every law in
+    /// itself); None otherwise. Used to start a search from a simpler law's
+    /// optimum, so that the richer law never fits worse.
+    pub fn coords_of(&self, e: &Element) -> Option<Vec<f64>> {
+        let e = with_unit_a(e);
+        // the element's ψ on the six phases (δ̇ z > 0 on 1, 3, 4, 6)
+        let (n, psi): (f64, [f64; 6]) = match (&e, self.model) {
+            (Element::Bilinear(l), ModelKind::Bilinear) => return Some(vec![self.bounds[0].clamp(l.x_y)]),
+            (Element::Bw(l), _) => {
+                let (up, down) = (l.beta + l.gamma, l.gamma - l.beta);
+                (l.n, [up, down, up, up, down, up])
+            }
+            (Element::Ww(l), _) => {
+                let (p1, p2, p3) = (l.gamma + l.beta + 2.0 * l.phi, l.gamma - l.beta, l.gamma + l.beta - 2.0 * l.phi);
+                (l.n, [p1, p2, p3, p3, p2, p1])
+            }
+            (Element::Gbw(l), _) => (l.n, l.psi_phases().map(|p| l.c * p)),
+            _ => return None,
+        };
+        if psi[0] <= 0.0 || psi[2] <= 0.0 || psi[3] <= 0.0 || psi[5] <= 0.0 {
+            return None;
+        }
+        let zu = |p: f64| p.powf(-1.0 / n);
+        let raw = match self.model {
+            ModelKind::Bw if psi[0] == psi[2] && psi[1] == psi[4] => vec![n, zu(psi[0]), psi[1] / psi[0]],
+            ModelKind::Ww if psi[0] == psi[5] && psi[2] == psi[3] && psi[1] == psi[4] => {
+                vec![n, zu(psi[0]), zu(psi[2]), psi[1] / psi[0].min(psi[2])]
+            }
+            ModelKind::Gbw => vec![
+                n,
+                zu(psi[0]),
+                zu(psi[2]),
+                zu(psi[3]),
+                zu(psi[5]),
+                psi[1] / psi[0].min(psi[5]),
+                psi[4] / psi[2].min(psi[3]),
+            ],
+            _ => return None,
+        };
+        Some(self.bounds.iter().zip(raw).map(|(b, v)| b.clamp(v)).collect())
+    }
+
+    /// The shape parameters (natural names, as in [`shape_names`]) at the
+    /// searched coordinates.
+    pub fn shape_params(&self, c: &[f64]) -> Vec<f64> {
+        match self.model {
+            ModelKind::Linear => vec![],
+            ModelKind::Bilinear => vec![c[0]],
+            ModelKind::Bw => {
+                let (n, load) = (c[0], c[1].powf(-c[0]));
+                let unload = c[2] * load;
+                vec![n, 0.5 * (load - unload), 0.5 * (load + unload)]
+            }
+            ModelKind::Ww => {
+                let n = c[0];
+                let (p1, p3) = (c[1].powf(-n), c[2].powf(-n));
+                let p2 = c[3] * p1.min(p3);
+                let mean = 0.5 * (p1 + p3);
+                vec![n, 0.5 * (mean - p2), 0.5 * (mean + p2), 0.25 * (p1 - p3)]
+            }
+            ModelKind::Gbw => {
+                let n = c[0];
+                let (p1, p3, p4, p6) = (c[1].powf(-n), c[2].powf(-n), c[3].powf(-n), c[4].powf(-n));
+                let p2 = c[5] * p1.min(p6);
+                let p5 = c[6] * p3.min(p4);
+                vec![n, p1, p2, p3, p4, p5, p6]
+            }
+        }
+    }
+}
+
+/// Names of a law's shape parameters in the reported order (after k, α).
+pub fn shape_names(model: ModelKind) -> &'static [&'static str] {
+    match model {
+        ModelKind::Linear => &[],
+        ModelKind::Bilinear => &["x_y"],
+        ModelKind::Bw => &["n", "beta", "gamma"],
+        ModelKind::Ww => &["n", "beta", "gamma", "phi"],
+        ModelKind::Gbw => &["n", "psi_1", "psi_2", "psi_3", "psi_4", "psi_5", "psi_6"],
+    }
+}
+
+/// Names of all reported parameters: `k`, `alpha` (not for the linear law),
+/// the shape, then `b` if `viscous`.
+pub fn natural_names(model: ModelKind, viscous: bool) -> Vec<&'static str> {
+    let mut v = vec!["k"];
+    if model != ModelKind::Linear {
+        v.push("alpha");
+    }
+    v.extend_from_slice(shape_names(model));
+    if viscous {
+        v.push("b");
+    }
+    v
+}
+
+/// The element with natural parameters `theta` (in [`natural_names`] order),
+/// validated.
+pub fn element_from_natural(model: ModelKind, viscous: bool, theta: &[f64]) -> Result<Element> {
+    let b = if viscous { theta[theta.len() - 1] } else { 0.0 };
+    let k = theta[0];
+    let e = match model {
+        ModelKind::Linear => Element::Linear(Linear { k, b }),
+        ModelKind::Bilinear => Element::Bilinear(Bilinear { k, alpha: theta[1], x_y: theta[2], b }),
+        ModelKind::Bw => {
+            Element::Bw(BoucWen { k, alpha: theta[1], n: theta[2], beta: theta[3], gamma: theta[4], a: 1.0, b })
+        }
+        ModelKind::Ww => Element::Ww(WangWen {
+            k,
+            alpha: theta[1],
+            n: theta[2],
+            beta: theta[3],
+            gamma: theta[4],
+            phi: theta[5],
+            a: 1.0,
+            b,
+        }),
+        ModelKind::Gbw => {
+            let psi = [theta[3], theta[4], theta[5], theta[6], theta[7], theta[8]];
+            Element::Gbw(GeneralizedBoucWen {
+                k,
+                alpha: theta[1],
+                n: theta[2],
+                c: 1.0,
+                beta_vec: GeneralizedBoucWen::beta_from_psi(psi)?,
+                a: 1.0,
+                b,
+            })
+        }
+    };
+    e.validate()?;
+    Ok(e)
+}
+
+/// The natural parameters of an element (in [`natural_names`] order); gbw
+/// reports c ψᵢ. A smooth law with A ≠ 1 is first rewritten exactly with
+/// A = 1 ([`with_unit_a`]).
+pub fn natural_of(e: &Element, viscous: bool) -> Vec<f64> {
+    let e = with_unit_a(e);
+    let mut v = match &e {
+        Element::Linear(l) => vec![l.k],
+        Element::Bilinear(l) => vec![l.k, l.alpha, l.x_y],
+        Element::Bw(l) => vec![l.k, l.alpha, l.n, l.beta, l.gamma],
+        Element::Ww(l) => vec![l.k, l.alpha, l.n, l.beta, l.gamma, l.phi],
+        Element::Gbw(l) => {
+            let mut v = vec![l.k, l.alpha, l.n];
+            v.extend(l.psi_phases().map(|p| l.c * p));
+            v
+        }
+    };
+    if viscous {
+        v.push(e.damping());
+    }
+    v
+}
+
+/// The same element with A = 1: with z = A w, ẇ = (1 − Aⁿ⁻¹ |w|ⁿ ψ) δ̇ and
+/// F = α k δ + (1 − α) k A w, so ψ → Aⁿ⁻¹ ψ (β, γ, φ or c), k → k (α + (1 − α) A)
+/// and α → α k / k'. Other laws are returned unchanged.
+pub fn with_unit_a(e: &Element) -> Element {
+    let rescale = |k: f64, alpha: f64, a: f64, n: f64| {
+        let k1 = k * (alpha + (1.0 - alpha) * a);
+        (k1, alpha * k / k1, a.powf(n - 1.0))
+    };
+    match e {
+        &Element::Bw(l) if l.a != 1.0 => {
+            let (k, alpha, f) = rescale(l.k, l.alpha, l.a, l.n);
+            Element::Bw(BoucWen { k, alpha, beta: f * l.beta, gamma: f * l.gamma, a: 1.0, ..l })
+        }
+        &Element::Ww(l) if l.a != 1.0 => {
+            let (k, alpha, f) = rescale(l.k, l.alpha, l.a, l.n);
+            Element::Ww(WangWen { k, alpha, beta: f * l.beta, gamma: f * l.gamma, phi: f * l.phi, a: 1.0, ..l })
+        }
+        &Element::Gbw(l) if l.a != 1.0 => {
+            let (k, alpha, f) = rescale(l.k, l.alpha, l.a, l.n);
+            Element::Gbw(GeneralizedBoucWen { k, alpha, c: f * l.c, a: 1.0, ..l })
+        }
+        other => other.clone(),
+    }
+}
+
+/// A unit-stiffness element carrying the shape `shape` (in [`shape_names`]
+/// order), for computing z; None if the shape is inadmissible.
+pub fn shape_element(model: ModelKind, shape: &[f64]) -> Option<Element> {
+    let mut theta = vec![1.0];
+    if model != ModelKind::Linear {
+        theta.push(0.0);
+    }
+    theta.extend_from_slice(shape);
+    element_from_natural(model, false, &theta).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::trace::z_along;
+
+    #[test]
+    fn natural_parameters_round_trip_for_every_law() {
+        for model in ModelKind::ALL {
+            let cfg = crate::io::config::Config::paper();
+            let e = if model == ModelKind::Linear {
+                Element::Linear(cfg.group("A").unwrap())
+            } else {
+                use crate::fit::BoxProblem;
+                let c = cfg.calibration(model, "A", crate::calibrate::Objective::Energy).unwrap();
+                c.element_at(&c.start()).unwrap()
+            };
+            let theta = natural_of(&e, true);
+            assert_eq!(theta.len(), natural_names(model, true).len());
+            let back = element_from_natural(model, true, &theta).unwrap();
+            let again = natural_of(&back, true);
+            for (a, b) in theta.iter().zip(&again) {
+                assert!((a - b).abs() <= 1e-12 * a.abs().max(1e-300), "{model}: {theta:?} vs {again:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn unit_a_rewrite_leaves_the_force_unchanged() {
+        // F along a path is invariant under the A-rescaling (MODEL.md §1)
+        let e = Element::Bw(BoucWen { a: 1.7, n: 0.8, ..Default::default() });
+        let u = with_unit_a(&e);
+        let d: Vec<f64> = (0..400).map(|i| 6e-3 * (i as f64 * 0.05).sin()).collect();
+        let (mut z, mut w) = (Vec::new(), Vec::new());
+        z_along(&e, &d, 0.0, &mut z);
+        z_along(&u, &d, 0.0, &mut w);
+        for i in 0..d.len() {
+            let (f0, f1) = (e.force(d[i], 0.0, z[i]), u.force(d[i], 0.0, w[i]));
+            // both sweeps are integrated to 1e-10 relative
+            assert!((f0 - f1).abs() < 1e-8 * f0.abs().max(1.0), "{i}: {f0} vs {f1}");
+        }
+    }
+
+    #[test]
+    fn searched_coordinates_give_admissible_shapes_at_the_start() {
+        for model in ModelKind::ALL {
+            let s = ShapeSpace::new(model, 0.01);
+            let shape = s.shape_params(&s.coords(&s.start()));
+            assert_eq!(shape.len(), shape_names(model).len());
+            assert!(shape_element(model, &shape).is_some(), "{model}: {shape:?}");
+        }
+        // nested laws map onto the richer ones with the same shape
+        let bw = Element::Bw(BoucWen { n: 1.3, beta: 300.0, gamma: 120.0, ..Default::default() });
+        let ww = Element::Ww(WangWen { n: 0.9, beta: 300.0, gamma: 120.0, phi: 40.0, ..Default::default() });
+        for (e, models) in [(&bw, [ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw]), (&ww, [ModelKind::Ww, ModelKind::Gbw, ModelKind::Gbw])] {
+            for m in models {
+                let s = ShapeSpace::new(m, 0.01);
+                let shape = s.shape_params(&s.coords_of(e).unwrap());
+                let mine = natural_of(e, false)[2..].to_vec();
+                let theirs = natural_of(&shape_element(m, &shape).unwrap(), false)[2..].to_vec();
+                if m == e.kind() {
+                    for (a, b) in mine.iter().zip(&theirs) {
+                        assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "{m}: {mine:?} vs {theirs:?}");
+                    }
+                }
+                // same z along a path (the nested law reproduces the simpler one)
+                let d: Vec<f64> = (0..300).map(|i| 8e-3 * (i as f64 * 0.04).sin()).collect();
+                let (mut z0, mut z1) = (Vec::new(), Vec::new());
+                z_along(e, &d, 0.0, &mut z0);
+                z_along(&shape_element(m, &shape).unwrap(), &d, 0.0, &mut z1);
+                for i in 0..d.len() {
+                    assert!((z0[i] - z1[i]).abs() < 1e-9 * 8e-3, "{m} from {}: {i}", e.kind());
+                }
+            }
+        }
+        assert!(ShapeSpace::new(ModelKind::Bw, 0.01).coords_of(&ww).is_none());
+        // bw: the start (z_u = X/2, rho = 0) is beta = gamma = (X/2)^-n / 2
+        let s = ShapeSpace::new(ModelKind::Bw, 0.01);
+        let p = s.shape_params(&s.coords(&s.start()));
+        assert!((p[1] - 100.0).abs() < 1e-9 && (p[2] - 100.0).abs() < 1e-9, "{p:?}");
+    }
+}

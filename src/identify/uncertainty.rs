@@ -1,0 +1,187 @@
+//! Parameter uncertainty of a least-squares fit, from the linearised model
+//! at the optimum (Bates & Watts, *Nonlinear Regression Analysis*, 1988,
+//! ch. 2):
+//!
+//! ```text
+//! Cov(θ̂) ≈ s² (JᵀJ)⁻¹,   s² = S / (N − p),   J_ij = ∂F_i/∂θ_j,
+//! CI₉₅ = θ̂ ± 1.96 √Cov_jj
+//! ```
+//!
+//! J is formed by central differences of the model force along the record
+//! (one-sided where a step would leave the admissible set), with step
+//! 10⁻⁵ of the parameter's magnitude. The intervals assume independent
+//! errors. Where the residuals are correlated (model error in real records,
+//! not white sensor noise), the covariance is inflated by (1 + r₁)/(1 − r₁),
+//! r₁ > 0 the lag-one autocorrelation of the residuals, the variance factor
+//! of an AR(1) error. Parameters on a direction that the data cannot see
+//! (a singular value of the scaled J below 10⁻¹⁰ of the largest) get no
+//! interval. Intervals are clipped to the parameter's admissible range
+//! (k, n, x_y > 0; α ∈ [0, 1]; b ≥ 0).
+
+use crate::error::{Error, Result};
+use nalgebra::DMatrix;
+
+/// Two-sided 95 % quantile of the standard normal distribution.
+pub const Z95: f64 = 1.959963984540054;
+
+/// One estimated parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// Name as in element files (`k`, `alpha`, `n`, `beta`, `psi_3`, …).
+    pub name: String,
+    /// Estimate (SI).
+    pub value: f64,
+    /// Standard error (SI); ∞ when not identifiable.
+    pub std: f64,
+    /// 95 % interval (low, high), clipped to the admissible range; None when
+    /// not identifiable from the record.
+    pub ci95: Option<(f64, f64)>,
+}
+
+/// Admissible range of a reported parameter.
+fn domain(name: &str) -> (f64, f64) {
+    match name {
+        "alpha" => (0.0, 1.0),
+        "k" | "n" | "x_y" | "b" => (0.0, f64::INFINITY),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
+    }
+}
+
+/// Lag-one autocorrelation of a residual sequence.
+pub fn lag1_autocorrelation(r: &[f64]) -> f64 {
+    let ss: f64 = r.iter().map(|x| x * x).sum();
+    if ss == 0.0 {
+        return 0.0;
+    }
+    r.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / ss
+}
+
+/// Estimates with 95 % intervals for parameters `theta` (named `names`),
+/// given the residuals F_meas − F_model at θ and the model force as a
+/// function of θ (None where inadmissible).
+pub fn confidence_intervals<F>(names: &[&str], theta: &[f64], residual: &[f64], model: F) -> Result<Vec<Estimate>>
+where
+    F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
+{
+    let p = theta.len();
+    let n = residual.len();
+    if n <= p {
+        return Err(Error::Input(format!("{n} samples cannot determine {p} parameters")));
+    }
+    let sse: f64 = residual.iter().map(|r| r * r).sum();
+    let r1 = lag1_autocorrelation(residual);
+    let inflation = if r1 > 0.0 && r1 < 1.0 { (1.0 + r1) / (1.0 - r1) } else { 1.0 };
+    let s2 = sse / (n - p) as f64 * inflation;
+    // columns of J scaled by the parameter magnitude m_j (so J_s is about
+    // the force change per relative change of θ_j)
+    use rayon::prelude::*;
+    let cols: Vec<(Vec<f64>, f64)> = (0..p)
+        .into_par_iter()
+        .map(|j| {
+            let m = theta[j].abs().max(if names[j] == "alpha" { 1.0 } else { f64::MIN_POSITIVE });
+            let h = 1e-5 * m;
+            let at = |x: f64| {
+                let mut t = theta.to_vec();
+                t[j] = x;
+                model(&t)
+            };
+            let col = match (at(theta[j] + h), at(theta[j] - h)) {
+                (Some(a), Some(b)) => a.iter().zip(&b).map(|(a, b)| (a - b) / (2.0 * h) * m).collect(),
+                (Some(a), None) => {
+                    let c = model(theta).unwrap_or_default();
+                    a.iter().zip(&c).map(|(a, c)| (a - c) / h * m).collect()
+                }
+                (None, Some(b)) => {
+                    let c = model(theta).unwrap_or_default();
+                    c.iter().zip(&b).map(|(c, b)| (c - b) / h * m).collect()
+                }
+                (None, None) => vec![0.0; n],
+            };
+            (col, m)
+        })
+        .collect();
+    let mut jtj = DMatrix::<f64>::zeros(p, p);
+    for a in 0..p {
+        for b in a..p {
+            let v: f64 = cols[a].0.iter().zip(&cols[b].0).map(|(x, y)| x * y).sum();
+            jtj[(a, b)] = v;
+            jtj[(b, a)] = v;
+        }
+    }
+    let svd = jtj.svd(true, true);
+    let v = svd.v_t.as_ref().expect("requested").transpose();
+    let smax = svd.singular_values.max();
+    let mut out = Vec::with_capacity(p);
+    for j in 0..p {
+        let mut var = 0.0;
+        let mut blind = false;
+        for k in 0..p {
+            let sk = svd.singular_values[k];
+            if !(sk > 1e-10 * smax) {
+                if v[(j, k)].abs() > 1e-6 {
+                    blind = true;
+                }
+                continue;
+            }
+            var += v[(j, k)] * v[(j, k)] / sk;
+        }
+        let m = cols[j].1;
+        let std = if blind || smax == 0.0 { f64::INFINITY } else { (s2 * var).sqrt() * m };
+        let (lo, hi) = domain(names[j]);
+        let ci95 = std.is_finite().then(|| ((theta[j] - Z95 * std).max(lo), (theta[j] + Z95 * std).min(hi)));
+        out.push(Estimate { name: names[j].to_string(), value: theta[j], std, ci95 });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{rngs::StdRng, SeedableRng};
+    use rand_distr::{Distribution, Normal};
+
+    #[test]
+    fn straight_line_fit_matches_the_textbook_standard_errors() {
+        // y = a + b x with σ-noise: se(b) = s / √Σ(x − x̄)², se(a) = s √(1/N + x̄²/Σ(x − x̄)²)
+        let n = 200;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 / 10.0).collect();
+        let mut rng = StdRng::seed_from_u64(3);
+        let noise = Normal::new(0.0, 0.5).unwrap();
+        let y: Vec<f64> = x.iter().map(|x| 1.0 + 2.0 * x + noise.sample(&mut rng)).collect();
+        // ordinary least squares
+        let xm = x.iter().sum::<f64>() / n as f64;
+        let ym = y.iter().sum::<f64>() / n as f64;
+        let sxx: f64 = x.iter().map(|x| (x - xm) * (x - xm)).sum();
+        let b = x.iter().zip(&y).map(|(x, y)| (x - xm) * (y - ym)).sum::<f64>() / sxx;
+        let a = ym - b * xm;
+        let res: Vec<f64> = x.iter().zip(&y).map(|(x, y)| y - a - b * x).collect();
+        let model = |t: &[f64]| Some(x.iter().map(|x| t[0] + t[1] * x).collect::<Vec<f64>>());
+        let est = confidence_intervals(&["a", "slope"], &[a, b], &res, model).unwrap();
+        let r1 = lag1_autocorrelation(&res);
+        let infl = if r1 > 0.0 { (1.0 + r1) / (1.0 - r1) } else { 1.0 };
+        let s = (res.iter().map(|r| r * r).sum::<f64>() / (n - 2) as f64 * infl).sqrt();
+        let se_b = s / sxx.sqrt();
+        let se_a = s * (1.0 / n as f64 + xm * xm / sxx).sqrt();
+        // central differences of a linear model are exact: agreement to 1e-6
+        assert!((est[1].std - se_b).abs() < 1e-6 * se_b, "{} vs {se_b}", est[1].std);
+        assert!((est[0].std - se_a).abs() < 1e-6 * se_a, "{} vs {se_a}", est[0].std);
+        let (lo, hi) = est[1].ci95.unwrap();
+        assert!((hi - lo - 2.0 * Z95 * se_b).abs() < 1e-6 * se_b);
+    }
+
+    #[test]
+    fn invisible_parameter_has_no_interval() {
+        // the model ignores t[1]: it cannot be identified
+        let res: Vec<f64> = (0..50).map(|i| if i % 2 == 0 { 0.1 } else { -0.1 }).collect();
+        let est = confidence_intervals(&["a", "ghost"], &[1.0, 2.0], &res, |t: &[f64]| Some(vec![t[0]; 50])).unwrap();
+        assert!(est[0].ci95.is_some());
+        assert!(est[1].ci95.is_none() && est[1].std.is_infinite());
+    }
+
+    #[test]
+    fn alpha_interval_is_clipped_to_the_unit_interval() {
+        let res: Vec<f64> = (0..30).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let est = confidence_intervals(&["alpha"], &[0.999], &res, |t: &[f64]| Some(vec![t[0]; 30])).unwrap();
+        assert_eq!(est[0].ci95.unwrap().1, 1.0);
+    }
+}
