@@ -3,10 +3,9 @@
 use super::units::parse_length;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
-use hysfit::calibrate::calibrate;
 use hysfit::hysteresis::energy::energy_per_cycle;
 use hysfit::hysteresis::trace::{trace_loop, Start};
-use hysfit::hysteresis::{Element, Hysteresis, ModelKind};
+use hysfit::hysteresis::{Hysteresis, ModelKind};
 use hysfit::io::config::Config;
 use hysfit::plot::{self, Format, Panel, Series};
 use std::fmt::Write as _;
@@ -52,40 +51,6 @@ pub struct Args {
     json: bool,
 }
 
-fn element(a: &Args, model: ModelKind, cfg: &Config) -> Result<Element> {
-    if let Some(path) = &a.params {
-        let text = hysfit::io::read_text(path)?;
-        let origin = path.display().to_string();
-        let e = match hysfit::io::elements::parse_element(&text, &origin) {
-            Ok(e) => e,
-            Err(single) => {
-                let group = a.group.clone().unwrap_or_else(|| "A".into());
-                let set = hysfit::io::elements::parse_set(&text, &origin).map_err(|_| single)?;
-                let spec = set.get(&group).and_then(|g| g.get(&model)).ok_or_else(|| {
-                    UsageError(format!("{origin}: no element [{group}.{model}] in this calibrated set"))
-                })?;
-                spec.to_element()?
-            }
-        };
-        if e.kind() != model {
-            return Err(UsageError(format!("{origin}: holds model {}, but --model {model}", e.kind())).into());
-        }
-        return Ok(e);
-    }
-    let group = a
-        .group
-        .clone()
-        .ok_or_else(|| UsageError("give --params FILE.toml or --group A|B".into()))?;
-    cfg.group(&group).map_err(|e| UsageError(e.to_string()))?;
-    if model == ModelKind::Linear {
-        return Ok(Element::Linear(cfg.group(&group)?));
-    }
-    let cal = cfg.calibration(model, &group, cfg.solver.objective)?;
-    let mut o = cfg.fit_options();
-    o.seed = Config::calibration_seed(o.seed, model, &group);
-    Ok(calibrate(&cal, &o)?.element)
-}
-
 pub fn run(a: Args) -> Result<Outcome> {
     let model: ModelKind = a.model.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}")))?;
     let cfg = Config::load(a.config.as_deref())?;
@@ -93,7 +58,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     for p in [&a.csv, &a.plot].into_iter().flatten() {
         hysfit::io::check_writable(p)?;
     }
-    let e = element(&a, model, &cfg)?;
+    let e = super::element_from_flags(a.params.as_deref(), a.group.as_deref(), Some(model), &cfg)?;
     let f = cfg.reference.f_ref_hz;
     let (cycles, start) = match a.cycles {
         Some(n) => (n, Start::Virgin),

@@ -7,11 +7,16 @@
 //! stderr naming the problem.
 
 mod calibrate;
+mod identify;
 mod loop_cmd;
 mod simulate;
+mod synth;
 mod units;
 
 use clap::{Parser, Subcommand};
+use hysfit::hysteresis::{Element, ModelKind};
+use hysfit::io::config::Config;
+use std::path::Path;
 use std::process::ExitCode;
 
 /// hysfit: hysteresis models of suspension elements, their energy
@@ -34,6 +39,14 @@ enum Command {
     /// time series, statistics (paper Tables 1–3), Welch PSDs and dominant
     /// frequencies (Table 4), for one law or all five.
     Simulate(simulate::Args),
+    /// Make a synthetic force–displacement record (CSV) of a known element
+    /// under a sweep, random or growing-cycles deflection, with Gaussian
+    /// force noise, and write the element beside it as the truth TOML.
+    Synth(synth::Args),
+    /// Identify element laws and damage parameters (with 95 % intervals)
+    /// from a measured force–displacement record, or one element of the
+    /// vehicle from a measured ride response (--response).
+    Identify(identify::Args),
 }
 
 /// Exit code of an error: 2 for bad input, 1 otherwise.
@@ -60,6 +73,57 @@ impl std::fmt::Display for UsageError {
 }
 
 impl std::error::Error for UsageError {}
+
+/// The element chosen by `--params`, `--group` and `--model` (shared by
+/// `loop` and `synth`).
+///
+/// * `--params FILE.toml` holding one element (`model = "bw"`, `k = …`):
+///   that element; `model`, when given, must be its law.
+/// * `--params FILE.toml` holding a calibrated set (`hysfit calibrate
+///   --out`): the element `[group.model]`, group default A; `model` needed.
+/// * no `--params`: the law `model` calibrated now for `group` with `cfg`
+///   (the linear law is the group's reference element); both needed.
+pub(crate) fn element_from_flags(
+    params: Option<&Path>,
+    group: Option<&str>,
+    model: Option<ModelKind>,
+    cfg: &Config,
+) -> anyhow::Result<Element> {
+    if let Some(path) = params {
+        let text = hysfit::io::read_text(path)?;
+        let origin = path.display().to_string();
+        let e = match hysfit::io::elements::parse_element(&text, &origin) {
+            Ok(e) => e,
+            Err(single) => {
+                let group = group.unwrap_or("A");
+                let set = hysfit::io::elements::parse_set(&text, &origin).map_err(|_| single)?;
+                let model = model.ok_or_else(|| {
+                    UsageError(format!("{origin}: a calibrated set; give --model (and --group, default A)"))
+                })?;
+                let spec = set.get(group).and_then(|g| g.get(&model)).ok_or_else(|| {
+                    UsageError(format!("{origin}: no element [{group}.{model}] in this calibrated set"))
+                })?;
+                spec.to_element()?
+            }
+        };
+        if let Some(model) = model {
+            if e.kind() != model {
+                return Err(UsageError(format!("{origin}: holds model {}, but --model {model}", e.kind())).into());
+            }
+        }
+        return Ok(e);
+    }
+    let group = group.ok_or_else(|| UsageError("give --params FILE.toml or --group A|B".into()))?;
+    let model = model.ok_or_else(|| UsageError(format!("--group {group}: give --model LAW too")))?;
+    cfg.group(group).map_err(|e| UsageError(e.to_string()))?;
+    if model == ModelKind::Linear {
+        return Ok(Element::Linear(cfg.group(group)?));
+    }
+    let cal = cfg.calibration(model, group, cfg.solver.objective)?;
+    let mut o = cfg.fit_options();
+    o.seed = Config::calibration_seed(o.seed, model, group);
+    Ok(hysfit::calibrate::calibrate(&cal, &o)?.element)
+}
 
 /// Outcome of a subcommand that ran: whether every computation converged.
 pub enum Outcome {
@@ -94,6 +158,8 @@ pub fn run() -> ExitCode {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Loop(a) => loop_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Identify(a) => identify::run(a),
+        Command::Synth(a) => synth::run(a),
     };
     match result {
         Ok(Outcome::Converged) => ExitCode::SUCCESS,

@@ -89,7 +89,7 @@ struct Ride {
     energy_residual: f64,
 }
 
-fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Element)>> {
+pub(crate) fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Element)>> {
     let mut out = Vec::new();
     for item in list {
         let (n, file) = item
@@ -110,7 +110,7 @@ fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Element)>> {
 }
 
 /// The group laws: calibrated now or read from a calibrated set.
-fn group_elements(a: &Args, cfg: &Config, models: &[ModelKind]) -> Result<BTreeMap<(ModelKind, String), Element>> {
+pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[ModelKind]) -> Result<BTreeMap<(ModelKind, String), Element>> {
     let mut out = BTreeMap::new();
     for g in ["A", "B"] {
         out.insert((ModelKind::Linear, g.to_string()), Element::Linear(cfg.group(g)?));
@@ -119,7 +119,7 @@ fn group_elements(a: &Args, cfg: &Config, models: &[ModelKind]) -> Result<BTreeM
     if needed.is_empty() {
         return Ok(out);
     }
-    if let Some(path) = &a.calibrated {
+    if let Some(path) = calibrated {
         let text = hysfit::io::read_text(path)?;
         let origin = path.display().to_string();
         let set = hysfit::io::elements::parse_set(&text, &origin)?;
@@ -201,24 +201,12 @@ pub fn run(a: Args) -> Result<Outcome> {
 
     // the track
     let wheelbase = cfg.vehicle.wheelbase();
-    let s_end = speed.distance(duration);
     let profile: Profile = match &a.track {
         Some(path) => {
             let text = hysfit::io::read_text(path)?;
             hysfit::io::track_csv::parse_profile_csv(&text, &path.display().to_string())?
         }
-        None => {
-            let ore = cfg.ore()?;
-            let margin = 1.0;
-            if cfg.track.generator == "spatial" {
-                hysfit::track::spatial_filter(&ore, -wheelbase - margin, s_end + margin, cfg.track.ds_m, cfg.track.seed)?
-            } else {
-                // start the clock L/v0 + margin early so the rear wheelset is covered
-                let lead = (wheelbase + margin) / speed.v0;
-                let shifted = SpeedProfile { t1: speed.t1 + lead, t2: speed.t2 + lead, t3: speed.t3 + lead, t4: speed.t4 + lead, ..speed };
-                hysfit::track::kanai_tajimi_time(&ore, &shifted, -wheelbase - margin, duration + lead + 1.0, cfg.track.dt_s, cfg.track.seed)?
-            }
-        }
+        None => cfg.generate_track(&speed, duration)?,
     };
     // checks coverage with a clear message (a measured profile may be short)
     TrackExcitation::new(&profile, speed, wheelbase, duration).map_err(|e| match &a.track {
@@ -229,7 +217,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_atomic(p, hysfit::io::track_csv::profile_to_csv(&profile).as_bytes())?;
     }
 
-    let groups = group_elements(&a, &cfg, &models)?;
+    let groups = group_elements(a.calibrated.as_deref(), &cfg, &models)?;
     let vehicles: Vec<(ModelKind, Vehicle)> = models
         .iter()
         .map(|&m| {

@@ -11,8 +11,10 @@
 //! Everything here works on in-memory slices; files are read and written by
 //! [`crate::io`] only.
 
+pub mod damage;
 pub mod force;
 pub mod linear_ls;
+pub mod response;
 pub mod shape;
 pub mod synth;
 pub mod uncertainty;

@@ -337,6 +337,30 @@ impl Config {
         Ok(o)
     }
 
+    /// The generated track of `[track]` for a ride of `duration` seconds at
+    /// `speed`: from 1 m behind the rear wheelset's start to 1 m beyond the
+    /// front one's end, with the configured generator and seed.
+    pub fn generate_track(&self, speed: &crate::track::SpeedProfile, duration: f64) -> Result<crate::track::Profile> {
+        let ore = self.ore()?;
+        let wheelbase = self.vehicle.wheelbase();
+        let s_end = speed.distance(duration);
+        let margin = 1.0;
+        if self.track.generator == "spatial" {
+            crate::track::spatial_filter(&ore, -wheelbase - margin, s_end + margin, self.track.ds_m, self.track.seed)
+        } else {
+            // start the clock L/v0 + margin early so the rear wheelset is covered
+            let lead = (wheelbase + margin) / speed.v0;
+            let shifted = crate::track::SpeedProfile {
+                t1: speed.t1 + lead,
+                t2: speed.t2 + lead,
+                t3: speed.t3 + lead,
+                t4: speed.t4 + lead,
+                ..*speed
+            };
+            crate::track::kanai_tajimi_time(&ore, &shifted, -wheelbase - margin, duration + lead + 1.0, self.track.dt_s, self.track.seed)
+        }
+    }
+
     /// The speed profile of `[ride]`.
     pub fn speed(&self) -> crate::track::SpeedProfile {
         let r = &self.ride;

@@ -6,6 +6,8 @@
 
 pub mod config;
 pub mod elements;
+pub mod record_csv;
+pub mod response_csv;
 pub mod track_csv;
 
 use crate::error::{Error, Result};

@@ -133,7 +133,7 @@ impl LineCounter<'_> {
 
 /// Shortest text that parses back to exactly `x`, without a long run of
 /// zeros for very small or very large magnitudes.
-fn number(x: f64) -> String {
+pub(crate) fn number(x: f64) -> String {
     let a = x.abs();
     if a == 0.0 || (1e-4..1e16).contains(&a) {
         format!("{x}")

@@ -1,0 +1,505 @@
+//! `hysfit identify`: fit element laws to a measured force–displacement
+//! record, or one element of the vehicle to a measured ride response
+//! (MODEL.md §7).
+
+use super::units::{parse_length, show_param};
+use super::{Outcome, UsageError};
+use anyhow::{Context, Result};
+use hysfit::fit::{FitOptions, Solver};
+use hysfit::hysteresis::{Element, ModelKind};
+use hysfit::identify::damage::{damage_indicators, relative_change, Damage};
+use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride};
+use hysfit::identify::uncertainty::Estimate;
+use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Record};
+use hysfit::io::config::Config;
+use hysfit::io::record_csv::{parse_record_csv, RecordUnits};
+use hysfit::plot::{self, Format, Panel, Series};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `hysfit identify`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:\n  \
+hysfit identify datasets/synth_bw_cycles.csv --out bw.toml --plot bw.svg\n  \
+hysfit identify datasets/ganey2015_ufp_damper.csv --columns 1,2 --units mm,kN --model gbw\n  \
+hysfit identify --response ride/gbw/timeseries.csv --healthy gbw --locate")]
+pub struct Args {
+    /// Force–displacement record (CSV). Columns by header name (displacement…,
+    /// force…, time…; a unit suffix such as _mm or _kN is honoured) or by
+    /// --columns. Not used with --response.
+    #[arg(value_name = "FILE.csv")]
+    file: Option<PathBuf>,
+    /// Columns displacement,force[,time]: header names or 1-based positions
+    /// (e.g. `1,2` for a file without a header).
+    #[arg(long, value_delimiter = ',', value_name = "D,F[,T]")]
+    columns: Option<Vec<String>>,
+    /// Units of the columns displacement,force[,time]: m, mm, um, in; N, kN,
+    /// lbf, kip; s, ms. Default: SI, or the unit suffix of the header name.
+    #[arg(long, value_name = "D,F[,T]")]
+    units: Option<String>,
+    /// Law to identify: linear, bilinear, bw, ww, gbw, or auto (all five;
+    /// the best by BIC is chosen). With --element: the element's law (auto:
+    /// all five, each from the config's calibrated element of that law).
+    #[arg(long, default_value = "auto", value_name = "LAW")]
+    model: String,
+    /// Do not fit a viscous part b δ̇ even when the record has time.
+    #[arg(long)]
+    no_viscous: bool,
+    /// A healthy element (single-element TOML, as `--out` writes it): adds
+    /// damage indicators (changes in secant stiffness, W per cycle and
+    /// asymmetry at --amplitudes, in α and in φ).
+    #[arg(long, value_name = "FILE.toml")]
+    baseline: Option<PathBuf>,
+    /// Amplitudes of the damage indicators (lengths with unit, comma
+    /// separated). Default: 25 %, 50 % and 100 % of the record's largest |δ|.
+    #[arg(long, value_delimiter = ',', value_parser = parse_length, value_name = "X,…")]
+    amplitudes: Option<Vec<f64>>,
+    /// Write the chosen element (best law, or the one --model names) as a
+    /// single-element TOML that `hysfit simulate --element N=FILE` reads.
+    #[arg(long, value_name = "FILE.toml")]
+    out: Option<PathBuf>,
+    /// Plot the measured loop against the fitted one (.svg or .png); with
+    /// --response, the measured and fitted first channel against time.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Print one JSON document on stdout instead of tables.
+    #[arg(long)]
+    json: bool,
+    /// Optimiser: pso+nm (default for records), pso or nelder-mead (default
+    /// for --response).
+    #[arg(long, value_name = "SOLVER")]
+    solver: Option<String>,
+    /// Seed of the particle swarm.
+    #[arg(long, default_value_t = 2026, value_name = "N")]
+    seed: u64,
+    /// Measured ride response (CSV with time_s and any channels that
+    /// `hysfit simulate` writes, e.g. its timeseries.csv) instead of a record.
+    #[arg(long, value_name = "FILE.csv")]
+    response: Option<PathBuf>,
+    /// With --response: the ride's configuration (vehicle, track seed, speed
+    /// profile, integrator, calibration). Default: the embedded paper config.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// With --response: the law of the healthy vehicle's elements (each
+    /// group its calibrated element, as `hysfit simulate --model LAW`).
+    #[arg(long, default_value = "linear", value_name = "LAW")]
+    healthy: String,
+    /// With --response: calibrated elements (from `hysfit calibrate --out`)
+    /// instead of calibrating now.
+    #[arg(long, value_name = "FILE.toml")]
+    calibrated: Option<PathBuf>,
+    /// With --response: the channels to match (default: every response
+    /// channel in the file).
+    #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
+    channels: Option<Vec<String>>,
+    /// With --response: identify this element (1–8) with the vehicle in the
+    /// loop: its law (--model) and parameters (--free).
+    #[arg(long, value_name = "N")]
+    element: Option<usize>,
+    /// With --response: find which element differs from the healthy vehicle
+    /// and by how much.
+    #[arg(long)]
+    locate: bool,
+    /// With --element: the parameters to fit (default: k, alpha and the
+    /// law's damage parameter: bilinear x_y, ww phi, gbw c; linear k, b).
+    #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
+    free: Option<Vec<String>>,
+}
+
+fn solver(a: &Args, default: Solver) -> Result<FitOptions> {
+    let s = match &a.solver {
+        Some(s) => s.parse().map_err(|e: hysfit::Error| UsageError(format!("--solver: {e}")))?,
+        None => default,
+    };
+    Ok(FitOptions { solver: s, seed: a.seed, ..Default::default() })
+}
+
+fn models(a: &Args) -> Result<Vec<ModelKind>> {
+    if a.model == "auto" {
+        Ok(ModelKind::ALL.to_vec())
+    } else {
+        Ok(vec![a.model.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}")))?])
+    }
+}
+
+fn read_element(path: &Path) -> Result<Element> {
+    let text = hysfit::io::read_text(path)?;
+    Ok(hysfit::io::elements::parse_element(&text, &path.display().to_string())?)
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    for p in [&a.out, &a.plot].into_iter().flatten() {
+        hysfit::io::check_writable(p)?;
+    }
+    if let Some(p) = &a.plot {
+        Format::from_path(p)?;
+    }
+    if a.response.is_some() {
+        return run_response(&a);
+    }
+    let file = a.file.as_ref().ok_or_else(|| UsageError("give a record FILE.csv, or --response FILE.csv".into()))?;
+    if a.locate || a.element.is_some() {
+        return Err(UsageError("--locate and --element need --response FILE.csv".into()).into());
+    }
+    let units = match &a.units {
+        Some(u) => RecordUnits::parse(u)?,
+        None => RecordUnits::default(),
+    };
+    let text = hysfit::io::read_text(file)?;
+    let record = parse_record_csv(&text, &file.display().to_string(), a.columns.as_deref(), &units)?;
+    let models = models(&a)?;
+    let baseline = a.baseline.as_deref().map(read_element).transpose()?;
+    let opts = IdentifyOptions { fit: solver(&a, Solver::PsoNm)?, viscous: !a.no_viscous, start: None };
+    let (fits, best) = if models.len() == 1 {
+        (vec![identify(&record, models[0], &opts)?], 0)
+    } else {
+        identify_auto(&record, &models, &opts)?
+    };
+    let chosen = &fits[best];
+    let x = record.max_abs_delta();
+    let amplitudes = a.amplitudes.clone().unwrap_or_else(|| vec![0.25 * x, 0.5 * x, x]);
+    let omega = 2.0 * std::f64::consts::PI * Config::paper().reference.f_ref_hz;
+    let damage = baseline.as_ref().map(|b| damage_indicators(b, &chosen.element, &amplitudes, omega)).transpose()?;
+
+    if let Some(p) = &a.out {
+        let header = format!(
+            "# identified by hysfit {} from {}: law {}, NRMSE {:.3} % of the force range, BIC {:.1}\n",
+            env!("CARGO_PKG_VERSION"),
+            file.display(),
+            chosen.model,
+            chosen.metrics.nrmse_pct,
+            chosen.metrics.bic
+        );
+        let body = hysfit::io::elements::element_to_toml(&chosen.element);
+        hysfit::io::write_atomic(p, (header + &body).as_bytes())?;
+    }
+    if let Some(p) = &a.plot {
+        let fmt = Format::from_path(p)?;
+        let mm = |v: &[f64]| v.iter().map(|d| d * 1e3).collect::<Vec<f64>>();
+        let kn = |v: &[f64]| v.iter().map(|f| f / 1e3).collect::<Vec<f64>>();
+        let panel = Panel {
+            title: format!("{}: measured and identified {} loop", file.display(), chosen.model.long_name()),
+            x_label: "deflection δ (mm)".into(),
+            y_label: "force F (kN)".into(),
+            series: vec![
+                Series { label: "measured".into(), x: mm(&record.delta), y: kn(&record.force), dashed: false, markers: false },
+                Series {
+                    label: format!("{} (NRMSE {:.2} %)", chosen.model, chosen.metrics.nrmse_pct),
+                    x: mm(&record.delta),
+                    y: kn(&chosen.fitted),
+                    dashed: true,
+                    markers: false,
+                },
+            ],
+        };
+        let bytes = plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?;
+        hysfit::io::write_atomic(p, &bytes).context("writing the plot")?;
+    }
+    let all_converged = fits.iter().all(|f| f.converged);
+    if a.json {
+        let mut doc = json!({
+            "file": file.display().to_string(),
+            "samples": record.len(),
+            "best_model": chosen.model.name(),
+            "models": fits.iter().map(fit_json).collect::<Vec<_>>(),
+        });
+        if let Some(d) = &damage {
+            doc["damage"] = damage_json(d);
+        }
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_fits(&record, &fits, best, file);
+        if let Some(d) = &damage {
+            print_damage(d);
+        }
+    }
+    if !all_converged {
+        for f in fits.iter().filter(|f| !f.converged) {
+            eprintln!("hysfit: warning: the {} fit did not converge ({})", f.model, f.termination);
+        }
+        return Ok(Outcome::NotConverged);
+    }
+    Ok(Outcome::Converged)
+}
+
+fn estimates_json(params: &[Estimate]) -> (Value, Value) {
+    let mut p = serde_json::Map::new();
+    let mut ci = serde_json::Map::new();
+    for e in params {
+        p.insert(e.name.clone(), json!(e.value));
+        ci.insert(e.name.clone(), e.ci95.map_or(Value::Null, |(lo, hi)| json!([lo, hi])));
+    }
+    (Value::Object(p), Value::Object(ci))
+}
+
+fn fit_json(f: &Identified) -> Value {
+    let (params, ci) = estimates_json(&f.params);
+    json!({
+        "model": f.model.name(),
+        "params": params,
+        "ci95": ci,
+        "rmse_N": f.metrics.rmse_n,
+        "nrmse": f.metrics.nrmse_pct,
+        "nrmse_unit": "% of the force range",
+        "r2": f.metrics.r2,
+        "aic": f.metrics.aic,
+        "bic": f.metrics.bic,
+        "free_params": f.metrics.free_params,
+        "evaluations": f.evaluations,
+        "converged": f.converged,
+    })
+}
+
+fn damage_json(d: &Damage) -> Value {
+    let rows: Vec<Value> = d
+        .baseline
+        .iter()
+        .zip(&d.current)
+        .map(|(b, c)| {
+            json!({
+                "amplitude_m": b.amplitude_m,
+                "secant_stiffness_N_per_m": [b.secant_stiffness, c.secant_stiffness],
+                "secant_stiffness_change": relative_change(b.secant_stiffness, c.secant_stiffness),
+                "energy_J": [b.energy_j, c.energy_j],
+                "energy_change": relative_change(b.energy_j, c.energy_j),
+                "asymmetry": [b.asymmetry, c.asymmetry],
+                "asymmetry_change": c.asymmetry - b.asymmetry,
+            })
+        })
+        .collect();
+    json!({
+        "amplitudes": rows,
+        "alpha": d.alpha.map(|(b, c)| json!({"baseline": b, "identified": c, "change": c - b})),
+        "phi": d.phi.map(|(b, c)| json!({"baseline": b, "identified": c, "change": c - b})),
+    })
+}
+
+fn ci_text(e: &Estimate) -> String {
+    match e.ci95 {
+        Some((lo, hi)) => format!("[{lo:.5e}, {hi:.5e}]"),
+        None => "not identifiable".into(),
+    }
+}
+
+fn print_params(params: &[Estimate]) {
+    for e in params {
+        println!("    {:<34} 95 % CI {}", show_param(&e.name, e.value), ci_text(e));
+    }
+}
+
+fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
+    println!(
+        "{}: {} samples, δ from {:.3} to {:.3} mm, F from {:.3} to {:.3} kN{}",
+        file.display(),
+        record.len(),
+        record.delta.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3,
+        record.delta.iter().cloned().fold(f64::NEG_INFINITY, f64::max) * 1e3,
+        record.force.iter().cloned().fold(f64::INFINITY, f64::min) / 1e3,
+        record.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max) / 1e3,
+        if record.time.is_some() { "" } else { " (no time: no viscous part)" }
+    );
+    println!("\n  {:<9} {:>3} {:>12} {:>9} {:>10} {:>12} {:>12}", "law", "p", "RMSE (N)", "NRMSE %", "R²", "AIC", "BIC");
+    for (i, f) in fits.iter().enumerate() {
+        let m = &f.metrics;
+        println!(
+            "{} {:<9} {:>3} {:>12.4} {:>9.4} {:>10.6} {:>12.1} {:>12.1}",
+            if i == best { "*" } else { " " },
+            f.model.name(),
+            m.free_params,
+            m.rmse_n,
+            m.nrmse_pct,
+            m.r2,
+            m.aic,
+            m.bic
+        );
+    }
+    if fits.len() > 1 {
+        println!("  (* best by BIC)");
+    }
+    let f = &fits[best];
+    println!("\n  {} parameters (SI):", f.model.long_name());
+    print_params(&f.params);
+}
+
+fn print_damage(d: &Damage) {
+    println!("\n  damage indicators (baseline → identified):");
+    println!("  {:>8} {:>24} {:>26} {:>18}", "X (mm)", "K_sec (kN/m)", "W per cycle (J)", "F(X)/|F(−X)|");
+    for (b, c) in d.baseline.iter().zip(&d.current) {
+        println!(
+            "  {:>8.3} {:>9.2} → {:>8.2} {:>+6.1}% {:>8.4} → {:>8.4} {:>+6.1}% {:>7.3} → {:>7.3}",
+            b.amplitude_m * 1e3,
+            b.secant_stiffness / 1e3,
+            c.secant_stiffness / 1e3,
+            100.0 * relative_change(b.secant_stiffness, c.secant_stiffness),
+            b.energy_j,
+            c.energy_j,
+            100.0 * relative_change(b.energy_j, c.energy_j),
+            b.asymmetry,
+            c.asymmetry
+        );
+    }
+    if let Some((b, c)) = d.alpha {
+        println!("  alpha {b:.4} → {c:.4} ({:+.1} %)", 100.0 * relative_change(b, c));
+    }
+    if let Some((b, c)) = d.phi {
+        println!("  phi   {b:.4e} → {c:.4e} m^-n");
+    }
+}
+
+/// `--response`: vehicle in the loop.
+fn run_response(a: &Args) -> Result<Outcome> {
+    if a.file.is_some() {
+        return Err(UsageError("give either a record FILE.csv or --response FILE.csv, not both".into()).into());
+    }
+    if a.locate == a.element.is_some() {
+        return Err(UsageError("with --response, give exactly one of --locate or --element N".into()).into());
+    }
+    if let Some(n) = a.element {
+        if !(1..=8).contains(&n) {
+            return Err(UsageError(format!("--element {n}: must be 1..8")).into());
+        }
+    }
+    let cfg = Config::load(a.config.as_deref())?;
+    let healthy: ModelKind = a.healthy.parse().map_err(|e: hysfit::Error| UsageError(format!("--healthy: {e}")))?;
+    let path = a.response.as_ref().expect("checked");
+    let text = hysfit::io::read_text(path)?;
+    let response = hysfit::io::response_csv::parse_response_csv(&text, &path.display().to_string(), a.channels.as_deref())?;
+    let speed = cfg.speed();
+    let duration = response.duration_s() + 1.0;
+    let profile = cfg.generate_track(&speed, duration)?;
+    let mut laws = vec![healthy];
+    let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };
+    laws.extend(candidate_laws.iter().copied());
+    let groups = super::simulate::group_elements(a.calibrated.as_deref(), &cfg, &laws)?;
+    let group_of = |i: usize| if i < 4 { "A" } else { "B" };
+    let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, group_of(i).to_string())].clone());
+    let ride = Ride { vehicle: hysfit::vehicle::Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
+    let opts = FitOptions { nm_max_iterations: 150, nm_restarts: 0, nm_sd_tolerance: 1e-8, ..solver(a, Solver::NelderMead)? };
+    let t0 = std::time::Instant::now();
+    let (fits, located): (Vec<ElementFit>, Option<Vec<hysfit::identify::response::Screening>>) = if a.locate {
+        let loc = locate(&ride, &response, 2, &opts)?;
+        (loc.fits, Some(loc.screening))
+    } else {
+        let i = a.element.expect("checked") - 1;
+        let mut out = Vec::new();
+        for &m in &candidate_laws {
+            let base = groups[&(m, group_of(i).to_string())].clone();
+            let free = match &a.free {
+                Some(names) => free_named(&base, names)?,
+                None => default_free(&base),
+            };
+            out.push(identify_element(&ride, &response, i, &base, free, &opts)?);
+        }
+        (out, None)
+    };
+    // with several laws for one element: the best by BIC on the normalised residuals
+    let n_obs = (response.samples * response.channels.len()) as f64;
+    let bic = |f: &ElementFit| n_obs * (f.misfit.max(f64::MIN_POSITIVE)).ln() + f.params.len() as f64 * n_obs.ln();
+    let best = (0..fits.len()).min_by(|&x, &y| bic(&fits[x]).total_cmp(&bic(&fits[y]))).expect("at least one fit");
+    let chosen = &fits[best];
+    let seconds = t0.elapsed().as_secs_f64();
+    if let Some(p) = &a.out {
+        let header = format!(
+            "# identified by hysfit {} from the response {}: element {}, law {}, misfit {:.4e} (healthy {:.4e})\n",
+            env!("CARGO_PKG_VERSION"),
+            path.display(),
+            chosen.element,
+            chosen.identified.kind(),
+            chosen.misfit,
+            chosen.healthy_misfit
+        );
+        let body = hysfit::io::elements::element_to_toml(&chosen.identified);
+        hysfit::io::write_atomic(p, (header + &body).as_bytes())?;
+    }
+    if let Some(p) = &a.plot {
+        let fmt = Format::from_path(p)?;
+        let sim = ride.channels(&response, Some((chosen.element - 1, &chosen.identified)))?;
+        let healthy_sim = ride.channels(&response, None)?;
+        let c = &response.channels[0];
+        let t: Vec<f64> = (0..response.samples).map(|i| i as f64 / response.rate_hz).collect();
+        let panel = Panel {
+            title: format!("{}: measured, healthy and identified (element {})", c.name, chosen.element),
+            x_label: "time (s)".into(),
+            y_label: c.name.clone(),
+            series: vec![
+                Series { label: "measured".into(), x: t.clone(), y: c.values.clone(), dashed: false, markers: false },
+                Series { label: "healthy".into(), x: t.clone(), y: healthy_sim[0].clone(), dashed: true, markers: false },
+                Series { label: "identified".into(), x: t, y: sim[0].clone(), dashed: true, markers: false },
+            ],
+        };
+        let bytes = plot::render(&[panel], fmt, 1000, 500, &p.display().to_string())?;
+        hysfit::io::write_atomic(p, &bytes).context("writing the plot")?;
+    }
+    let converged = fits.iter().all(|f| f.converged);
+    if a.json {
+        let one = |f: &ElementFit| {
+            let (params, ci) = estimates_json(&f.params);
+            json!({
+                "element": f.element,
+                "model": f.identified.kind().name(),
+                "params": params,
+                "ci95": ci,
+                "misfit": f.misfit,
+                "healthy_misfit": f.healthy_misfit,
+                "explained": f.explained(),
+                "bic": bic(f),
+                "evaluations": f.evaluations,
+                "converged": f.converged,
+            })
+        };
+        let mut doc = json!({
+            "response": path.display().to_string(),
+            "channels": response.channels.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+            "samples": response.samples,
+            "healthy": healthy.name(),
+            "element": chosen.element,
+            "best_model": chosen.identified.kind().name(),
+            "models": fits.iter().map(one).collect::<Vec<_>>(),
+            "seconds": seconds,
+        });
+        if let Some(s) = &located {
+            doc["screening"] = s.iter().map(|s| json!({"element": s.element, "predicted_explained": s.predicted})).collect();
+        }
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        println!(
+            "{}: {} channels × {} samples at {} Hz; healthy vehicle: {} elements",
+            path.display(),
+            response.channels.len(),
+            response.samples,
+            response.rate_hz,
+            healthy
+        );
+        if let Some(s) = &located {
+            println!("\n  screening (share of the healthy misfit a change of k, alpha, … would explain):");
+            for r in s {
+                println!("    element {}  {:>6.1} %", r.element, 100.0 * r.predicted);
+            }
+        }
+        println!("\n  {:<8} {:<9} {:>12} {:>12} {:>10}", "element", "law", "misfit", "healthy", "explained");
+        for (i, f) in fits.iter().enumerate() {
+            println!(
+                "{} {:<8} {:<9} {:>12.4e} {:>12.4e} {:>9.2}%",
+                if i == best { "*" } else { " " },
+                f.element,
+                f.identified.kind().name(),
+                f.misfit,
+                f.healthy_misfit,
+                100.0 * f.explained()
+            );
+        }
+        println!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
+        let base = &ride.vehicle.elements[chosen.element - 1];
+        let base_spec = hysfit::hysteresis::ElementSpec::from_element(base);
+        for e in &chosen.params {
+            let was = if chosen.identified.kind() == base.kind() {
+                base_spec.get(&e.name).map(|v| format!(" (healthy {v:.5e})")).unwrap_or_default()
+            } else {
+                String::new()
+            };
+            println!("    {:<34} 95 % CI {}{was}", show_param(&e.name, e.value), ci_text(e));
+        }
+        println!("  ({seconds:.1} s)");
+    }
+    Ok(if converged { Outcome::Converged } else { Outcome::NotConverged })
+}

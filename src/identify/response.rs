@@ -1,0 +1,470 @@
+//! Identification from a vehicle's measured response (MODEL.md §7): the
+//! vehicle rides the same track in the objective, and the parameters of one
+//! element are moved until the simulated channels match the measured ones.
+//!
+//! The cost is the mean over the measured channels c of the normalised
+//! squared error
+//!
+//! ```text
+//! J(θ) = (1/C) Σ_c Σᵢ (y_c,i − ŷ_c,i(θ))² / Σᵢ (y_c,i − ȳ_c)²,
+//! ```
+//!
+//! so every channel counts alike whatever its unit. [`locate`] fits the
+//! damage parameters of each element in turn (the others healthy) and ranks
+//! the elements by how much of the healthy vehicle's misfit each explains;
+//! [`identify_element`] fits one element's parameters with particle swarm
+//! and Nelder–Mead and reports 95 % intervals (linearised, on the normalised
+//! residuals; [`super::uncertainty`]).
+
+use super::uncertainty::{confidence_intervals, Estimate};
+use crate::calibrate::ParamBound;
+use crate::error::{Error, Result};
+use crate::fit::{minimize, BoxProblem, FitOptions};
+use crate::hysteresis::{Element, ElementSpec, ModelKind};
+use crate::track::{Profile, SpeedProfile};
+use crate::vehicle::channels::{channel_names, channel_values};
+use crate::vehicle::excitation::TrackExcitation;
+use crate::vehicle::model::simulate;
+use crate::vehicle::{SimOptions, Vehicle};
+use rayon::prelude::*;
+
+/// Channels that are inputs or bookkeeping, not responses.
+const NOT_RESPONSES: [&str; 8] =
+    ["time_s", "u_rear_left_m", "u_rear_right_m", "u_front_left_m", "u_front_right_m", "v_mps", "s_m", ""];
+
+/// One measured channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// Name as `hysfit simulate` writes it (`y_C_m`, `F_7_N`, …).
+    pub name: String,
+    /// Index in [`channel_values`].
+    index: usize,
+    /// Samples (SI).
+    pub values: Vec<f64>,
+    /// Σ (y − ȳ)².
+    ss: f64,
+}
+
+/// A measured ride response: channels sampled uniformly from t = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    /// Sampling rate (Hz).
+    pub rate_hz: f64,
+    /// Samples per channel.
+    pub samples: usize,
+    /// The channels.
+    pub channels: Vec<Channel>,
+}
+
+impl Response {
+    /// A validated response: times uniform from 0 (within 10⁻⁶ of a step),
+    /// at least 20 samples, each channel a known response channel, finite
+    /// and not constant.
+    pub fn new(time: &[f64], channels: Vec<(String, Vec<f64>)>) -> Result<Response> {
+        let n = time.len();
+        if n < super::MIN_POINTS {
+            return Err(Error::Input(format!("response has {n} samples: at least {} are needed", super::MIN_POINTS)));
+        }
+        let dt = time[1] - time[0];
+        if !(dt > 0.0) || time[0].abs() > 1e-6 * dt {
+            return Err(Error::Input(format!(
+                "response time must start at 0 s and increase (first samples {} s, {} s)",
+                time[0], time[1]
+            )));
+        }
+        if let Some(i) = (0..n).find(|&i| (time[i] - i as f64 * dt).abs() > 1e-6 * dt.max(1e-3) + 1e-9 * time[i].abs()) {
+            return Err(Error::Input(format!(
+                "response sample {}: time {} s is off the uniform grid of step {dt} s (expected {} s)",
+                i + 1,
+                time[i],
+                i as f64 * dt
+            )));
+        }
+        if channels.is_empty() {
+            return Err(Error::Input("response has no response channel (y_C_m, theta_C_rad, y_1_m, F_7_N, …)".into()));
+        }
+        let names = channel_names();
+        let mut out = Vec::new();
+        for (name, values) in channels {
+            let index = names.iter().position(|c| *c == name).filter(|_| !NOT_RESPONSES.contains(&name.as_str()));
+            let Some(index) = index else {
+                return Err(Error::Input(format!(
+                    "response channel `{name}` is not a vehicle response; allowed: {}",
+                    names.iter().filter(|c| !NOT_RESPONSES.contains(&c.as_str())).cloned().collect::<Vec<_>>().join(", ")
+                )));
+            };
+            if values.len() != n {
+                return Err(Error::Input(format!("response channel `{name}` has {} samples, time has {n}", values.len())));
+            }
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(Error::Input(format!("response sample {}: {name} = {} is not finite", i + 1, values[i])));
+            }
+            let mean = values.iter().sum::<f64>() / n as f64;
+            let ss: f64 = values.iter().map(|v| (v - mean) * (v - mean)).sum();
+            if !(ss > 0.0) {
+                return Err(Error::Input(format!("response channel `{name}` is constant: it carries no information")));
+            }
+            out.push(Channel { name, index, values, ss });
+        }
+        Ok(Response { rate_hz: 1.0 / dt, samples: n, channels: out })
+    }
+
+    /// Duration covered (s): (samples − 1) / rate.
+    pub fn duration_s(&self) -> f64 {
+        (self.samples - 1) as f64 / self.rate_hz
+    }
+}
+
+/// The ride the response was measured on: the healthy vehicle, its track,
+/// speed profile and integrator settings.
+#[derive(Debug, Clone)]
+pub struct Ride<'a> {
+    /// The healthy vehicle (the config's elements).
+    pub vehicle: Vehicle,
+    /// The track.
+    pub profile: &'a Profile,
+    /// The speed profile.
+    pub speed: SpeedProfile,
+    /// Integrator settings (the output rate is the response's).
+    pub opts: SimOptions,
+}
+
+impl Ride<'_> {
+    /// The simulated channels of `response` with element `index` (0-based)
+    /// replaced by `e` (None: the healthy vehicle).
+    pub fn channels(&self, response: &Response, replace: Option<(usize, &Element)>) -> Result<Vec<Vec<f64>>> {
+        let mut v = self.vehicle.clone();
+        if let Some((i, e)) = replace {
+            v.elements[i] = e.clone();
+        }
+        let opts = SimOptions { rate_hz: response.rate_hz, ..self.opts };
+        // half a step beyond the last sample, so that floor(T·rate) is exact
+        let duration = response.duration_s() + 0.5 / response.rate_hz;
+        let mut ex = TrackExcitation::new(self.profile, self.speed, v.params.wheelbase(), duration)?;
+        let mut out: Vec<Vec<f64>> = response.channels.iter().map(|_| Vec::with_capacity(response.samples)).collect();
+        simulate(&v, &mut ex, duration, &opts, &mut |s| {
+            let vals = channel_values(s);
+            for (o, c) in out.iter_mut().zip(&response.channels) {
+                if o.len() < response.samples {
+                    o.push(vals[c.index]);
+                }
+            }
+        })?;
+        if out.iter().any(|o| o.len() != response.samples) {
+            return Err(Error::NoConvergence { what: "ride".into(), detail: "fewer samples than the response".into() });
+        }
+        Ok(out)
+    }
+
+    /// The normalised misfit J of simulated channels against the response.
+    pub fn misfit(response: &Response, sim: &[Vec<f64>]) -> f64 {
+        let mut j = 0.0;
+        for (c, s) in response.channels.iter().zip(sim) {
+            j += c.values.iter().zip(s).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() / c.ss;
+        }
+        j / response.channels.len() as f64
+    }
+}
+
+/// Default damage parameters of a law and their search bounds around a
+/// healthy element: k ∈ [k/4, 4k], α ∈ [0, 1], and the law's damage
+/// parameter: bilinear x_y ∈ [x_y/10, 10 x_y], ww φ ∈ [−β, β], gbw
+/// c ∈ [c/10, 10 c]; linear b ∈ [b/10, 10 b] (b > 0).
+pub fn default_free(healthy: &Element) -> Vec<ParamBound> {
+    let spec = ElementSpec::from_element(healthy);
+    let get = |n: &str| spec.get(n).unwrap_or(0.0);
+    let b = |name: &str, start: f64, min: f64, max: f64| ParamBound { name: name.into(), start, min, max };
+    let k = get("k");
+    let mut v = vec![b("k", k, 0.25 * k, 4.0 * k)];
+    match healthy.kind() {
+        ModelKind::Linear => {
+            let c = get("b");
+            if c > 0.0 {
+                v.push(b("b", c, 0.1 * c, 10.0 * c));
+            }
+        }
+        m => {
+            v.push(b("alpha", get("alpha"), 0.0, 1.0));
+            match m {
+                ModelKind::Bilinear => v.push(b("x_y", get("x_y"), 0.1 * get("x_y"), 10.0 * get("x_y"))),
+                ModelKind::Ww => v.push(b("phi", get("phi"), -get("beta").abs(), get("beta").abs())),
+                ModelKind::Gbw => v.push(b("c", get("c"), 0.1 * get("c"), 10.0 * get("c"))),
+                _ => {}
+            }
+        }
+    }
+    v
+}
+
+/// Search bounds for named parameters of a healthy element: k, c, x_y, b, β
+/// within a factor 10 (k: 4) of the healthy value, α ∈ [0, 1], n ∈ [n/4, 4n],
+/// γ and φ within ± the larger of |β|, |γ|. Unknown names are an error.
+pub fn free_named(healthy: &Element, names: &[String]) -> Result<Vec<ParamBound>> {
+    let spec = ElementSpec::from_element(healthy);
+    let allowed = ElementSpec::applicable(healthy.kind());
+    let mut out = Vec::new();
+    for name in names {
+        if !allowed.contains(&name.as_str()) || name == "A" {
+            return Err(Error::Input(format!(
+                "--free {name}: not a parameter of {}; allowed: {}",
+                healthy.kind(),
+                allowed.iter().filter(|n| **n != "A").cloned().collect::<Vec<_>>().join(", ")
+            )));
+        }
+        let s = spec.get(name).unwrap_or(0.0);
+        let wide = spec.get("beta").unwrap_or(0.0).abs().max(spec.get("gamma").unwrap_or(0.0).abs()).max(s.abs());
+        let (min, max) = match name.as_str() {
+            "alpha" => (0.0, 1.0),
+            "k" => (0.25 * s, 4.0 * s),
+            "n" => (0.25 * s, 4.0 * s),
+            "b" if s == 0.0 => (0.0, 0.01 * spec.get("k").unwrap_or(1.0)),
+            "gamma" | "phi" => (s - wide.max(1.0), s + wide.max(1.0)),
+            _ if s > 0.0 => (0.1 * s, 10.0 * s),
+            _ if s < 0.0 => (10.0 * s, 0.1 * s),
+            _ => (-wide.max(1.0), wide.max(1.0)),
+        };
+        out.push(ParamBound { name: name.clone(), start: s, min, max });
+    }
+    Ok(out)
+}
+
+/// The fit of one element's parameters to a response.
+pub struct ElementProblem<'a> {
+    ride: &'a Ride<'a>,
+    response: &'a Response,
+    index: usize,
+    base: ElementSpec,
+    free: Vec<ParamBound>,
+    /// Cost scale 1/J₀ (the healthy misfit), so tolerances are relative.
+    scale: f64,
+}
+
+impl<'a> ElementProblem<'a> {
+    /// Element `index` (0-based), starting from `base` (its law and fixed
+    /// parameters), with `free` parameters searched.
+    pub fn new(ride: &'a Ride<'a>, response: &'a Response, index: usize, base: &Element, free: Vec<ParamBound>) -> Self {
+        ElementProblem { ride, response, index, base: ElementSpec::from_element(base), free, scale: 1.0 }
+    }
+
+    /// Measure the cost relative to a misfit J₀ (> 0).
+    pub fn relative_to(mut self, j0: f64) -> Self {
+        if j0 > 0.0 {
+            self.scale = 1.0 / j0;
+        }
+        self
+    }
+
+    /// The element with the free parameters set to `theta` (physical).
+    pub fn element(&self, theta: &[f64]) -> Result<Element> {
+        let mut s = self.base.clone();
+        for (b, &v) in self.free.iter().zip(theta) {
+            s.set(&b.name, v)?;
+        }
+        s.to_element()
+    }
+
+    fn theta(&self, u: &[f64]) -> Vec<f64> {
+        self.free.iter().zip(u).map(|(b, &u)| b.from_unit(u)).collect()
+    }
+
+    /// Simulated channels at physical parameters θ.
+    fn run(&self, theta: &[f64]) -> Result<Vec<Vec<f64>>> {
+        let e = self.element(theta)?;
+        self.ride.channels(self.response, Some((self.index, &e)))
+    }
+}
+
+impl BoxProblem for ElementProblem<'_> {
+    fn dim(&self) -> usize {
+        self.free.len()
+    }
+    fn cost(&self, u: &[f64]) -> f64 {
+        match self.run(&self.theta(u)) {
+            Ok(sim) => Ride::misfit(self.response, &sim) * self.scale,
+            // inadmissible or a ride that fails: worse than any real misfit
+            Err(_) => 1e6,
+        }
+    }
+    fn start(&self) -> Vec<f64> {
+        self.free.iter().map(|b| b.to_unit(b.start)).collect()
+    }
+}
+
+/// One element identified from a response.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElementFit {
+    /// Element number (1–8).
+    pub element: usize,
+    /// The identified element.
+    pub identified: Element,
+    /// The free parameters with 95 % intervals.
+    pub params: Vec<Estimate>,
+    /// Misfit J of the identified vehicle.
+    pub misfit: f64,
+    /// Misfit J of the healthy vehicle.
+    pub healthy_misfit: f64,
+    /// Rides simulated.
+    pub evaluations: u64,
+    /// Whether the search met its tolerance.
+    pub converged: bool,
+}
+
+impl ElementFit {
+    /// Share of the healthy misfit that this element explains, 1 − J/J₀.
+    pub fn explained(&self) -> f64 {
+        if self.healthy_misfit > 0.0 {
+            1.0 - self.misfit / self.healthy_misfit
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Fit element `index` (0-based) of the ride to the response: its law and
+/// fixed parameters from `base`, the `free` ones searched with `opts`.
+pub fn identify_element(
+    ride: &Ride,
+    response: &Response,
+    index: usize,
+    base: &Element,
+    free: Vec<ParamBound>,
+    opts: &FitOptions,
+) -> Result<ElementFit> {
+    if index >= 8 {
+        return Err(Error::param("element", (index + 1) as f64, "must be 1..8"));
+    }
+    for b in &free {
+        b.validate()?;
+    }
+    let healthy = ride.channels(response, None)?;
+    let healthy_misfit = Ride::misfit(response, &healthy);
+    let prob = ElementProblem::new(ride, response, index, base, free).relative_to(healthy_misfit);
+    let r = minimize(&prob, opts)?;
+    let theta = prob.theta(&r.u);
+    let identified = prob.element(&theta)?;
+    let sim = prob.run(&theta)?;
+    let misfit = Ride::misfit(response, &sim);
+    // residuals and model on the normalised scale of the misfit
+    let weights: Vec<f64> = response.channels.iter().map(|c| 1.0 / c.ss.sqrt()).collect();
+    let stack = |s: &[Vec<f64>]| -> Vec<f64> {
+        s.iter().zip(&weights).flat_map(|(ch, w)| ch.iter().map(move |v| v * w)).collect()
+    };
+    let measured: Vec<f64> = stack(&response.channels.iter().map(|c| c.values.clone()).collect::<Vec<_>>());
+    let fitted = stack(&sim);
+    let residual: Vec<f64> = measured.iter().zip(&fitted).map(|(m, f)| m - f).collect();
+    let names: Vec<&str> = prob.free.iter().map(|b| b.name.as_str()).collect();
+    let params = confidence_intervals(&names, &theta, &residual, |t| prob.run(t).ok().map(|s| stack(&s)))?;
+    Ok(ElementFit {
+        element: index + 1,
+        identified,
+        params,
+        misfit,
+        healthy_misfit,
+        evaluations: r.evaluations,
+        converged: r.converged,
+    })
+}
+
+/// One element's screening result in [`locate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Screening {
+    /// Element number (1–8).
+    pub element: usize,
+    /// Share of the healthy misfit a linearised change of its damage
+    /// parameters would explain (0–1).
+    pub predicted: f64,
+}
+
+/// What [`locate`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Location {
+    /// Every element's screening, best first.
+    pub screening: Vec<Screening>,
+    /// Full fits of the best screened elements, best (lowest misfit) first;
+    /// the first is the located element.
+    pub fits: Vec<ElementFit>,
+}
+
+/// Find the element that differs from the healthy vehicle.
+///
+/// 1. Screening (sensitivity-based damage localisation, as in finite-element
+///    model updating; Friswell & Mottershead 1995, ch. 7): for each element,
+///    the sensitivities of the channels to its damage parameters
+///    ([`default_free`]) by forward differences (one ride per parameter),
+///    and the linear least-squares change that best explains the healthy
+///    residual; elements are ranked by the share of misfit it would explain.
+/// 2. The `refine` best-ranked elements are fitted in full
+///    ([`identify_element`] with `opts`, starting from the linearised
+///    change), and ranked by their misfit.
+pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions) -> Result<Location> {
+    let healthy = ride.channels(response, None)?;
+    let j0 = Ride::misfit(response, &healthy);
+    let weights: Vec<f64> = response.channels.iter().map(|c| 1.0 / c.ss.sqrt()).collect();
+    let r0: Vec<f64> = response
+        .channels
+        .iter()
+        .zip(&healthy)
+        .zip(&weights)
+        .flat_map(|((c, h), w)| c.values.iter().zip(h).map(move |(m, s)| (m - s) * w))
+        .collect();
+    let rr: f64 = r0.iter().map(|r| r * r).sum();
+    let screened: Vec<(Screening, Vec<ParamBound>)> = (0..8)
+        .into_par_iter()
+        .map(|i| -> Result<(Screening, Vec<ParamBound>)> {
+            let base = ride.vehicle.elements[i].clone();
+            let free = default_free(&base);
+            let prob = ElementProblem::new(ride, response, i, &base, free.clone());
+            let theta0: Vec<f64> = free.iter().map(|b| b.start).collect();
+            let mut cols = Vec::new();
+            let mut steps = Vec::new();
+            for (j, b) in free.iter().enumerate() {
+                // a step of 5 % of the range, towards the roomier side
+                let h = 0.05 * (b.max - b.min) * if b.max - b.start >= b.start - b.min { 1.0 } else { -1.0 };
+                let mut t = theta0.clone();
+                t[j] += h;
+                let sim = prob.run(&t)?;
+                let col: Vec<f64> = sim
+                    .iter()
+                    .zip(&healthy)
+                    .zip(&weights)
+                    .flat_map(|((s, h0), w)| s.iter().zip(h0).map(move |(a, b)| (a - b) * w))
+                    .collect();
+                cols.push(col);
+                steps.push(h);
+            }
+            let p = cols.len();
+            let m: nalgebra::DMatrix<f64> = nalgebra::DMatrix::from_fn(p, p, |a, b| cols[a].iter().zip(&cols[b]).map(|(x, y)| x * y).sum());
+            let g: nalgebra::DVector<f64> = nalgebra::DVector::from_fn(p, |a, _| cols[a].iter().zip(&r0).map(|(x, y)| x * y).sum());
+            let (predicted, start) = match m.clone().svd(true, true).solve(&g, 1e-12 * m.norm()) {
+                Ok(x) => {
+                    let x: nalgebra::DVector<f64> = x;
+                    let explained = if rr > 0.0 { (g.dot(&x) / rr).clamp(0.0, 1.0) } else { 0.0 };
+                    let start: Vec<ParamBound> = free
+                        .iter()
+                        .zip(x.iter().zip(&steps))
+                        .map(|(b, (xj, h))| ParamBound { start: (b.start + xj * h).clamp(b.min, b.max), ..b.clone() })
+                        .collect();
+                    (explained, start)
+                }
+                Err(_) => (0.0, free),
+            };
+            Ok((Screening { element: i + 1, predicted }, start))
+        })
+        .collect::<Result<_>>()?;
+    let mut order: Vec<usize> = (0..8).collect();
+    order.sort_by(|&a, &b| screened[b].0.predicted.total_cmp(&screened[a].0.predicted));
+    let mut fits: Vec<ElementFit> = order
+        .iter()
+        .take(refine.clamp(1, 8))
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|&i| {
+            let base = ride.vehicle.elements[i].clone();
+            let mut fit = identify_element(ride, response, i, &base, screened[i].1.clone(), opts)?;
+            fit.healthy_misfit = j0;
+            Ok(fit)
+        })
+        .collect::<Result<_>>()?;
+    fits.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
+    Ok(Location { screening: order.iter().map(|&i| screened[i].0.clone()).collect(), fits })
+}
