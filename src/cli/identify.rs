@@ -365,8 +365,10 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let text = hysfit::io::read_text(path)?;
     let response = hysfit::io::response_csv::parse_response_csv(&text, &path.display().to_string(), a.channels.as_deref())?;
     let speed = cfg.speed();
-    let duration = response.duration_s() + 1.0;
-    let profile = cfg.generate_track(&speed, duration)?;
+    // the same track as `hysfit simulate --duration T` generated (T = the
+    // response's last time); Ride::channels rides half a sample beyond it,
+    // well inside the track's 1 m margin
+    let profile = cfg.generate_track(&speed, response.duration_s())?;
     let mut laws = vec![healthy];
     let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };
     laws.extend(candidate_laws.iter().copied());
@@ -374,7 +376,9 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let group_of = |i: usize| if i < 4 { "A" } else { "B" };
     let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, group_of(i).to_string())].clone());
     let ride = Ride { vehicle: hysfit::vehicle::Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
-    let opts = FitOptions { nm_max_iterations: 150, nm_restarts: 0, nm_sd_tolerance: 1e-8, ..solver(a, Solver::NelderMead)? };
+    // costs are relative to the healthy misfit: 1e-6 of it is far below any
+    // measurement's noise; 300 iterations are ample for 2–4 parameters
+    let opts = FitOptions { nm_max_iterations: 300, nm_restarts: 0, nm_sd_tolerance: 1e-6, ..solver(a, Solver::NelderMead)? };
     let t0 = std::time::Instant::now();
     let (fits, located): (Vec<ElementFit>, Option<Vec<hysfit::identify::response::Screening>>) = if a.locate {
         let loc = locate(&ride, &response, 2, &opts)?;

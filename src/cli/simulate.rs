@@ -40,6 +40,9 @@ pub struct Args {
     /// Replace one element, e.g. `--element 7=worn.toml` (a single-element
     /// TOML: model = "bw", k = …). Repeatable. Elements 1–4 body–bogie
     /// (rear left, rear right, front left, front right), 5–8 bogie–wheel.
+    /// Each law then also rides with its healthy elements, and the tables and
+    /// JSON (`vehicle`: `LAW_healthy` or `LAW+N=FILE`) show both; with --out
+    /// the healthy ride goes to DIR/LAW_healthy/.
     #[arg(long, value_name = "N=FILE.toml")]
     element: Vec<String>,
     /// Ride duration (s); default: the config's [ride] duration_s (3600).
@@ -79,6 +82,9 @@ pub struct Args {
 /// The result of one ride.
 struct Ride {
     model: ModelKind,
+    /// The law's name, with `+N=FILE` for a vehicle with replaced elements,
+    /// or `healthy` for the comparison ride without them.
+    label: String,
     summary: SimSummary,
     stats: BTreeMap<String, Stats>,
     #[allow(dead_code)] // kept for the coming report (issue 5)
@@ -218,17 +224,31 @@ pub fn run(a: Args) -> Result<Outcome> {
     }
 
     let groups = group_elements(a.calibrated.as_deref(), &cfg, &models)?;
-    let vehicles: Vec<(ModelKind, Vehicle)> = models
+    // with replaced elements (an identified or worn one), each law also
+    // rides healthy, and the tables set the two side by side
+    let replaced: Vec<String> = a
+        .element
         .iter()
-        .map(|&m| {
-            let el = |i: usize| groups[&(m, if i < 4 { "A".to_string() } else { "B".to_string() })].clone();
-            let mut elements: [Element; 8] = std::array::from_fn(el);
-            for (i, e) in &overrides {
-                elements[*i] = e.clone();
-            }
-            (m, Vehicle { params: cfg.vehicle, elements })
+        .map(|e| match e.split_once('=') {
+            Some((n, f)) => format!("{}={}", n.trim(), Path::new(f).file_name().map_or(f.into(), |s| s.to_string_lossy())),
+            None => e.clone(),
         })
         .collect();
+    let mut vehicles: Vec<(ModelKind, String, Vehicle)> = Vec::new();
+    for &m in &models {
+        let el = |i: usize| groups[&(m, if i < 4 { "A".to_string() } else { "B".to_string() })].clone();
+        let healthy: [Element; 8] = std::array::from_fn(el);
+        if overrides.is_empty() {
+            vehicles.push((m, m.name().to_string(), Vehicle { params: cfg.vehicle, elements: healthy }));
+            continue;
+        }
+        let mut elements = healthy.clone();
+        for (i, e) in &overrides {
+            elements[*i] = e.clone();
+        }
+        vehicles.push((m, format!("{}_healthy", m.name()), Vehicle { params: cfg.vehicle, elements: healthy }));
+        vehicles.push((m, format!("{}+{}", m.name(), replaced.join("+")), Vehicle { params: cfg.vehicle, elements }));
+    }
 
     if let Some(dir) = &a.out {
         hysfit::io::create_dir(dir)?;
@@ -244,7 +264,12 @@ pub fn run(a: Args) -> Result<Outcome> {
     }
     let rides: Vec<Result<Ride>> = vehicles
         .par_iter()
-        .map(|(m, v)| ride(*m, v, &profile, speed, wheelbase, duration, &opts, &psd_channels, a.out.as_deref(), &bar))
+        .map(|(m, label, v)| {
+            let folder = if label.contains('+') { m.name().to_string() } else { label.clone() };
+            let mut r = ride(*m, &folder, v, &profile, speed, wheelbase, duration, &opts, &psd_channels, a.out.as_deref(), &bar)?;
+            r.label = label.clone();
+            Ok(r)
+        })
         .collect();
     bar.finish_and_clear();
     let rides: Vec<Ride> = rides.into_iter().collect::<Result<_>>()?;
@@ -264,6 +289,7 @@ pub fn run(a: Args) -> Result<Outcome> {
 #[allow(clippy::too_many_arguments)]
 fn ride(
     model: ModelKind,
+    folder: &str,
     v: &Vehicle,
     profile: &Profile,
     speed: SpeedProfile,
@@ -276,7 +302,7 @@ fn ride(
 ) -> Result<Ride> {
     let mut ex = TrackExcitation::new(profile, speed, wheelbase, duration)?;
     let mut rec = Recorder::new(psd_channels)?;
-    let dir = out.map(|d| d.join(model.name()));
+    let dir = out.map(|d| d.join(folder));
     let mut csv = match &dir {
         Some(d) => {
             hysfit::io::create_dir(d)?;
@@ -355,6 +381,7 @@ fn ride(
     let residual = (last.work_in - last.dissipated - last.stored_change) / last.work_in.abs().max(1e-300);
     Ok(Ride {
         model,
+        label: folder.to_string(),
         summary,
         stats,
         psd,
@@ -369,6 +396,7 @@ fn summary_json(rides: &[Ride]) -> serde_json::Value {
     let one = |r: &Ride| {
         serde_json::json!({
             "model": r.model.name(),
+            "vehicle": r.label,
             "duration_s": r.duration,
             "distance_m": r.distance,
             "seconds": r.summary.seconds,
@@ -397,18 +425,19 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
         speed.v_max,
         r0.summary.samples
     );
-    let head: Vec<String> = rides.iter().map(|r| format!("{:>22}", r.model.name())).collect();
+    let w = rides.iter().map(|r| r.label.len() + 2).max().unwrap_or(0).max(22);
+    let head: Vec<String> = rides.iter().map(|r| format!("{:>w$}", r.label)).collect();
     let table = |title: &str, channels: &[(&str, f64, &str)]| {
-        println!("\n{title} (mean / std)\n  {:<14}{}", "channel", head.join(""));
+        println!("\n{title} (mean / std)\n  {:<20}{}", "channel", head.join(""));
         for (ch, scale, unit) in channels {
             let cells: Vec<String> = rides
                 .iter()
                 .map(|r| {
                     let s = r.stats[*ch];
-                    format!("{:>22}", format!("{:.4} / {:.4}", s.mean * scale, s.std * scale))
+                    format!("{:>w$}", format!("{:.4} / {:.4}", s.mean * scale, s.std * scale))
                 })
                 .collect();
-            println!("  {:<14}{}", format!("{ch} ({unit})"), cells.join(""));
+            println!("  {:<20}{}", format!("{ch} ({unit})"), cells.join(""));
         }
     };
     table(
@@ -420,23 +449,23 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
         &[("delta_3_m", 1e3, "mm"), ("delta_4_m", 1e3, "mm"), ("delta_7_m", 1e3, "mm"), ("delta_8_m", 1e3, "mm")],
     );
     table("Table 3: forces of the front elements", &[("F_3_N", 1e-3, "kN"), ("F_4_N", 1e-3, "kN"), ("F_7_N", 1e-3, "kN"), ("F_8_N", 1e-3, "kN")]);
-    println!("\nTable 4: dominant frequencies (Hz, highest peak first)\n  {:<14}{}", "channel", head.join(""));
+    println!("\nTable 4: dominant frequencies (Hz, highest peak first)\n  {:<20}{}", "channel", head.join(""));
     let names: Vec<&String> = r0.dominant.keys().collect();
     for n in names {
         let cells: Vec<String> = rides
             .iter()
             .map(|r| {
                 let f: Vec<String> = r.dominant[n].iter().map(|x| format!("{x:.2}")).collect();
-                format!("{:>22}", f.join(" "))
+                format!("{:>w$}", f.join(" "))
             })
             .collect();
-        println!("  {:<14}{}", n, cells.join(""));
+        println!("  {:<20}{}", n, cells.join(""));
     }
     println!("\ncost:");
     for r in rides {
         println!(
             "  {:<9} {:.2} s wall, {} steps ({} rejected), {} events, {} RHS evaluations; energy balance residual {:.1e}",
-            r.model.name(),
+            r.label,
             r.summary.seconds,
             r.summary.stats.accepted,
             r.summary.stats.rejected,

@@ -14,7 +14,7 @@
 //! not white sensor noise), the covariance is inflated by (1 + r₁)/(1 − r₁),
 //! r₁ > 0 the lag-one autocorrelation of the residuals, the variance factor
 //! of an AR(1) error. Parameters on a direction that the data cannot see
-//! (a singular value of the scaled J below 10⁻¹⁰ of the largest) get no
+//! (a singular value of the scaled J below 10⁻¹² of the largest) get no
 //! interval. Intervals are clipped to the parameter's admissible range
 //! (k, n, x_y > 0; α ∈ [0, 1]; b ≥ 0).
 
@@ -44,6 +44,35 @@ fn domain(name: &str) -> (f64, f64) {
         "alpha" => (0.0, 1.0),
         "k" | "n" | "x_y" | "b" => (0.0, f64::INFINITY),
         _ => (f64::NEG_INFINITY, f64::INFINITY),
+    }
+}
+
+/// The magnitude that scales parameter j's column and step: |θⱼ|, or for a
+/// parameter at 0 a scale of its kind (α: 1; b: 10⁻³ s × k; a shape
+/// parameter: the largest |β|, |γ|, |φ|, |ψᵢ|; else 1).
+fn scale_of(names: &[&str], theta: &[f64], j: usize) -> f64 {
+    if names[j] == "alpha" {
+        return 1.0;
+    }
+    if theta[j] != 0.0 {
+        return theta[j].abs();
+    }
+    let find = |n: &str| names.iter().position(|x| *x == n).map(|i| theta[i].abs());
+    let shape = names
+        .iter()
+        .zip(theta)
+        .filter(|(n, _)| matches!(**n, "beta" | "gamma" | "phi") || n.starts_with("psi_"))
+        .fold(0.0f64, |m, (_, v)| m.max(v.abs()));
+    let s = match names[j] {
+        "b" => find("k").map_or(1.0, |k| 1e-3 * k),
+        "beta" | "gamma" | "phi" => shape,
+        n if n.starts_with("psi_") => shape,
+        _ => 1.0,
+    };
+    if s > 0.0 {
+        s
+    } else {
+        1.0
     }
 }
 
@@ -78,7 +107,7 @@ where
     let cols: Vec<(Vec<f64>, f64)> = (0..p)
         .into_par_iter()
         .map(|j| {
-            let m = theta[j].abs().max(if names[j] == "alpha" { 1.0 } else { f64::MIN_POSITIVE });
+            let m = scale_of(names, theta, j);
             let h = 1e-5 * m;
             let at = |x: f64| {
                 let mut t = theta.to_vec();
@@ -100,15 +129,9 @@ where
             (col, m)
         })
         .collect();
-    let mut jtj = DMatrix::<f64>::zeros(p, p);
-    for a in 0..p {
-        for b in a..p {
-            let v: f64 = cols[a].0.iter().zip(&cols[b].0).map(|(x, y)| x * y).sum();
-            jtj[(a, b)] = v;
-            jtj[(b, a)] = v;
-        }
-    }
-    let svd = jtj.svd(true, true);
+    // SVD of the scaled J itself (not JᵀJ, which would square its condition)
+    let jac = DMatrix::<f64>::from_fn(n, p, |i, j| cols[j].0[i]);
+    let svd = jac.svd(false, true);
     let v = svd.v_t.as_ref().expect("requested").transpose();
     let smax = svd.singular_values.max();
     let mut out = Vec::with_capacity(p);
@@ -117,13 +140,13 @@ where
         let mut blind = false;
         for k in 0..p {
             let sk = svd.singular_values[k];
-            if !(sk > 1e-10 * smax) {
-                if v[(j, k)].abs() > 1e-6 {
+            if !(sk > 1e-12 * smax) {
+                if v[(j, k)].abs() > 1e-3 {
                     blind = true;
                 }
                 continue;
             }
-            var += v[(j, k)] * v[(j, k)] / sk;
+            var += v[(j, k)] * v[(j, k)] / (sk * sk);
         }
         let m = cols[j].1;
         let std = if blind || smax == 0.0 { f64::INFINITY } else { (s2 * var).sqrt() * m };
