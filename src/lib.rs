@@ -25,6 +25,8 @@ pub mod fit;
 pub mod identify;
 pub mod io;
 pub mod plot;
+pub mod report;
 pub mod signal;
+pub mod study;
 pub mod track;
 pub mod vehicle;

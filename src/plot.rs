@@ -21,7 +21,7 @@ fn ensure_font() {
 }
 
 /// One line of a chart.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
     /// Legend text.
     pub label: String,
@@ -36,7 +36,7 @@ pub struct Series {
 }
 
 /// One chart: axes with units in their labels.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Panel {
     /// Title above the chart.
     pub title: String,
@@ -44,8 +44,14 @@ pub struct Panel {
     pub x_label: String,
     /// y-axis label, with unit.
     pub y_label: String,
-    /// The lines.
+    /// The lines (with [`Panel::bars`]: one series per group of bars, its
+    /// `y` one value per category).
     pub series: Vec<Series>,
+    /// Logarithmic y axis (non-positive values are left out).
+    pub log_y: bool,
+    /// Grouped bar chart over these categories (x is ignored) instead of
+    /// lines.
+    pub bars: Option<Vec<String>>,
 }
 
 /// Output format, from the file extension.
@@ -93,8 +99,123 @@ fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+fn series_color(s: &Series, i: usize) -> RGBColor {
+    // reference (dashed) curves in black, the others in the palette
+    if s.dashed {
+        PALETTE[0]
+    } else {
+        PALETTE[1 + i % (PALETTE.len() - 1)]
+    }
+}
+
+fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+) -> std::result::Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+fn draw_bars<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, cats: &[String]) -> std::result::Result<(), String> {
+    let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()).chain([0.0]));
+    // headroom for the legend in the upper right
+    let y1 = y1 + 0.25 * (y1 - y0);
+    let n = cats.len().max(1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d(0.0..n as f64, y0.min(0.0)..y1)
+        .map_err(|e| e.to_string())?;
+    let labels = cats.to_vec();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n * 2 + 1)
+        .x_label_formatter(&move |x: &f64| {
+            let i = x.floor() as usize;
+            if (x - i as f64 - 0.5).abs() < 0.26 && i < labels.len() {
+                labels[i].clone()
+            } else {
+                String::new()
+            }
+        })
+        .x_desc(&p.x_label)
+        .y_desc(&p.y_label)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let k = p.series.len().max(1) as f64;
+    let width = 0.8 / k;
+    for (i, s) in p.series.iter().enumerate() {
+        let color = PALETTE[1 + i % (PALETTE.len() - 1)];
+        let rects: Vec<Rectangle<(f64, f64)>> = s
+            .y
+            .iter()
+            .enumerate()
+            .take(n)
+            .map(|(c, &v)| {
+                let x = c as f64 + 0.1 + i as f64 * width;
+                Rectangle::new([(x, 0.0), (x + width * 0.9, v)], color.filled())
+            })
+            .collect();
+        chart
+            .draw_series(rects)
+            .map_err(|e| e.to_string())?
+            .label(&s.label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+    }
+    legend(&mut chart)
+}
+
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> std::result::Result<(), String> {
+    if let Some(cats) = &p.bars {
+        return draw_bars(area, p, cats);
+    }
     let (x0, x1) = range(p.series.iter().flat_map(|s| s.x.iter().copied()));
+    if p.log_y {
+        let pos = p.series.iter().flat_map(|s| s.y.iter().copied()).filter(|v| *v > 0.0 && v.is_finite());
+        let (lo, hi) = pos.fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        let (lo, hi) = if lo.is_finite() && hi > lo { (lo / 2.0, hi * 2.0) } else { (1e-3, 1.0) };
+        let mut chart = ChartBuilder::on(area)
+            .caption(&p.title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, (lo..hi).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(&p.x_label)
+            .y_desc(&p.y_label)
+            .y_label_formatter(&|v: &f64| format!("{v:.0e}"))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, s) in p.series.iter().enumerate() {
+            let color = series_color(s, i);
+            let pts: Vec<(f64, f64)> =
+                s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| *y > 0.0 && y.is_finite()).collect();
+            let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
+            let anno = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(pts, 8, 5, style)).map_err(|e| e.to_string())?
+            } else {
+                chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?
+            };
+            anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+        }
+        return legend(&mut chart);
+    }
     let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, ("sans-serif", 20))
@@ -113,12 +234,13 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
         .draw()
         .map_err(|e| e.to_string())?;
     for (i, s) in p.series.iter().enumerate() {
-        // reference (dashed) curves in black, the others in the palette
-        let color = if s.dashed { PALETTE[0] } else { PALETTE[1 + i % (PALETTE.len() - 1)] };
+        let color = series_color(s, i);
         let pts: Vec<(f64, f64)> = s.x.iter().copied().zip(s.y.iter().copied()).collect();
         let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
         let anno = if s.dashed {
             chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style)).map_err(|e| e.to_string())?
+        } else if s.markers && s.x.len() < 2 {
+            chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>()).map_err(|e| e.to_string())?
         } else {
             chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?
         };
@@ -129,20 +251,14 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
                 .map_err(|e| e.to_string())?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    Ok(())
+    legend(&mut chart)
 }
 
-fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) -> std::result::Result<(), String> {
+fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel], cols: usize) -> std::result::Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((1, panels.len().max(1)));
+    let cols = cols.clamp(1, panels.len().max(1));
+    let rows = panels.len().div_ceil(cols).max(1);
+    let areas = root.split_evenly((rows, cols));
     for (a, p) in areas.iter().zip(panels) {
         draw_panel(a, p)?;
     }
@@ -151,6 +267,12 @@ fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel]) 
 
 /// Render panels side by side; `name` only labels errors.
 pub fn render(panels: &[Panel], format: Format, width: u32, height: u32, name: &str) -> Result<Vec<u8>> {
+    render_grid(panels, panels.len(), format, width, height, name)
+}
+
+/// Render panels in a grid of `cols` columns (rows as needed), filled row by
+/// row; `name` only labels errors.
+pub fn render_grid(panels: &[Panel], cols: usize, format: Format, width: u32, height: u32, name: &str) -> Result<Vec<u8>> {
     ensure_font();
     let err = |msg: String| Error::Plot { path: name.to_string(), msg };
     match format {
@@ -158,7 +280,7 @@ pub fn render(panels: &[Panel], format: Format, width: u32, height: u32, name: &
             let mut s = String::new();
             {
                 let root = SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
-                draw_all(root, panels).map_err(err)?;
+                draw_all(root, panels, cols).map_err(err)?;
             }
             Ok(s.into_bytes())
         }
@@ -166,7 +288,7 @@ pub fn render(panels: &[Panel], format: Format, width: u32, height: u32, name: &
             let mut buf = vec![0u8; (width * height * 3) as usize];
             {
                 let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-                draw_all(root, panels).map_err(err)?;
+                draw_all(root, panels, cols).map_err(err)?;
             }
             let img = image::RgbImage::from_raw(width, height, buf).ok_or_else(|| err("bad buffer".into()))?;
             let mut out = std::io::Cursor::new(Vec::new());
@@ -186,7 +308,23 @@ mod tests {
             x_label: "x (mm)".into(),
             y_label: "y (J)".into(),
             series: vec![Series { label: "a".into(), x: vec![0.0, 1.0], y: vec![0.0, 2.0], dashed: true, markers: true }],
+            ..Default::default()
         }
+    }
+
+    #[test]
+    fn bars_and_log_axes_render() {
+        let bars = Panel {
+            title: "bars".into(),
+            x_label: "channel".into(),
+            y_label: "σ (mm)".into(),
+            series: vec![Series { label: "bw".into(), y: vec![1.0, 2.0], ..Default::default() }],
+            bars: Some(vec!["y_C".into(), "y_1".into()]),
+            ..Default::default()
+        };
+        let log = Panel { log_y: true, ..panel() };
+        let svg = String::from_utf8(render_grid(&[bars, log, panel()], 2, Format::Svg, 800, 600, "t.svg").unwrap()).unwrap();
+        assert!(svg.contains("y_C") && svg.contains("σ (mm)"));
     }
 
     #[test]

@@ -201,7 +201,7 @@ pub fn run(a: Args) -> Result<Outcome> {
 }
 
 /// Fig. 5: W against X for each law and the reference, one group.
-fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
+pub(crate) fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
     let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
     let mut series: Vec<Series> = mine
         .iter()
@@ -224,6 +224,8 @@ fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
         });
     }
     Panel {
+        log_y: false,
+        bars: None,
         title: format!("group {group}: energy dissipated per cycle"),
         x_label: "amplitude X (mm)".into(),
         y_label: "loop energy W (J)".into(),

@@ -178,6 +178,8 @@ pub fn run(a: Args) -> Result<Outcome> {
         let mm = |v: &[f64]| v.iter().map(|d| d * 1e3).collect::<Vec<f64>>();
         let kn = |v: &[f64]| v.iter().map(|f| f / 1e3).collect::<Vec<f64>>();
         let panel = Panel {
+            log_y: false,
+            bars: None,
             title: format!("{}: measured and identified {} loop", file.display(), chosen.model.long_name()),
             x_label: "deflection δ (mm)".into(),
             y_label: "force F (kN)".into(),
@@ -422,6 +424,8 @@ fn run_response(a: &Args) -> Result<Outcome> {
         let c = &response.channels[0];
         let t: Vec<f64> = (0..response.samples).map(|i| i as f64 / response.rate_hz).collect();
         let panel = Panel {
+            log_y: false,
+            bars: None,
             title: format!("{}: measured, healthy and identified (element {})", c.name, chosen.element),
             x_label: "time (s)".into(),
             y_label: c.name.clone(),

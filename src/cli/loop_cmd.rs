@@ -106,6 +106,8 @@ pub fn run(a: Args) -> Result<Outcome> {
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
         let panel = Panel {
+            log_y: false,
+            bars: None,
             title: format!("{} loop, X = {:.3} mm", model.long_name(), a.amplitude * 1e3),
             x_label: "deflection δ (mm)".into(),
             y_label: "force F (kN)".into(),

@@ -9,6 +9,7 @@
 mod calibrate;
 mod identify;
 mod loop_cmd;
+mod reproduce;
 mod simulate;
 mod synth;
 mod units;
@@ -47,6 +48,11 @@ enum Command {
     /// from a measured force–displacement record, or one element of the
     /// vehicle from a measured ride response (--response).
     Identify(identify::Args),
+    /// The paper's whole study in one command: calibration, the varying-speed
+    /// and the constant-speed rides of all five laws, figures (PNG and SVG),
+    /// Tables 1–4 (CSV and Markdown) and a report (Markdown and HTML) that
+    /// checks each of the paper's findings.
+    Reproduce(reproduce::Args),
 }
 
 /// Exit code of an error: 2 for bad input, 1 otherwise.
@@ -159,6 +165,7 @@ pub fn run() -> ExitCode {
         Command::Loop(a) => loop_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Identify(a) => identify::run(a),
+        Command::Reproduce(a) => reproduce::run(a),
         Command::Synth(a) => synth::run(a),
     };
     match result {

@@ -1,0 +1,304 @@
+//! The paper's study (§4–6) as data: rides recorded for tables, spectra and
+//! figures, and the paper's findings (MODEL.md §6) checked against them.
+//!
+//! Pure computation on in-memory results; `hysfit reproduce` writes the
+//! figures, tables and report.
+
+use crate::calibrate::CalibrationResult;
+use crate::error::Result;
+use crate::hysteresis::ModelKind;
+use crate::signal::peaks::dominant;
+use crate::signal::stats::Stats;
+use crate::signal::welch::{welch, Psd};
+use crate::track::{Profile, SpeedProfile};
+use crate::vehicle::channels::{channel_names, channel_values, Recorder};
+use crate::vehicle::excitation::TrackExcitation;
+use crate::vehicle::model::simulate;
+use crate::vehicle::{SimOptions, Vehicle};
+use std::collections::BTreeMap;
+
+/// Channels whose PSD the study computes (Figs. 29–32, Table 4).
+pub const PSD_CHANNELS: [&str; 5] = ["y_C_m", "F_3_N", "F_4_N", "F_7_N", "F_8_N"];
+
+/// Channels kept over the plotting window (Figs. 10–25).
+pub const WINDOW_CHANNELS: [&str; 20] = [
+    "y_C_m",
+    "theta_C_rad",
+    "y_1_m",
+    "y_2_m",
+    "delta_3_m",
+    "delta_4_m",
+    "delta_7_m",
+    "delta_8_m",
+    "F_3_N",
+    "F_4_N",
+    "F_7_N",
+    "F_8_N",
+    "u_rear_left_m",
+    "u_rear_right_m",
+    "u_front_left_m",
+    "u_front_right_m",
+    "z_3_m",
+    "z_4_m",
+    "z_7_m",
+    "z_8_m",
+];
+
+/// One recorded ride.
+#[derive(Debug, Clone)]
+pub struct RideRecord {
+    /// Law of the elements.
+    pub model: ModelKind,
+    /// Statistics of every channel over the whole ride.
+    pub stats: BTreeMap<String, Stats>,
+    /// Welch PSD of each of [`PSD_CHANNELS`].
+    pub psd: BTreeMap<String, Psd>,
+    /// The three dominant frequencies (Hz) of each PSD channel, highest peak first.
+    pub dominant: BTreeMap<String, Vec<f64>>,
+    /// Times of the plotting window (s).
+    pub window_time: Vec<f64>,
+    /// [`WINDOW_CHANNELS`] over the window.
+    pub window: BTreeMap<String, Vec<f64>>,
+    /// Wall time of the ride (s).
+    pub seconds: f64,
+    /// Distance covered (m).
+    pub distance_m: f64,
+}
+
+/// Ride `vehicle` over `profile` for `duration` s and record it, keeping
+/// [`WINDOW_CHANNELS`] for t ∈ `window` (s).
+pub fn record_ride(
+    model: ModelKind,
+    vehicle: &Vehicle,
+    profile: &Profile,
+    speed: SpeedProfile,
+    duration: f64,
+    opts: &SimOptions,
+    window: (f64, f64),
+) -> Result<RideRecord> {
+    let mut ex = TrackExcitation::new(profile, speed, vehicle.params.wheelbase(), duration)?;
+    let keep: Vec<String> = PSD_CHANNELS.iter().map(|s| s.to_string()).collect();
+    let mut rec = Recorder::new(&keep)?;
+    let names = channel_names();
+    let idx: Vec<usize> = WINDOW_CHANNELS.iter().map(|c| names.iter().position(|n| n == c).expect("known channel")).collect();
+    let mut window_time = Vec::new();
+    let mut win: Vec<Vec<f64>> = vec![Vec::new(); idx.len()];
+    let mut distance = 0.0;
+    let summary = simulate(vehicle, &mut ex, duration, opts, &mut |s| {
+        rec.push(s);
+        distance = s.s;
+        if s.t >= window.0 && s.t <= window.1 {
+            let v = channel_values(s);
+            window_time.push(s.t);
+            for (w, &i) in win.iter_mut().zip(&idx) {
+                w.push(v[i]);
+            }
+        }
+    })?;
+    let mut psd = BTreeMap::new();
+    let mut dom = BTreeMap::new();
+    for (name, series) in rec.series() {
+        let p = welch(series, opts.rate_hz)?;
+        dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
+        psd.insert(name.to_string(), p);
+    }
+    Ok(RideRecord {
+        model,
+        stats: rec.stats(),
+        psd,
+        dominant: dom,
+        window_time,
+        window: WINDOW_CHANNELS.iter().map(|c| c.to_string()).zip(win).collect(),
+        seconds: summary.seconds,
+        distance_m: distance,
+    })
+}
+
+/// One of the paper's findings, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finding {
+    /// Number in MODEL.md §6.
+    pub number: usize,
+    /// The paper's claim.
+    pub claim: String,
+    /// Whether hysfit, with this configuration, shows it.
+    pub reproduced: bool,
+    /// The numbers behind the verdict.
+    pub evidence: String,
+}
+
+fn ride(rides: &[RideRecord], m: ModelKind) -> Option<&RideRecord> {
+    rides.iter().find(|r| r.model == m)
+}
+
+fn sd(r: &RideRecord, ch: &str) -> f64 {
+    r.stats.get(ch).map_or(f64::NAN, |s| s.std)
+}
+
+fn mean(r: &RideRecord, ch: &str) -> f64 {
+    r.stats.get(ch).map_or(f64::NAN, |s| s.mean)
+}
+
+/// Share of the PSD's integral above `f0` Hz.
+fn band_power(p: &Psd, f0: f64) -> f64 {
+    let df = if p.freq.len() > 1 { p.freq[1] - p.freq[0] } else { 1.0 };
+    p.freq.iter().zip(&p.density).filter(|(f, _)| **f >= f0).map(|(_, d)| d * df).sum()
+}
+
+/// Check the five findings of MODEL.md §6 against a calibration and the
+/// rides (varying speed) of the five laws.
+pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let hysteretic = [ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
+
+    // 1. bilinear worst, gbw best RMS loop-area error in both groups
+    {
+        let mut ok_bil = true;
+        let mut ok_gbw = true;
+        let mut ev = Vec::new();
+        for g in ["A", "B"] {
+            let rows: Vec<(ModelKind, f64)> =
+                calibration.iter().filter(|c| c.group == g).map(|c| (c.model, c.assessment.rms_j)).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let worst = rows.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
+            let best = rows.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
+            ok_bil &= worst == ModelKind::Bilinear;
+            ok_gbw &= best == ModelKind::Gbw;
+            let list: Vec<String> = rows.iter().map(|(m, r)| format!("{m} {r:.4} J")).collect();
+            ev.push(format!("group {g}: {} (largest {worst}, smallest {best})", list.join(", ")));
+        }
+        out.push(Finding {
+            number: 1,
+            claim: "Bilinear has the largest RMS loop-area error in both groups".into(),
+            reproduced: ok_bil,
+            evidence: ev.join("; "),
+        });
+        out.push(Finding {
+            number: 1,
+            claim: "gbw has the smallest RMS loop-area error, despite the fewest calibrated parameters".into(),
+            reproduced: ok_gbw,
+            evidence: ev.join("; "),
+        });
+    }
+
+    let Some(lin) = ride(rides, ModelKind::Linear) else { return out };
+    // 2. symmetric laws barely move the means; ww and gbw shift them
+    {
+        let chans = ["y_C_m", "y_1_m", "y_2_m"];
+        let shift = |r: &RideRecord| {
+            chans.iter().map(|c| ((mean(r, c) - mean(lin, c)) / sd(lin, c)).abs()).fold(0.0f64, f64::max)
+        };
+        let sym: Vec<(ModelKind, f64)> =
+            [ModelKind::Bilinear, ModelKind::Bw].iter().filter_map(|&m| ride(rides, m).map(|r| (m, shift(r)))).collect();
+        let asym: Vec<(ModelKind, f64)> =
+            [ModelKind::Ww, ModelKind::Gbw].iter().filter_map(|&m| ride(rides, m).map(|r| (m, shift(r)))).collect();
+        let max_sym = sym.iter().map(|x| x.1).fold(0.0, f64::max);
+        let min_asym = asym.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+        let list: Vec<String> = sym.iter().chain(&asym).map(|(m, s)| format!("{m} {s:.3}")).collect();
+        out.push(Finding {
+            number: 2,
+            claim: "Symmetric laws barely move the body and bogie means; ww and gbw shift them".into(),
+            reproduced: !sym.is_empty() && !asym.is_empty() && max_sym < min_asym,
+            evidence: format!(
+                "largest |mean − linear mean| / linear σ over y_C, y_1, y_2: {} (symmetric at most {max_sym:.3}, asymmetric at least {min_asym:.3})",
+                list.join(", ")
+            ),
+        });
+    }
+    // 3. hysteresis lowers force σ (bilinear ≈ linear in group A); group B displacements grow
+    {
+        let forces = ["F_3_N", "F_4_N", "F_7_N", "F_8_N"];
+        let mut lower = true;
+        let mut ev = Vec::new();
+        for &m in &hysteretic {
+            if let Some(r) = ride(rides, m) {
+                let ratios: Vec<f64> = forces.iter().map(|c| sd(r, c) / sd(lin, c)).collect();
+                lower &= ratios.iter().all(|x| *x < 1.0);
+                ev.push(format!("{m} σ_F/σ_F,lin = {}", ratios.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join("/")));
+            }
+        }
+        out.push(Finding {
+            number: 3,
+            claim: "Hysteretic laws lower the force σ against linear".into(),
+            reproduced: lower,
+            evidence: format!("{} (F3/F4/F7/F8)", ev.join("; ")),
+        });
+        if let Some(b) = ride(rides, ModelKind::Bilinear) {
+            let r: Vec<f64> = ["F_3_N", "F_4_N"].iter().map(|c| sd(b, c) / sd(lin, c)).collect();
+            out.push(Finding {
+                number: 3,
+                claim: "Bilinear stays close to linear in group A (forces within 10 %)".into(),
+                reproduced: r.iter().all(|x| (x - 1.0).abs() < 0.1),
+                evidence: format!("bilinear σ_F3/σ_F3,lin = {:.3}, σ_F4/σ_F4,lin = {:.3}", r[0], r[1]),
+            });
+        }
+        let disp = ["delta_7_m", "delta_8_m"];
+        let mut grow = true;
+        let mut ev = Vec::new();
+        for &m in &hysteretic {
+            if let Some(r) = ride(rides, m) {
+                let ratios: Vec<f64> = disp.iter().map(|c| sd(r, c) / sd(lin, c)).collect();
+                grow &= ratios.iter().all(|x| *x > 1.0);
+                ev.push(format!("{m} {:.3}/{:.3}", ratios[0], ratios[1]));
+            }
+        }
+        out.push(Finding {
+            number: 3,
+            claim: "Group B (bogie–wheel) displacements grow".into(),
+            reproduced: grow,
+            evidence: format!("σ_δ/σ_δ,lin of δ7/δ8: {}", ev.join("; ")),
+        });
+    }
+    // 4. lower PSD at higher frequencies, dominant frequencies slightly down
+    {
+        let f0 = 5.0;
+        let hi = |r: &RideRecord| r.psd.get("y_C_m").map_or(f64::NAN, |p| band_power(p, f0));
+        let mut lower = true;
+        let mut down = true;
+        let mut ev = Vec::new();
+        let f_lin = lin.dominant.get("y_C_m").and_then(|f| f.first().copied()).unwrap_or(f64::NAN);
+        for &m in &hysteretic {
+            if let Some(r) = ride(rides, m) {
+                let ratio = hi(r) / hi(lin);
+                let f = r.dominant.get("y_C_m").and_then(|f| f.first().copied()).unwrap_or(f64::NAN);
+                lower &= ratio < 1.0;
+                down &= f <= f_lin;
+                ev.push(format!("{m}: power above {f0} Hz × {ratio:.3}, f1 = {f:.2} Hz"));
+            }
+        }
+        out.push(Finding {
+            number: 4,
+            claim: format!("Hysteresis lowers the y_C PSD at higher frequencies (above {f0} Hz)"),
+            reproduced: lower,
+            evidence: ev.join("; "),
+        });
+        out.push(Finding {
+            number: 4,
+            claim: "Hysteresis moves the dominant frequency of y_C slightly down".into(),
+            reproduced: down,
+            evidence: format!("linear f1 = {f_lin:.2} Hz; {}", ev.join("; ")),
+        });
+    }
+    // 5. bilinear and gbw take about 1.5× the time of the others
+    {
+        let t = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.seconds);
+        let others = (t(ModelKind::Bw) + t(ModelKind::Ww)) / 2.0;
+        let (rb, rg) = (t(ModelKind::Bilinear) / others, t(ModelKind::Gbw) / others);
+        out.push(Finding {
+            number: 5,
+            claim: "Bilinear and gbw take about 1.5× the time of the others".into(),
+            reproduced: rb > 1.2 && rg > 1.2,
+            evidence: format!(
+                "wall time per ride: linear {:.2} s, bilinear {:.2} s, bw {:.2} s, ww {:.2} s, gbw {:.2} s; bilinear / mean(bw, ww) = {rb:.2}, gbw / mean(bw, ww) = {rg:.2} (MATLAB: 20–30 min per hour of ride)",
+                t(ModelKind::Linear),
+                t(ModelKind::Bilinear),
+                t(ModelKind::Bw),
+                t(ModelKind::Ww),
+                t(ModelKind::Gbw)
+            ),
+        });
+    }
+    out
+}
