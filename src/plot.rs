@@ -110,10 +110,11 @@ fn series_color(s: &Series, i: usize) -> RGBColor {
 
 fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    at: SeriesLabelPosition,
 ) -> std::result::Result<(), String> {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(at)
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(160, 160, 160))
         .label_font(("sans-serif", 14))
@@ -173,7 +174,7 @@ fn draw_bars<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, cats:
             .label(&s.label)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
     }
-    legend(&mut chart)
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> std::result::Result<(), String> {
@@ -214,7 +215,8 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
             };
             anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
         }
-        return legend(&mut chart);
+        // spectra fall with frequency: the upper right is free
+        return legend(&mut chart, SeriesLabelPosition::UpperRight);
     }
     let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
     let mut chart = ChartBuilder::on(area)
@@ -251,7 +253,8 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
                 .map_err(|e| e.to_string())?;
         }
     }
-    legend(&mut chart)
+    // loops and growing curves run from lower left to upper right
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }
 
 fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel], cols: usize) -> std::result::Result<(), String> {

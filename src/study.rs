@@ -257,6 +257,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         let hi = |r: &RideRecord| r.psd.get("y_C_m").map_or(f64::NAN, |p| band_power(p, f0));
         let mut lower = true;
         let mut down = true;
+        let mut sum_f = 0.0;
+        let mut count = 0.0;
         let mut ev = Vec::new();
         let f_lin = lin.dominant.get("y_C_m").and_then(|f| f.first().copied()).unwrap_or(f64::NAN);
         for &m in &hysteretic {
@@ -265,6 +267,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
                 let f = r.dominant.get("y_C_m").and_then(|f| f.first().copied()).unwrap_or(f64::NAN);
                 lower &= ratio < 1.0;
                 down &= f <= f_lin;
+                sum_f += f;
+                count += 1.0;
                 ev.push(format!("{m}: power above {f0} Hz × {ratio:.3}, f1 = {f:.2} Hz"));
             }
         }
@@ -277,8 +281,13 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         out.push(Finding {
             number: 4,
             claim: "Hysteresis moves the dominant frequency of y_C slightly down".into(),
-            reproduced: down,
-            evidence: format!("linear f1 = {f_lin:.2} Hz; {}", ev.join("; ")),
+            // none above linear, and lower on average
+            reproduced: down && count > 0.0 && sum_f / count < f_lin,
+            evidence: format!(
+                "linear f1 = {f_lin:.2} Hz, mean of the hysteretic laws {:.2} Hz; {}",
+                sum_f / count.max(1.0),
+                ev.join("; ")
+            ),
         });
     }
     // 5. bilinear and gbw take about 1.5× the time of the others
