@@ -2,7 +2,7 @@
 //! record, or one element of the vehicle to a measured ride response
 //! (MODEL.md §7).
 
-use super::units::{parse_length, show_param};
+use super::units::{parse_length, show_interval, show_param};
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
@@ -277,15 +277,12 @@ fn damage_json(d: &Damage) -> Value {
 }
 
 fn ci_text(e: &Estimate) -> String {
-    match e.ci95 {
-        Some((lo, hi)) => format!("[{lo:.5e}, {hi:.5e}]"),
-        None => "not identifiable".into(),
-    }
+    show_interval(&e.name, e.ci95)
 }
 
 fn print_params(params: &[Estimate]) {
     for e in params {
-        println!("    {:<34} 95 % CI {}", show_param(&e.name, e.value), ci_text(e));
+        println!("    {:<30} 95 % CI {}", show_param(&e.name, e.value), ci_text(e));
     }
 }
 
@@ -505,7 +502,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             } else {
                 String::new()
             };
-            println!("    {:<34} 95 % CI {}{was}", show_param(&e.name, e.value), ci_text(e));
+            println!("    {:<30} 95 % CI {}{was}", show_param(&e.name, e.value), ci_text(e));
         }
         println!("  ({seconds:.1} s)");
     }

@@ -28,7 +28,21 @@ pub fn show_param(name: &str, v: f64) -> String {
         "b" => format!("b = {:.4} kN s/m", v / 1e3),
         "x_y" => format!("x_y = {:.4} mm", v * 1e3),
         "beta" | "gamma" | "phi" | "c" => format!("{name} = {v:.5e} m^-n"),
+        n if n.starts_with("psi_") => format!("{name} = {v:.4} m^-n"),
         _ => format!("{name} = {v:.5}"),
+    }
+}
+
+/// A 95 % interval in the unit [`show_param`] uses (`[215.3, 224.1] kN/m`).
+pub fn show_interval(name: &str, ci: Option<(f64, f64)>) -> String {
+    let Some((lo, hi)) = ci else { return "not identifiable".into() };
+    match name {
+        "k" => format!("[{:.4}, {:.4}] kN/m", lo / 1e3, hi / 1e3),
+        "b" => format!("[{:.4}, {:.4}] kN s/m", lo / 1e3, hi / 1e3),
+        "x_y" => format!("[{:.4}, {:.4}] mm", lo * 1e3, hi * 1e3),
+        "beta" | "gamma" | "phi" | "c" => format!("[{lo:.5e}, {hi:.5e}] m^-n"),
+        n if n.starts_with("psi_") => format!("[{lo:.4}, {hi:.4}] m^-n"),
+        _ => format!("[{lo:.5}, {hi:.5}]"),
     }
 }
 
