@@ -33,6 +33,8 @@ pub struct Series {
     pub dashed: bool,
     /// Draw markers at the points.
     pub markers: bool,
+    /// Points only (small dots, no connecting line): measured data.
+    pub scatter: bool,
 }
 
 /// One chart: axes with units in their labels.
@@ -241,8 +243,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
         let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
         let anno = if s.dashed {
             chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style)).map_err(|e| e.to_string())?
-        } else if s.markers && s.x.len() < 2 {
-            chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>()).map_err(|e| e.to_string())?
+        } else if s.scatter || (s.markers && s.x.len() < 2) {
+            chart
+                .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 1, color.filled())))
+                .map_err(|e| e.to_string())?
         } else {
             chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?
         };
@@ -310,7 +314,7 @@ mod tests {
             title: "t".into(),
             x_label: "x (mm)".into(),
             y_label: "y (J)".into(),
-            series: vec![Series { label: "a".into(), x: vec![0.0, 1.0], y: vec![0.0, 2.0], dashed: true, markers: true }],
+            series: vec![Series { label: "a".into(), x: vec![0.0, 1.0], y: vec![0.0, 2.0], dashed: true, markers: true, scatter: false }],
             ..Default::default()
         }
     }

@@ -211,6 +211,7 @@ pub(crate) fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel 
             y: r.assessment.energy.clone(),
             dashed: false,
             markers: true,
+            scatter: false,
         })
         .collect();
     if let Some(r) = mine.first() {
@@ -221,6 +222,7 @@ pub(crate) fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel 
             y: r.assessment.energy_ref.clone(),
             dashed: true,
             markers: false,
+            scatter: false,
         });
     }
     Panel {

@@ -14,6 +14,7 @@ use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Rec
 use hysfit::io::config::Config;
 use hysfit::io::record_csv::{parse_record_csv, RecordUnits};
 use hysfit::plot::{self, Format, Panel, Series};
+use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -184,13 +185,14 @@ pub fn run(a: Args) -> Result<Outcome> {
             x_label: "deflection δ (mm)".into(),
             y_label: "force F (kN)".into(),
             series: vec![
-                Series { label: "measured".into(), x: mm(&record.delta), y: kn(&record.force), dashed: false, markers: false },
+                Series { label: "measured".into(), x: mm(&record.delta), y: kn(&record.force), dashed: false, markers: false, scatter: true },
                 Series {
                     label: format!("{} (NRMSE {:.2} %)", chosen.model, chosen.metrics.nrmse_pct),
                     x: mm(&record.delta),
                     y: kn(&chosen.fitted),
                     dashed: true,
                     markers: false,
+                    scatter: false,
                 },
             ],
         };
@@ -384,15 +386,19 @@ fn run_response(a: &Args) -> Result<Outcome> {
         (loc.fits, Some(loc.screening))
     } else {
         let i = a.element.expect("checked") - 1;
-        let mut out = Vec::new();
-        for &m in &candidate_laws {
-            let base = groups[&(m, group_of(i).to_string())].clone();
-            let free = match &a.free {
-                Some(names) => free_named(&base, names)?,
-                None => default_free(&base),
-            };
-            out.push(identify_element(&ride, &response, i, &base, free, &opts)?);
-        }
+        // the laws in parallel, each from the config's calibrated element of
+        // that law for the element's group
+        let out = candidate_laws
+            .par_iter()
+            .map(|&m| -> Result<ElementFit> {
+                let base = groups[&(m, group_of(i).to_string())].clone();
+                let free = match &a.free {
+                    Some(names) => free_named(&base, names)?,
+                    None => default_free(&base),
+                };
+                Ok(identify_element(&ride, &response, i, &base, free, &opts)?)
+            })
+            .collect::<Result<Vec<_>>>()?;
         (out, None)
     };
     // with several laws for one element: the best by BIC on the normalised residuals
@@ -427,9 +433,9 @@ fn run_response(a: &Args) -> Result<Outcome> {
             x_label: "time (s)".into(),
             y_label: c.name.clone(),
             series: vec![
-                Series { label: "measured".into(), x: t.clone(), y: c.values.clone(), dashed: false, markers: false },
-                Series { label: "healthy".into(), x: t.clone(), y: healthy_sim[0].clone(), dashed: true, markers: false },
-                Series { label: "identified".into(), x: t, y: sim[0].clone(), dashed: true, markers: false },
+                Series { label: "measured".into(), x: t.clone(), y: c.values.clone(), dashed: false, markers: false, scatter: false },
+                Series { label: "healthy".into(), x: t.clone(), y: healthy_sim[0].clone(), dashed: true, markers: false, scatter: false },
+                Series { label: "identified".into(), x: t, y: sim[0].clone(), dashed: true, markers: false, scatter: false },
             ],
         };
         let bytes = plot::render(&[panel], fmt, 1000, 500, &p.display().to_string())?;

@@ -117,6 +117,7 @@ pub fn run(a: Args) -> Result<Outcome> {
                 y: tr.force.iter().map(|f| f / 1e3).collect(),
                 dashed: false,
                 markers: false,
+                scatter: false,
             }],
         };
         let bytes = plot::render(&[panel], fmt, 640, 480, &path.display().to_string())?;

@@ -101,7 +101,7 @@ impl Out {
 }
 
 fn series(label: &str, x: Vec<f64>, y: Vec<f64>) -> Series {
-    Series { label: label.into(), x, y, dashed: false, markers: false }
+    Series { label: label.into(), x, y, dashed: false, markers: false, scatter: false }
 }
 
 fn panel(title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Panel {
@@ -319,7 +319,7 @@ fn build_figures(
             &format!("{name}: generated track and ORE B176 ({})", cfg.track.quality),
             "wavenumber Ω (rad/m)",
             "PSD S(Ω) (m²/(rad/m))",
-            vec![series("generated (Welch)", om.clone(), est), Series { label: "ORE B176".into(), x: om, y: ana, dashed: true, markers: false }],
+            vec![series("generated (Welch)", om.clone(), est), Series { label: "ORE B176".into(), x: om, y: ana, dashed: true, markers: false, scatter: false }],
         );
         pn.log_y = true;
         track_panels.push(pn);
