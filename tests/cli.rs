@@ -3,15 +3,10 @@
 //! error contract on stderr, and the files and documents it writes.
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 
-/// What one run of the binary produced.
-struct Run {
-    stdout: String,
-    stderr: String,
-    code: i32,
-}
+mod util;
+use util::*;
 
 impl Run {
     /// Assert the bad-input contract: exit 2 and exactly one stderr line
@@ -28,41 +23,6 @@ impl Run {
     fn expect_success(&self) {
         assert_eq!(self.code, 0, "expected exit 0; stderr: {}", self.stderr);
     }
-}
-
-/// Run `hysfit ARGS` in `dir` with extra environment variables.
-fn hysfit_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Run {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hysfit"));
-    cmd.current_dir(dir).args(args);
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().expect("the hysfit binary runs");
-    Run {
-        stdout: String::from_utf8(out.stdout).expect("stdout is UTF-8"),
-        stderr: String::from_utf8(out.stderr).expect("stderr is UTF-8"),
-        code: out.status.code().expect("hysfit exited normally, not by a signal"),
-    }
-}
-
-/// Run `hysfit ARGS` in `dir`.
-fn hysfit(dir: &Path, args: &[&str]) -> Run {
-    hysfit_env(dir, args, &[])
-}
-
-/// A fresh temporary folder for one test.
-fn tmp() -> tempfile::TempDir {
-    tempfile::tempdir().expect("a temporary folder")
-}
-
-/// Names of every entry (hidden ones included) in `dir`, sorted.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .expect("read the temporary folder")
-        .map(|e| e.expect("a folder entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// The repository's configs/paper.toml (the same text as the embedded default).

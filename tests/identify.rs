@@ -7,8 +7,9 @@ use hysfit::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, ModelKi
 use hysfit::identify::shape::{natural_names, natural_of};
 use hysfit::identify::synth::{synthesize, Excitation, SynthOptions};
 use hysfit::identify::{identify, identify_auto, IdentifyOptions};
-use std::path::Path;
-use std::process::Command;
+
+mod util;
+use util::*;
 
 /// The four nonlinear laws, with shapes away from the defaults: bw with
 /// n ≠ 1, ww asymmetric (φ ≠ 0), gbw with a non-default β⃗.
@@ -97,15 +98,6 @@ fn auto_picks_the_generating_law() {
     }
 }
 
-fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_hysfit")
-}
-
-fn run(dir: &Path, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(bin()).args(args).current_dir(dir).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
-}
-
 #[test]
 fn locate_finds_the_damaged_element_from_a_ride() {
     // The measured ride: the paper's vehicle with gbw elements (as `hysfit
@@ -122,9 +114,8 @@ fn locate_finds_the_damaged_element_from_a_ride() {
     let Element::Gbw(mut worn) = healthy.clone() else { panic!() };
     worn.alpha *= 0.5;
     std::fs::write(dir.path().join("worn.toml"), hysfit::io::elements::element_to_toml(&Element::Gbw(worn))).unwrap();
-    let (code, _, err) =
-        run(dir.path(), &["simulate", "--model", "gbw", "--element", "7=worn.toml", "--duration", "120", "--out", "ride", "--json"]);
-    assert_eq!(code, 0, "{err}");
+    let r = hysfit(dir.path(), &["simulate", "--model", "gbw", "--element", "7=worn.toml", "--duration", "120", "--out", "ride", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
     // keep the columns a ride's sensors would give
     let keep = ["time_s", "y_C_m", "theta_C_rad", "phi_C_rad", "y_1_m", "phi_1_rad", "y_2_m", "phi_2_rad"];
     let full = std::fs::read_to_string(dir.path().join("ride/gbw/timeseries.csv")).unwrap();
@@ -138,11 +129,12 @@ fn locate_finds_the_damaged_element_from_a_ride() {
     }
     std::fs::write(dir.path().join("measured.csv"), measured).unwrap();
 
-    let (code, out, err) = run(
+    let r = hysfit(
         dir.path(),
         &["identify", "--response", "measured.csv", "--healthy", "gbw", "--locate", "--json", "--out", "found.toml"],
     );
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let out = r.stdout;
     let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(doc["element"], 7, "{out}");
     assert_eq!(doc["screening"][0]["element"], 7, "{out}");
@@ -153,10 +145,9 @@ fn locate_finds_the_damaged_element_from_a_ride() {
     assert!(doc["models"][0]["explained"].as_f64().unwrap() > 0.9, "{out}");
 
     // feeding back: the identified element rides beside the healthy vehicle
-    let (code, out, err) =
-        run(dir.path(), &["simulate", "--model", "gbw", "--element", "7=found.toml", "--duration", "20", "--json"]);
-    assert_eq!(code, 0, "{err}");
-    let rides: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = hysfit(dir.path(), &["simulate", "--model", "gbw", "--element", "7=found.toml", "--duration", "20", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let rides: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let labels: Vec<&str> = rides.as_array().unwrap().iter().map(|r| r["vehicle"].as_str().unwrap()).collect();
     assert_eq!(labels, ["gbw_healthy", "gbw+7=found.toml"]);
 }

@@ -14,15 +14,10 @@ use hysfit::io::elements::parse_element;
 use hysfit::io::record_csv::{parse_record_csv, RecordUnits};
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-/// What one run of the binary produced.
-struct Run {
-    stdout: String,
-    stderr: String,
-    code: i32,
-}
+mod util;
+use util::*;
 
 impl Run {
     /// Assert exit 0, with the stderr in the message otherwise.
@@ -35,42 +30,6 @@ impl Run {
         serde_json::from_str(&self.stdout)
             .unwrap_or_else(|e| panic!("stdout is not one JSON document ({e}):\n{}", self.stdout))
     }
-}
-
-/// Run `hysfit ARGS` in `dir`.
-fn hysfit(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_hysfit"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the hysfit binary runs");
-    Run {
-        stdout: String::from_utf8(out.stdout).expect("stdout is UTF-8"),
-        stderr: String::from_utf8(out.stderr).expect("stderr is UTF-8"),
-        code: out.status.code().expect("hysfit exited normally, not by a signal"),
-    }
-}
-
-/// A fresh temporary folder for one test.
-fn tmp() -> tempfile::TempDir {
-    tempfile::tempdir().expect("a temporary folder")
-}
-
-/// Names of every entry (hidden ones included) in `dir`, sorted.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .expect("read the temporary folder")
-        .map(|e| e.expect("a folder entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
-/// Absolute path of `datasets/NAME`.
-fn dataset(name: &str) -> String {
-    let p: PathBuf = [env!("CARGO_MANIFEST_DIR"), "datasets", name].iter().collect();
-    assert!(p.is_file(), "{} is missing", p.display());
-    p.to_str().expect("a UTF-8 path").to_string()
 }
 
 /// The bad-input contract: exit 2, exactly one stderr line starting

@@ -1,7 +1,8 @@
 //! `hysfit reproduce` on a short study: every listed file is written, the
 //! PNGs decode, and the report names every figure and table.
 
-use std::process::Command;
+mod util;
+use util::*;
 
 /// The figures the issue lists (paper numbering), as file stems.
 const FIGURES: [&str; 26] = [
@@ -43,14 +44,10 @@ const TABLES: [(&str, &str); 5] = [
 
 #[test]
 fn short_study_writes_every_file_and_a_complete_report() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_hysfit"))
-        .args(["reproduce", "--duration", "120", "--out", "study", "--json"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let dir = tmp();
+    let r = hysfit(dir.path(), &["reproduce", "--duration", "120", "--out", "study", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let doc: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let study = dir.path().join("study");
     for f in FIGURES {
         let png = std::fs::read(study.join(format!("figures/{f}.png"))).unwrap_or_else(|e| panic!("{f}.png: {e}"));
@@ -87,22 +84,19 @@ fn short_study_writes_every_file_and_a_complete_report() {
         assert!(f["evidence"].as_str().unwrap().chars().any(|c| c.is_ascii_digit()));
     }
     // nothing else is written next to the study, and no temporary files are left
-    let names: Vec<String> = std::fs::read_dir(&study).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
-    let mut names = names;
-    names.sort();
-    assert_eq!(names, ["figures", "report.html", "report.md", "tables"]);
+    assert_eq!(entries(&study), ["figures", "report.html", "report.md", "tables"]);
+    assert_eq!(entries(dir.path()), ["study"]);
     assert_eq!(std::fs::read_dir(study.join("figures")).unwrap().count(), 2 * FIGURES.len());
 }
 
 #[test]
 fn bad_duration_and_unwritable_folder_exit_2() {
-    let dir = tempfile::tempdir().unwrap();
-    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_hysfit")).args(args).current_dir(dir.path()).output().unwrap();
-    let out = run(&["reproduce", "--duration", "5", "--out", "s"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--duration 5") && err.lines().count() == 1, "{err}");
-    assert!(!dir.path().join("s").exists());
-    let out = run(&["reproduce", "--duration", "60", "--out", "/proc/forbidden/study"]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = tmp();
+    let r = hysfit(dir.path(), &["reproduce", "--duration", "5", "--out", "s"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("--duration 5") && r.stderr.lines().count() == 1, "{}", r.stderr);
+    assert!(entries(dir.path()).is_empty());
+    let r = hysfit(dir.path(), &["reproduce", "--duration", "60", "--out", "/proc/forbidden/study"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
 }

@@ -2,28 +2,9 @@
 //! and write nothing; a short ride writes the documented files and JSON.
 
 use std::path::Path;
-use std::process::Command;
 
-struct Run {
-    stdout: String,
-    stderr: String,
-    code: i32,
-}
-
-fn hysfit(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_hysfit")).current_dir(dir).args(args).output().unwrap();
-    Run {
-        stdout: String::from_utf8(out.stdout).unwrap(),
-        stderr: String::from_utf8(out.stderr).unwrap(),
-        code: out.status.code().unwrap(),
-    }
-}
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    v.sort();
-    v
-}
+mod util;
+use util::*;
 
 /// Exit 2, exactly one stderr line naming `needle`, and only `keep` left in the folder.
 fn assert_bad(r: &Run, needle: &str, dir: &Path, keep: &[&str]) {
