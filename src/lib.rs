@@ -1,15 +1,23 @@
 //! # hysfit
 //!
 //! Hysteresis laws for suspension elements, their calibration to a linear
-//! reference by energy per cycle, and (later) a 7-DOF rail-vehicle digital
-//! twin. See MODEL.md of the project for every equation and sign.
+//! reference by energy per cycle, their identification from measurements,
+//! and a 7-DOF rail-vehicle digital twin that carries them. See MODEL.md of
+//! the project for every equation and sign.
 //!
 //! * [`hysteresis`]: the five laws behind the [`hysteresis::Hysteresis`] trait, and
 //!   [`hysteresis::energy`], energy dissipated per steady cycle.
 //! * [`calibrate`]: the paper's energy-matching problem (an argmin cost function).
+//! * [`identify`]: output-error identification from force–displacement
+//!   records (Clarabel for the linear part, swarm and Nelder–Mead for the
+//!   shape, 95 % intervals, AIC/BIC) and from a vehicle's response.
 //! * [`fit`]: solver choice (Nelder–Mead, particle swarm, both) over argmin's executor.
 //! * [`ode`]: Dormand–Prince 5(4) and RK4 steppers.
-//! * [`io`], [`plot`]: the only modules that touch files.
+//! * [`track`], [`vehicle`], [`signal`]: ORE B176 tracks, the 7-DOF vehicle,
+//!   statistics, Welch PSDs and dominant frequencies.
+//! * [`study`], [`report`]: the paper's study as data, its findings checked,
+//!   and a report as Markdown or HTML.
+//! * [`io`], [`plot`]: the only modules that touch files (plot renders bytes).
 //!
 //! Source: Sága, Minárik, Vaško, Majko, "Implementation of Hysteretic Models
 //! into Mechanical Systems for the Purpose of Digital Twin Modelling to

@@ -291,6 +291,31 @@ fn help_mentions_every_flag() {
     for flag in ["--model", "--params", "--group", "--amplitude", "--cycles", "--csv", "--plot", "--json"] {
         assert!(r.stdout.contains(flag), "loop --help lacks {flag}:\n{}", r.stdout);
     }
+    let more: [(&str, &[&str]); 3] = [
+        (
+            "identify",
+            &[
+                "--columns", "--units", "--model", "--no-viscous", "--baseline", "--amplitudes", "--out", "--plot", "--json",
+                "--solver", "--seed", "--response", "--config", "--healthy", "--calibrated", "--channels", "--element",
+                "--locate", "--free",
+            ],
+        ),
+        (
+            "synth",
+            &[
+                "--model", "--params", "--group", "--config", "--excitation", "--amplitude", "--f0", "--f1", "--freq",
+                "--f-max", "--duration", "--rate", "--noise", "--seed", "--out", "--truth", "--json",
+            ],
+        ),
+        ("reproduce", &["--config", "--out", "--duration", "--constant-speed", "--json"]),
+    ];
+    for (cmd, flags) in more {
+        let r = hysfit(dir.path(), &[cmd, "--help"]);
+        r.expect_success();
+        for flag in flags {
+            assert!(r.stdout.contains(flag), "{cmd} --help lacks {flag}:\n{}", r.stdout);
+        }
+    }
 }
 
 // 10. An amplitude without a known length unit is bad input: exit 2, one

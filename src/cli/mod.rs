@@ -21,7 +21,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 /// hysfit: hysteresis models of suspension elements, their energy
-/// calibration, and (soon) a rail-vehicle digital twin.
+/// calibration and identification, and a rail-vehicle digital twin.
 #[derive(Debug, Parser)]
 #[command(name = "hysfit", version, about, long_about = None, propagate_version = true)]
 pub struct Cli {

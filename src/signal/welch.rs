@@ -3,7 +3,7 @@
 //! * the signal is cut into 8 segments with 50 % overlap: segment length
 //!   L = ⌊N / 4.5⌋, overlap ⌊L/2⌋, K = ⌊(N − overlap)/(L − overlap)⌋
 //!   segments (trailing samples unused);
-//! * symmetric Hamming window w[j] = 0.54 − 0.46 cos(2πj/(L − 1));
+//! * symmetric Hamming window w(j) = 0.54 − 0.46 cos(2πj/(L − 1));
 //! * nfft = max(256, 2^⌈log₂ L⌉), zero padding;
 //! * no detrending; one-sided PSD in unit²/Hz:
 //!   P(f_k) = c_k Σ_segments |X_k|² / (K f_s Σ w²), c_k = 2 except at DC and
