@@ -42,11 +42,11 @@ fn every_nonlinear_law_is_recovered_within_its_intervals() {
     // probability 0.95, so over the 27 parameters (with b) about 1.4 misses
     // are expected; more than 4 has probability ≈ 1 % if the intervals are
     // right, while intervals too narrow by a factor 2 would miss about 12.
-    // No estimate may be 5 standard errors off (a gross failure). Known
-    // weak spot: the bilinear law with a viscous term, where b absorbs part
-    // of the loop; with this seed its k lies 4.0 standard errors off and k,
-    // α, b all miss (over 8 other seeds the RMS of its z-scores is 1.26, so
-    // its intervals look about 25 % optimistic). The smooth laws behave.
+    // No estimate may be 5 standard errors off (a gross failure). With
+    // these seeds the bilinear record is a tail event: its k lies 4.0
+    // standard errors off and k, α, b miss; over 40 other seeds the
+    // reported standard errors match the scatter of the estimates
+    // (`bilinear_standard_errors_match_the_scatter_over_seeds`).
     let mut misses = Vec::new();
     let mut far = Vec::new();
     let mut total = 0;
@@ -79,6 +79,35 @@ fn every_nonlinear_law_is_recovered_within_its_intervals() {
     assert_eq!(total, 27);
     assert!(far.is_empty(), "{far:?}");
     assert!(misses.len() <= 4, "truth outside the 95 % interval for {misses:?}");
+}
+
+#[test]
+fn bilinear_standard_errors_match_the_scatter_over_seeds() {
+    // The reported standard error should be the standard deviation of the
+    // estimates over independent noise. Over 24 seeds the sample standard
+    // deviation has a relative sampling error of about 1/√(2·23) ≈ 15 %, so
+    // a ratio outside [0.6, 1.6] means the intervals are wrong (observed
+    // over 40 seeds: k 0.96, α 0.73, x_y 1.15).
+    let e = &truths()[0];
+    let truth = natural_of(e, true);
+    let n = 24;
+    let (mut est, mut reported) = (vec![Vec::new(); 3], vec![0.0; 3]);
+    for seed in 0..n {
+        let id = identify(&record(e, 100 + seed), e.kind(), &IdentifyOptions::default()).unwrap();
+        for j in 0..3 {
+            est[j].push(id.params[j].value);
+            reported[j] += id.params[j].std / n as f64;
+        }
+    }
+    for j in 0..3 {
+        let m = est[j].iter().sum::<f64>() / n as f64;
+        let sd = (est[j].iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1) as f64).sqrt();
+        let ratio = sd / reported[j];
+        println!("{}: scatter {sd:.4e}, reported {:.4e}, ratio {ratio:.2}, mean {m:.6e} (truth {:.6e})", natural_names(e.kind(), true)[j], reported[j], truth[j]);
+        assert!((0.6..1.6).contains(&ratio), "parameter {j}: ratio {ratio}");
+        // and no bias beyond the scatter of the mean
+        assert!((m - truth[j]).abs() < 4.0 * sd / (n as f64).sqrt(), "parameter {j}: mean {m} vs {}", truth[j]);
+    }
 }
 
 #[test]
