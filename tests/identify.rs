@@ -81,33 +81,50 @@ fn every_nonlinear_law_is_recovered_within_its_intervals() {
     assert!(misses.len() <= 4, "truth outside the 95 % interval for {misses:?}");
 }
 
-#[test]
-fn bilinear_standard_errors_match_the_scatter_over_seeds() {
-    // The reported standard error should be the standard deviation of the
-    // estimates over independent noise. Over 24 seeds the sample standard
-    // deviation has a relative sampling error of about 1/√(2·23) ≈ 15 %, so
-    // a ratio outside [0.6, 1.6] means the intervals are wrong (observed
-    // over 40 seeds: k 0.96, α 0.73, x_y 1.15).
-    let e = &truths()[0];
-    let truth = natural_of(e, true);
-    let n = 24;
-    let (mut est, mut reported) = (vec![Vec::new(); 3], vec![0.0; 3]);
+/// Identify `e` from records of `duration` s with `n` noise seeds and check
+/// that the reported standard errors are the scatter of the estimates: the
+/// sample standard deviation of n estimates has a relative sampling error of
+/// about 1/√(2(n − 1)) (15 % for n = 24, 18 % for n = 16), so a ratio outside
+/// [0.6, 1.6] means the intervals are wrong. Also no bias beyond 4 standard
+/// errors of the mean.
+fn scatter_matches_reported(e: &Element, n: u64, duration: f64, viscous: bool) {
+    let truth = natural_of(e, viscous);
+    let names = natural_names(e.kind(), viscous);
+    let p = truth.len();
+    let (mut est, mut reported) = (vec![Vec::new(); p], vec![0.0; p]);
+    let x = Excitation::Cycles { a0_m: 0.5e-3, a1_m: 10e-3, freq_hz: 1.0 };
     for seed in 0..n {
-        let id = identify(&record(e, 100 + seed), e.kind(), &IdentifyOptions::default()).unwrap();
-        for j in 0..3 {
+        let rec = synthesize(e, &x, &SynthOptions { duration_s: duration, rate_hz: 100.0, noise: 0.02, seed: 100 + seed }).unwrap();
+        let id = identify(&rec, e.kind(), &IdentifyOptions { viscous, ..Default::default() }).unwrap();
+        for j in 0..p {
             est[j].push(id.params[j].value);
             reported[j] += id.params[j].std / n as f64;
         }
     }
-    for j in 0..3 {
+    for j in 0..p {
+        if truth[j] == 0.0 {
+            continue; // b = 0 sits on its bound: a one-sided distribution
+        }
         let m = est[j].iter().sum::<f64>() / n as f64;
         let sd = (est[j].iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1) as f64).sqrt();
         let ratio = sd / reported[j];
-        println!("{}: scatter {sd:.4e}, reported {:.4e}, ratio {ratio:.2}, mean {m:.6e} (truth {:.6e})", natural_names(e.kind(), true)[j], reported[j], truth[j]);
-        assert!((0.6..1.6).contains(&ratio), "parameter {j}: ratio {ratio}");
-        // and no bias beyond the scatter of the mean
-        assert!((m - truth[j]).abs() < 4.0 * sd / (n as f64).sqrt(), "parameter {j}: mean {m} vs {}", truth[j]);
+        println!("{} {}: scatter {sd:.4e}, reported {:.4e}, ratio {ratio:.2}, mean {m:.6e} (truth {:.6e})", e.kind(), names[j], reported[j], truth[j]);
+        assert!((0.6..1.6).contains(&ratio), "{} {}: ratio {ratio}", e.kind(), names[j]);
+        assert!((m - truth[j]).abs() < 4.0 * sd / (n as f64).sqrt(), "{} {}: mean {m} vs {}", e.kind(), names[j], truth[j]);
     }
+}
+
+#[test]
+fn bilinear_standard_errors_match_the_scatter_over_seeds() {
+    // observed over 40 seeds: k 0.96, α 0.73, x_y 1.15
+    scatter_matches_reported(&truths()[0], 24, 60.0, true);
+}
+
+#[test]
+fn bouc_wen_standard_errors_match_the_scatter_over_seeds() {
+    // 20 s records keep it to a few seconds; observed with these seeds:
+    // k 1.03, α 1.08, n 0.83, β 0.82, γ 0.82
+    scatter_matches_reported(&truths()[1], 16, 20.0, false);
 }
 
 #[test]
