@@ -400,7 +400,7 @@ fn build_figures(
         let p = Panel {
             title: format!("{} (standard deviation, varying speed)", title.split(": ").nth(1).unwrap_or(title)),
             x_label: "channel".into(),
-            y_label: "standard deviation σ".into(),
+            y_label: "standard deviation σ (unit as in the channel name)".into(),
             series,
             bars: Some(cats),
             ..Default::default()
