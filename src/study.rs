@@ -61,6 +61,8 @@ pub struct RideRecord {
     pub window: BTreeMap<String, Vec<f64>>,
     /// Wall time of the ride (s).
     pub seconds: f64,
+    /// Right-hand-side evaluations of the integrator (a machine-independent cost).
+    pub rhs_evaluations: u64,
     /// Distance covered (m).
     pub distance_m: f64,
 }
@@ -110,6 +112,7 @@ pub fn record_ride(
         window_time,
         window: WINDOW_CHANNELS.iter().map(|c| c.to_string()).zip(win).collect(),
         seconds: summary.seconds,
+        rhs_evaluations: summary.stats.rhs_evaluations,
         distance_m: distance,
     })
 }
@@ -155,6 +158,7 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
     {
         let mut ok_bil = true;
         let mut ok_gbw = true;
+        let mut seen = false;
         let mut ev = Vec::new();
         for g in ["A", "B"] {
             let rows: Vec<(ModelKind, f64)> =
@@ -162,6 +166,7 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             if rows.is_empty() {
                 continue;
             }
+            seen = true;
             let worst = rows.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
             let best = rows.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
             ok_bil &= worst == ModelKind::Bilinear;
@@ -169,18 +174,20 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             let list: Vec<String> = rows.iter().map(|(m, r)| format!("{m} {r:.4} J")).collect();
             ev.push(format!("group {g}: {} (largest {worst}, smallest {best})", list.join(", ")));
         }
-        out.push(Finding {
-            number: 1,
-            claim: "Bilinear has the largest RMS loop-area error in both groups".into(),
-            reproduced: ok_bil,
-            evidence: ev.join("; "),
-        });
-        out.push(Finding {
-            number: 1,
-            claim: "gbw has the smallest RMS loop-area error, despite the fewest calibrated parameters".into(),
-            reproduced: ok_gbw,
-            evidence: ev.join("; "),
-        });
+        if seen {
+            out.push(Finding {
+                number: 1,
+                claim: "Bilinear has the largest RMS loop-area error in both groups".into(),
+                reproduced: ok_bil,
+                evidence: ev.join("; "),
+            });
+            out.push(Finding {
+                number: 1,
+                claim: "gbw has the smallest RMS loop-area error, despite the fewest calibrated parameters".into(),
+                reproduced: ok_gbw,
+                evidence: ev.join("; "),
+            });
+        }
     }
 
     let Some(lin) = ride(rides, ModelKind::Linear) else { return out };
@@ -290,17 +297,22 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             ),
         });
     }
-    // 5. bilinear and gbw take about 1.5× the time of the others
+    // 5. bilinear and gbw take about 1.5× the time of the others; judged by
+    // the integrator's right-hand-side evaluations (machine-independent; the
+    // wall times of rides run side by side are noisy)
     {
         let t = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.seconds);
-        let others = (t(ModelKind::Bw) + t(ModelKind::Ww)) / 2.0;
-        let (rb, rg) = (t(ModelKind::Bilinear) / others, t(ModelKind::Gbw) / others);
+        let e = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.rhs_evaluations as f64);
+        let others = (e(ModelKind::Bw) + e(ModelKind::Ww)) / 2.0;
+        let (rb, rg) = (e(ModelKind::Bilinear) / others, e(ModelKind::Gbw) / others);
         out.push(Finding {
             number: 5,
             claim: "Bilinear and gbw take about 1.5× the time of the others".into(),
             reproduced: rb > 1.2 && rg > 1.2,
             evidence: format!(
-                "wall time per ride: linear {:.2} s, bilinear {:.2} s, bw {:.2} s, ww {:.2} s, gbw {:.2} s; bilinear / mean(bw, ww) = {rb:.2}, gbw / mean(bw, ww) = {rg:.2} (MATLAB: 20–30 min per hour of ride)",
+                "right-hand-side evaluations: bilinear / mean(bw, ww) = {rb:.2}, gbw / mean(bw, ww) = {rg:.2} (hysfit locates the \
+switches of bilinear and gbw instead of stepping through them); wall time per ride: linear {:.2} s, bilinear {:.2} s, bw {:.2} s, \
+ww {:.2} s, gbw {:.2} s (MATLAB: 20–30 min per hour of ride)",
                 t(ModelKind::Linear),
                 t(ModelKind::Bilinear),
                 t(ModelKind::Bw),
@@ -310,4 +322,80 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ride whose channels have the given (mean, σ); PSD of y_C flat at
+    /// `hi` above 5 Hz; dominant frequency f1; `rhs` evaluations.
+    fn fake(model: ModelKind, mean: f64, sd_force: f64, sd_disp: f64, hi: f64, f1: f64, rhs: u64) -> RideRecord {
+        let st = |mean: f64, std: f64| Stats { mean, std, min: 0.0, max: 0.0, rms: 0.0 };
+        let mut stats = BTreeMap::new();
+        for c in ["y_C_m", "y_1_m", "y_2_m"] {
+            stats.insert(c.to_string(), st(mean, 1.0));
+        }
+        for c in ["F_3_N", "F_4_N", "F_7_N", "F_8_N"] {
+            stats.insert(c.to_string(), st(0.0, sd_force));
+        }
+        for c in ["delta_7_m", "delta_8_m"] {
+            stats.insert(c.to_string(), st(0.0, sd_disp));
+        }
+        let freq: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
+        let density = freq.iter().map(|f| if *f >= 5.0 { hi } else { 1.0 }).collect();
+        let mut psd = BTreeMap::new();
+        psd.insert("y_C_m".to_string(), Psd { freq, density });
+        let mut dominant = BTreeMap::new();
+        dominant.insert("y_C_m".to_string(), vec![f1]);
+        RideRecord {
+            model,
+            stats,
+            psd,
+            dominant,
+            window_time: vec![],
+            window: BTreeMap::new(),
+            seconds: 1.0,
+            rhs_evaluations: rhs,
+            distance_m: 0.0,
+        }
+    }
+
+    fn verdict(f: &[Finding], claim_start: &str) -> bool {
+        f.iter().find(|x| x.claim.starts_with(claim_start)).unwrap_or_else(|| panic!("{claim_start}")).reproduced
+    }
+
+    #[test]
+    fn verdicts_follow_the_numbers() {
+        // the paper's picture: asymmetric laws shift the means, forces fall,
+        // group B displacements grow, high-frequency power falls, f1 drops,
+        // bilinear and gbw cost 1.5×
+        let rides = vec![
+            fake(ModelKind::Linear, 0.0, 1.0, 1.0, 1.0, 1.0, 100),
+            fake(ModelKind::Bilinear, 0.01, 0.95, 1.5, 0.5, 0.95, 150),
+            fake(ModelKind::Bw, 0.0, 0.8, 1.2, 0.5, 0.9, 100),
+            fake(ModelKind::Ww, 0.3, 0.8, 1.2, 0.5, 1.0, 100),
+            fake(ModelKind::Gbw, 0.2, 0.8, 1.3, 0.5, 0.95, 150),
+        ];
+        let f = findings(&[], &rides);
+        // no calibration given: no verdict on finding 1
+        assert!(f.iter().all(|x| x.number != 1));
+        for claim in ["Symmetric", "Hysteretic laws lower", "Bilinear stays close", "Group B", "Hysteresis lowers", "Hysteresis moves", "Bilinear and gbw"] {
+            assert!(verdict(&f, claim), "{claim}: {:?}", f);
+        }
+        // and each verdict turns with its numbers
+        let mut r = rides.clone();
+        r[3] = fake(ModelKind::Ww, 0.3, 1.1, 0.9, 1.5, 1.1, 100);
+        r[1] = fake(ModelKind::Bilinear, 0.5, 1.3, 1.5, 0.5, 0.95, 100);
+        let f = findings(&[], &r);
+        for claim in ["Symmetric", "Hysteretic laws lower", "Bilinear stays close", "Group B", "Hysteresis lowers", "Hysteresis moves", "Bilinear and gbw"] {
+            assert!(!verdict(&f, claim), "{claim}: {:?}", f);
+        }
+    }
+
+    #[test]
+    fn band_power_integrates_above_the_corner() {
+        let p = Psd { freq: vec![0.0, 1.0, 2.0, 3.0], density: vec![5.0, 5.0, 2.0, 2.0] };
+        assert_eq!(band_power(&p, 2.0), 4.0);
+    }
 }

@@ -2,7 +2,7 @@
 //! record, or one element of the vehicle to a measured ride response
 //! (MODEL.md §7).
 
-use super::units::{parse_length, show_interval, show_param};
+use super::units::{parse_length, show_interval, show_param, show_value};
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
@@ -504,7 +504,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
         let base_spec = hysfit::hysteresis::ElementSpec::from_element(base);
         for e in &chosen.params {
             let was = if chosen.identified.kind() == base.kind() {
-                base_spec.get(&e.name).map(|v| format!(" (healthy {v:.5e})")).unwrap_or_default()
+                base_spec.get(&e.name).map(|v| format!(" (healthy {})", show_value(&e.name, v))).unwrap_or_default()
             } else {
                 String::new()
             };

@@ -23,13 +23,18 @@ pub fn parse_length(s: &str) -> Result<f64, String> {
 
 /// A parameter value with its unit, for people (`k = 219.9 kN/m`).
 pub fn show_param(name: &str, v: f64) -> String {
+    format!("{name} = {}", show_value(name, v))
+}
+
+/// A parameter's value with its unit (`219.9 kN/m`).
+pub fn show_value(name: &str, v: f64) -> String {
     match name {
-        "k" => format!("k = {:.4} kN/m", v / 1e3),
-        "b" => format!("b = {:.4} kN s/m", v / 1e3),
-        "x_y" => format!("x_y = {:.4} mm", v * 1e3),
-        "beta" | "gamma" | "phi" | "c" => format!("{name} = {v:.5e} m^-n"),
-        n if n.starts_with("psi_") => format!("{name} = {v:.4} m^-n"),
-        _ => format!("{name} = {v:.5}"),
+        "k" => format!("{:.4} kN/m", v / 1e3),
+        "b" => format!("{:.4} kN s/m", v / 1e3),
+        "x_y" => format!("{:.4} mm", v * 1e3),
+        "beta" | "gamma" | "phi" | "c" => format!("{v:.5e} m^-n"),
+        n if n.starts_with("psi_") => format!("{v:.4} m^-n"),
+        _ => format!("{v:.5}"),
     }
 }
 
