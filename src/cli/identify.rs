@@ -107,6 +107,21 @@ pub struct Args {
     free: Option<Vec<String>>,
 }
 
+/// A spinner with elapsed time on stderr (hidden when stderr is not a
+/// terminal, and with --json).
+fn spinner(a: &Args, msg: String) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new_spinner();
+    if a.json {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+        bar.set_style(style);
+    }
+    bar.set_message(msg);
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}
+
 fn solver(a: &Args, default: Solver) -> Result<FitOptions> {
     let s = match &a.solver {
         Some(s) => s.parse().map_err(|e: hysfit::Error| UsageError(format!("--solver: {e}")))?,
@@ -151,11 +166,13 @@ pub fn run(a: Args) -> Result<Outcome> {
     let models = models(&a)?;
     let baseline = a.baseline.as_deref().map(read_element).transpose()?;
     let opts = IdentifyOptions { fit: solver(&a, Solver::PsoNm)?, viscous: !a.no_viscous, start: None };
+    let bar = spinner(&a, format!("fitting {} law(s) to {} samples", models.len(), record.len()));
     let (fits, best) = if models.len() == 1 {
         (vec![identify(&record, models[0], &opts)?], 0)
     } else {
         identify_auto(&record, &models, &opts)?
     };
+    bar.finish_and_clear();
     let chosen = &fits[best];
     let x = record.max_abs_delta();
     let amplitudes = a.amplitudes.clone().unwrap_or_else(|| vec![0.25 * x, 0.5 * x, x]);
@@ -381,6 +398,14 @@ fn run_response(a: &Args) -> Result<Outcome> {
     // measurement's noise; 300 iterations are ample for 2–4 parameters
     let opts = FitOptions { nm_max_iterations: 300, nm_restarts: 0, nm_sd_tolerance: 1e-6, ..solver(a, Solver::NelderMead)? };
     let t0 = std::time::Instant::now();
+    let bar = spinner(
+        a,
+        if a.locate {
+            format!("locating: 8 elements screened, 2 fitted, rides of {:.0} s", response.duration_s())
+        } else {
+            format!("fitting element {} for {} law(s), rides of {:.0} s", a.element.unwrap_or(0), candidate_laws.len(), response.duration_s())
+        },
+    );
     let (fits, located): (Vec<ElementFit>, Option<Vec<hysfit::identify::response::Screening>>) = if a.locate {
         let loc = locate(&ride, &response, 2, &opts)?;
         (loc.fits, Some(loc.screening))
@@ -401,6 +426,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             .collect::<Result<Vec<_>>>()?;
         (out, None)
     };
+    bar.finish_and_clear();
     // with several laws for one element: the best by BIC on the normalised residuals
     let n_obs = (response.samples * response.channels.len()) as f64;
     let bic = |f: &ElementFit| n_obs * (f.misfit.max(f64::MIN_POSITIVE)).ln() + f.params.len() as f64 * n_obs.ln();
