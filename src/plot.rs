@@ -5,6 +5,7 @@
 //! `src/fonts/DejaVuSans-LICENSE.txt`), so no system font is needed.
 
 use crate::error::{Error, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
@@ -179,6 +180,36 @@ fn draw_bars<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, cats:
     legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
+/// The lines (dashed, solid, points only, with markers) of a panel, on a
+/// linear or logarithmic y axis; points whose y fails `keep` are left out.
+fn draw_series<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    p: &Panel,
+    keep: impl Fn(f64) -> bool,
+) -> std::result::Result<(), String> {
+    for (i, s) in p.series.iter().enumerate() {
+        let color = series_color(s, i);
+        let pts: Vec<(f64, f64)> = s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| keep(*y)).collect();
+        let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
+        let anno = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style)).map_err(|e| e.to_string())?
+        } else if s.scatter || (s.markers && s.x.len() < 2) {
+            chart
+                .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 1, color.filled())))
+                .map_err(|e| e.to_string())?
+        } else {
+            chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?
+        };
+        anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+        if s.markers {
+            chart
+                .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, color.filled())))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> std::result::Result<(), String> {
     if let Some(cats) = &p.bars {
         return draw_bars(area, p, cats);
@@ -205,18 +236,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(|e| e.to_string())?;
-        for (i, s) in p.series.iter().enumerate() {
-            let color = series_color(s, i);
-            let pts: Vec<(f64, f64)> =
-                s.x.iter().copied().zip(s.y.iter().copied()).filter(|(_, y)| *y > 0.0 && y.is_finite()).collect();
-            let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
-            let anno = if s.dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 8, 5, style)).map_err(|e| e.to_string())?
-            } else {
-                chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?
-            };
-            anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
-        }
+        draw_series(&mut chart, p, |y| y > 0.0 && y.is_finite())?;
         // spectra fall with frequency: the upper right is free
         return legend(&mut chart, SeriesLabelPosition::UpperRight);
     }
@@ -237,26 +257,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| e.to_string())?;
-    for (i, s) in p.series.iter().enumerate() {
-        let color = series_color(s, i);
-        let pts: Vec<(f64, f64)> = s.x.iter().copied().zip(s.y.iter().copied()).collect();
-        let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style)).map_err(|e| e.to_string())?
-        } else if s.scatter || (s.markers && s.x.len() < 2) {
-            chart
-                .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 1, color.filled())))
-                .map_err(|e| e.to_string())?
-        } else {
-            chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?
-        };
-        anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
-        if s.markers {
-            chart
-                .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, color.filled())))
-                .map_err(|e| e.to_string())?;
-        }
-    }
+    draw_series(&mut chart, p, |_| true)?;
     // loops and growing curves run from lower left to upper right
     legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }

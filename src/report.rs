@@ -92,7 +92,7 @@ fn inline(t: &str) -> String {
 
 /// The report as one HTML page; `image(png)` gives the bytes of each figure
 /// (a figure without bytes is linked instead).
-pub fn html(title: &str, blocks: &[Block], image: &dyn Fn(&str) -> Option<Vec<u8>>) -> String {
+pub fn html<'a>(title: &str, blocks: &[Block], image: &dyn Fn(&str) -> Option<&'a [u8]>) -> String {
     let mut s = format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
 body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; line-height: 1.45; }}\n\
@@ -164,7 +164,7 @@ mod tests {
         ];
         let md = markdown(&blocks);
         assert!(md.starts_with("# Study\n") && md.contains("![Fig. 5](f.png)") && md.contains("| bw | 1.0 |"));
-        let page = html("t", &blocks, &|_| Some(vec![1, 2, 3]));
+        let page = html("t", &blocks, &|_| Some(&[1u8, 2, 3][..]));
         assert!(page.contains("<strong>reproduced</strong>: a &lt; b"));
         assert!(page.contains("data:image/png;base64,AQID"));
         assert!(page.contains("<td>bw</td>"));

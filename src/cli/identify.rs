@@ -77,8 +77,10 @@ pub struct Args {
     /// `hysfit simulate` writes, e.g. its timeseries.csv) instead of a record.
     #[arg(long, value_name = "FILE.csv")]
     response: Option<PathBuf>,
-    /// With --response: the ride's configuration (vehicle, track seed, speed
-    /// profile, integrator, calibration). Default: the embedded paper config.
+    /// The configuration: with --response the ride's (vehicle, track seed,
+    /// speed profile, integrator, calibration); for a record, its reference
+    /// frequency sets the viscous part of W in the damage indicators.
+    /// Default: the embedded paper config.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
     /// With --response: the law of the healthy vehicle's elements (each
@@ -176,7 +178,8 @@ pub fn run(a: Args) -> Result<Outcome> {
     let chosen = &fits[best];
     let x = record.max_abs_delta();
     let amplitudes = a.amplitudes.clone().unwrap_or_else(|| vec![0.25 * x, 0.5 * x, x]);
-    let omega = 2.0 * std::f64::consts::PI * Config::paper().reference.f_ref_hz;
+    // the viscous part of W at the config's reference frequency
+    let omega = 2.0 * std::f64::consts::PI * Config::load(a.config.as_deref())?.reference.f_ref_hz;
     let damage = baseline.as_ref().map(|b| damage_indicators(b, &chosen.element, &amplitudes, omega)).transpose()?;
 
     if let Some(p) = &a.out {
@@ -295,13 +298,9 @@ fn damage_json(d: &Damage) -> Value {
     })
 }
 
-fn ci_text(e: &Estimate) -> String {
-    show_interval(&e.name, e.ci95)
-}
-
 fn print_params(params: &[Estimate]) {
     for e in params {
-        println!("    {:<30} 95 % CI {}", show_param(&e.name, e.value), ci_text(e));
+        println!("    {:<30} 95 % CI {}", show_param(&e.name, e.value), show_interval(&e.name, e.ci95));
     }
 }
 
@@ -534,7 +533,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             } else {
                 String::new()
             };
-            println!("    {:<30} 95 % CI {}{was}", show_param(&e.name, e.value), ci_text(e));
+            println!("    {:<30} 95 % CI {}{was}", show_param(&e.name, e.value), show_interval(&e.name, e.ci95));
         }
         println!("  ({seconds:.1} s)");
     }

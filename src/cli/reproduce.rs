@@ -206,10 +206,10 @@ pub fn run(a: Args) -> Result<Outcome> {
         })
         .collect::<Result<_>>()?;
     let mut png_bytes: BTreeMap<String, Vec<u8>> = BTreeMap::new();
-    for (stem, png, svg) in &rendered {
-        out.write(&format!("figures/{stem}.png"), png)?;
-        out.write(&format!("figures/{stem}.svg"), svg)?;
-        png_bytes.insert(format!("figures/{stem}.png"), png.clone());
+    for (stem, png, svg) in rendered {
+        out.write(&format!("figures/{stem}.png"), &png)?;
+        out.write(&format!("figures/{stem}.svg"), &svg)?;
+        png_bytes.insert(format!("figures/{stem}.png"), png);
     }
 
     say("writing the tables and the report");
@@ -220,7 +220,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     }
     let blocks = report_blocks(&cfg, duration, a.constant_speed, &figures, &tables, &found, &varying, t0.elapsed().as_secs_f64());
     out.write("report.md", markdown(&blocks).as_bytes())?;
-    let page = html("hysfit: the paper's study", &blocks, &|p| png_bytes.get(p).cloned());
+    let page = html("hysfit: the paper's study", &blocks, &|p| png_bytes.get(p).map(|b| b.as_slice()));
     out.write("report.html", page.as_bytes())?;
 
     let elapsed = t0.elapsed().as_secs_f64();

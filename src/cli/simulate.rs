@@ -234,20 +234,22 @@ pub fn run(a: Args) -> Result<Outcome> {
             None => e.clone(),
         })
         .collect();
-    let mut vehicles: Vec<(ModelKind, String, Vehicle)> = Vec::new();
+    // (law, label in the tables, folder under --out, vehicle)
+    let mut vehicles: Vec<(ModelKind, String, String, Vehicle)> = Vec::new();
     for &m in &models {
         let el = |i: usize| groups[&(m, if i < 4 { "A".to_string() } else { "B".to_string() })].clone();
         let healthy: [Element; 8] = std::array::from_fn(el);
         if overrides.is_empty() {
-            vehicles.push((m, m.name().to_string(), Vehicle { params: cfg.vehicle, elements: healthy }));
+            vehicles.push((m, m.name().to_string(), m.name().to_string(), Vehicle { params: cfg.vehicle, elements: healthy }));
             continue;
         }
         let mut elements = healthy.clone();
         for (i, e) in &overrides {
             elements[*i] = e.clone();
         }
-        vehicles.push((m, format!("{}_healthy", m.name()), Vehicle { params: cfg.vehicle, elements: healthy }));
-        vehicles.push((m, format!("{}+{}", m.name(), replaced.join("+")), Vehicle { params: cfg.vehicle, elements }));
+        let healthy_name = format!("{}_healthy", m.name());
+        vehicles.push((m, healthy_name.clone(), healthy_name, Vehicle { params: cfg.vehicle, elements: healthy }));
+        vehicles.push((m, format!("{}+{}", m.name(), replaced.join("+")), m.name().to_string(), Vehicle { params: cfg.vehicle, elements }));
     }
 
     if let Some(dir) = &a.out {
@@ -264,11 +266,8 @@ pub fn run(a: Args) -> Result<Outcome> {
     }
     let rides: Vec<Result<Ride>> = vehicles
         .par_iter()
-        .map(|(m, label, v)| {
-            let folder = if label.contains('+') { m.name().to_string() } else { label.clone() };
-            let mut r = ride(*m, &folder, v, &profile, speed, wheelbase, duration, &opts, &psd_channels, a.out.as_deref(), &bar)?;
-            r.label = label.clone();
-            Ok(r)
+        .map(|(m, label, folder, v)| {
+            ride(*m, label, folder, v, &profile, speed, wheelbase, duration, &opts, &psd_channels, a.out.as_deref(), &bar)
         })
         .collect();
     bar.finish_and_clear();
@@ -289,6 +288,7 @@ pub fn run(a: Args) -> Result<Outcome> {
 #[allow(clippy::too_many_arguments)]
 fn ride(
     model: ModelKind,
+    label: &str,
     folder: &str,
     v: &Vehicle,
     profile: &Profile,
@@ -381,7 +381,7 @@ fn ride(
     let residual = (last.work_in - last.dissipated - last.stored_change) / last.work_in.abs().max(1e-300);
     Ok(Ride {
         model,
-        label: folder.to_string(),
+        label: label.to_string(),
         summary,
         stats,
         psd,

@@ -28,9 +28,11 @@ use crate::vehicle::model::simulate;
 use crate::vehicle::{SimOptions, Vehicle};
 use rayon::prelude::*;
 
-/// Channels that are inputs or bookkeeping, not responses.
-const NOT_RESPONSES: [&str; 8] =
-    ["time_s", "u_rear_left_m", "u_rear_right_m", "u_front_left_m", "u_front_right_m", "v_mps", "s_m", ""];
+/// Whether a channel of [`channel_names`] is a vehicle response (not the
+/// time, a wheel input `u_*`, the speed `v_mps` or the distance `s_m`).
+pub fn is_response_channel(name: &str) -> bool {
+    name != "time_s" && !name.starts_with("u_") && name != "v_mps" && name != "s_m" && channel_names().iter().any(|c| c == name)
+}
 
 /// One measured channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,11 +88,11 @@ impl Response {
         let names = channel_names();
         let mut out = Vec::new();
         for (name, values) in channels {
-            let index = names.iter().position(|c| *c == name).filter(|_| !NOT_RESPONSES.contains(&name.as_str()));
+            let index = names.iter().position(|c| *c == name).filter(|_| is_response_channel(&name));
             let Some(index) = index else {
                 return Err(Error::Input(format!(
                     "response channel `{name}` is not a vehicle response; allowed: {}",
-                    names.iter().filter(|c| !NOT_RESPONSES.contains(&c.as_str())).cloned().collect::<Vec<_>>().join(", ")
+                    names.iter().filter(|c| is_response_channel(c)).cloned().collect::<Vec<_>>().join(", ")
                 )));
             };
             if values.len() != n {
@@ -107,6 +109,18 @@ impl Response {
             out.push(Channel { name, index, values, ss });
         }
         Ok(Response { rate_hz: 1.0 / dt, samples: n, channels: out })
+    }
+
+    /// Channels stacked into one vector, each divided by √Σ(y − ȳ)² of its
+    /// measured channel: the scale on which [`Ride::misfit`] counts (its
+    /// squared norm over the channel count is the misfit of a residual).
+    pub fn normalised(&self, channels: &[Vec<f64>]) -> Vec<f64> {
+        self.channels.iter().zip(channels).flat_map(|(c, v)| v.iter().map(move |x| x / c.ss.sqrt())).collect()
+    }
+
+    /// The measured channels on the [`Response::normalised`] scale.
+    pub fn measured_normalised(&self) -> Vec<f64> {
+        self.channels.iter().flat_map(|c| c.values.iter().map(move |x| x / c.ss.sqrt())).collect()
     }
 
     /// Duration covered (s): (samples − 1) / rate.
@@ -330,14 +344,26 @@ pub fn identify_element(
     free: Vec<ParamBound>,
     opts: &FitOptions,
 ) -> Result<ElementFit> {
+    let healthy = ride.channels(response, None)?;
+    fit_element(ride, response, index, base, free, opts, Ride::misfit(response, &healthy))
+}
+
+/// [`identify_element`] with the healthy vehicle's misfit already known.
+fn fit_element(
+    ride: &Ride,
+    response: &Response,
+    index: usize,
+    base: &Element,
+    free: Vec<ParamBound>,
+    opts: &FitOptions,
+    healthy_misfit: f64,
+) -> Result<ElementFit> {
     if index >= 8 {
         return Err(Error::param("element", (index + 1) as f64, "must be 1..8"));
     }
     for b in &free {
         b.validate()?;
     }
-    let healthy = ride.channels(response, None)?;
-    let healthy_misfit = Ride::misfit(response, &healthy);
     let prob = ElementProblem::new(ride, response, index, base, free).relative_to(healthy_misfit);
     let r = minimize(&prob, opts)?;
     let theta = prob.theta(&r.u);
@@ -345,15 +371,11 @@ pub fn identify_element(
     let sim = prob.run(&theta)?;
     let misfit = Ride::misfit(response, &sim);
     // residuals and model on the normalised scale of the misfit
-    let weights: Vec<f64> = response.channels.iter().map(|c| 1.0 / c.ss.sqrt()).collect();
-    let stack = |s: &[Vec<f64>]| -> Vec<f64> {
-        s.iter().zip(&weights).flat_map(|(ch, w)| ch.iter().map(move |v| v * w)).collect()
-    };
-    let measured: Vec<f64> = stack(&response.channels.iter().map(|c| c.values.clone()).collect::<Vec<_>>());
-    let fitted = stack(&sim);
-    let residual: Vec<f64> = measured.iter().zip(&fitted).map(|(m, f)| m - f).collect();
+    let residual: Vec<f64> =
+        response.measured_normalised().iter().zip(response.normalised(&sim)).map(|(m, f)| m - f).collect();
     let names: Vec<&str> = prob.free.iter().map(|b| b.name.as_str()).collect();
-    let params = confidence_intervals(&names, &theta, &residual, |t| prob.run(t).ok().map(|s| stack(&s)))?;
+    let params =
+        confidence_intervals(&names, &theta, &residual, |t| prob.run(t).ok().map(|s| response.normalised(&s)))?;
     Ok(ElementFit {
         element: index + 1,
         identified,
@@ -399,14 +421,8 @@ pub struct Location {
 pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions) -> Result<Location> {
     let healthy = ride.channels(response, None)?;
     let j0 = Ride::misfit(response, &healthy);
-    let weights: Vec<f64> = response.channels.iter().map(|c| 1.0 / c.ss.sqrt()).collect();
-    let r0: Vec<f64> = response
-        .channels
-        .iter()
-        .zip(&healthy)
-        .zip(&weights)
-        .flat_map(|((c, h), w)| c.values.iter().zip(h).map(move |(m, s)| (m - s) * w))
-        .collect();
+    let healthy_n = response.normalised(&healthy);
+    let r0: Vec<f64> = response.measured_normalised().iter().zip(&healthy_n).map(|(m, h)| m - h).collect();
     let rr: f64 = r0.iter().map(|r| r * r).sum();
     let screened: Vec<(Screening, Vec<ParamBound>)> = (0..8)
         .into_par_iter()
@@ -422,13 +438,8 @@ pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions
                 let h = 0.05 * (b.max - b.min) * if b.max - b.start >= b.start - b.min { 1.0 } else { -1.0 };
                 let mut t = theta0.clone();
                 t[j] += h;
-                let sim = prob.run(&t)?;
-                let col: Vec<f64> = sim
-                    .iter()
-                    .zip(&healthy)
-                    .zip(&weights)
-                    .flat_map(|((s, h0), w)| s.iter().zip(h0).map(move |(a, b)| (a - b) * w))
-                    .collect();
+                let sim = response.normalised(&prob.run(&t)?);
+                let col: Vec<f64> = sim.iter().zip(&healthy_n).map(|(a, b)| a - b).collect();
                 cols.push(col);
                 steps.push(h);
             }
@@ -460,9 +471,7 @@ pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions
         .into_par_iter()
         .map(|&i| {
             let base = ride.vehicle.elements[i].clone();
-            let mut fit = identify_element(ride, response, i, &base, screened[i].1.clone(), opts)?;
-            fit.healthy_misfit = j0;
-            Ok(fit)
+            fit_element(ride, response, i, &base, screened[i].1.clone(), opts, j0)
         })
         .collect::<Result<_>>()?;
     fits.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));

@@ -42,17 +42,12 @@ fn bound(name: &str, start: f64, min: f64, max: f64) -> ParamBound {
     ParamBound { name: name.into(), start, min, max }
 }
 
-trait Clamp {
-    fn clamp(&self, v: f64) -> f64;
-}
-
-impl Clamp for ParamBound {
-    fn clamp(&self, v: f64) -> f64 {
-        if v.is_finite() {
-            v.clamp(self.min, self.max)
-        } else {
-            self.start
-        }
+/// `v` clamped into the bounds of `b` (its start if `v` is not finite).
+fn clamp_into(b: &ParamBound, v: f64) -> f64 {
+    if v.is_finite() {
+        v.clamp(b.min, b.max)
+    } else {
+        b.start
     }
 }
 
@@ -98,7 +93,7 @@ impl ShapeSpace {
         let e = with_unit_a(e);
         // the element's ψ on the six phases (δ̇ z > 0 on 1, 3, 4, 6)
         let (n, psi): (f64, [f64; 6]) = match (&e, self.model) {
-            (Element::Bilinear(l), ModelKind::Bilinear) => return Some(vec![self.bounds[0].clamp(l.x_y)]),
+            (Element::Bilinear(l), ModelKind::Bilinear) => return Some(vec![clamp_into(&self.bounds[0], l.x_y)]),
             (Element::Bw(l), _) => {
                 let (up, down) = (l.beta + l.gamma, l.gamma - l.beta);
                 (l.n, [up, down, up, up, down, up])
@@ -130,7 +125,7 @@ impl ShapeSpace {
             ],
             _ => return None,
         };
-        Some(self.bounds.iter().zip(raw).map(|(b, v)| b.clamp(v)).collect())
+        Some(self.bounds.iter().zip(raw).map(|(b, v)| clamp_into(b, v)).collect())
     }
 
     /// The shape parameters (natural names, as in [`shape_names`]) at the

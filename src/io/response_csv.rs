@@ -5,13 +5,8 @@
 //! are ignored unless named explicitly, which is an error.
 
 use crate::error::{Error, Result};
-use crate::identify::response::Response;
+use crate::identify::response::{is_response_channel, Response};
 use crate::vehicle::channels::channel_names;
-
-/// Columns that are never responses; skipped when no channel list is given.
-fn is_input(name: &str) -> bool {
-    name.starts_with("u_") || name == "v_mps" || name == "s_m"
-}
 
 /// Parse a response CSV. `channels`: the channels to use (None: every
 /// response channel in the file). Errors name the file, line and column.
@@ -36,7 +31,7 @@ pub fn parse_response_csv(text: &str, origin: &str, channels: Option<&[String]>)
             v
         }
         None => (0..header.len())
-            .filter(|&i| i != t_col && !is_input(&header[i]) && known.contains(&header[i]))
+            .filter(|&i| is_response_channel(&header[i]))
             .collect(),
     };
     if channels.is_none() {
