@@ -115,12 +115,25 @@ impl Response {
     /// measured channel: the scale on which [`Ride::misfit`] counts (its
     /// squared norm over the channel count is the misfit of a residual).
     pub fn normalised(&self, channels: &[Vec<f64>]) -> Vec<f64> {
-        self.channels.iter().zip(channels).flat_map(|(c, v)| v.iter().map(move |x| x / c.ss.sqrt())).collect()
+        self.channels
+            .iter()
+            .zip(channels)
+            .flat_map(|(c, v)| {
+                let w = 1.0 / c.ss.sqrt();
+                v.iter().map(move |x| x * w)
+            })
+            .collect()
     }
 
-    /// The measured channels on the [`Response::normalised`] scale.
-    pub fn measured_normalised(&self) -> Vec<f64> {
-        self.channels.iter().flat_map(|c| c.values.iter().map(move |x| x / c.ss.sqrt())).collect()
+    /// `a − b` channel by channel, on the [`Response::normalised`] scale.
+    pub fn normalised_difference(&self, a: &[Vec<f64>], b: &[Vec<f64>]) -> Vec<f64> {
+        let d: Vec<Vec<f64>> = a.iter().zip(b).map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - y).collect()).collect();
+        self.normalised(&d)
+    }
+
+    /// The measured channels.
+    fn measured(&self) -> Vec<Vec<f64>> {
+        self.channels.iter().map(|c| c.values.clone()).collect()
     }
 
     /// Duration covered (s): (samples − 1) / rate.
@@ -372,7 +385,7 @@ fn fit_element(
     let misfit = Ride::misfit(response, &sim);
     // residuals and model on the normalised scale of the misfit
     let residual: Vec<f64> =
-        response.measured_normalised().iter().zip(response.normalised(&sim)).map(|(m, f)| m - f).collect();
+        response.normalised(&response.measured()).iter().zip(response.normalised(&sim)).map(|(m, f)| m - f).collect();
     let names: Vec<&str> = prob.free.iter().map(|b| b.name.as_str()).collect();
     let params =
         confidence_intervals(&names, &theta, &residual, |t| prob.run(t).ok().map(|s| response.normalised(&s)))?;
@@ -421,8 +434,7 @@ pub struct Location {
 pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions) -> Result<Location> {
     let healthy = ride.channels(response, None)?;
     let j0 = Ride::misfit(response, &healthy);
-    let healthy_n = response.normalised(&healthy);
-    let r0: Vec<f64> = response.measured_normalised().iter().zip(&healthy_n).map(|(m, h)| m - h).collect();
+    let r0 = response.normalised_difference(&response.measured(), &healthy);
     let rr: f64 = r0.iter().map(|r| r * r).sum();
     let screened: Vec<(Screening, Vec<ParamBound>)> = (0..8)
         .into_par_iter()
@@ -438,8 +450,7 @@ pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions
                 let h = 0.05 * (b.max - b.min) * if b.max - b.start >= b.start - b.min { 1.0 } else { -1.0 };
                 let mut t = theta0.clone();
                 t[j] += h;
-                let sim = response.normalised(&prob.run(&t)?);
-                let col: Vec<f64> = sim.iter().zip(&healthy_n).map(|(a, b)| a - b).collect();
+                let col = response.normalised_difference(&prob.run(&t)?, &healthy);
                 cols.push(col);
                 steps.push(h);
             }
