@@ -18,8 +18,9 @@
 //! `max/min ≥ 100`.
 
 use crate::error::{Error, Result};
-use crate::fit::{self, BoxProblem, FitOptions};
-use crate::hysteresis::energy::{cycle_energy, steady_cycles};
+use crate::fit::{self, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem};
+use crate::hysteresis::energy::{cycle_energy, steady_cycles, SteadyCycle};
+use crate::identify::linear_ls::{constrained_least_squares, Constraint};
 use crate::hysteresis::{Element, ElementSpec, Hysteresis, Linear, ModelKind};
 use std::f64::consts::PI;
 use std::fmt;
@@ -122,6 +123,11 @@ impl ParamBound {
     }
 }
 
+/// Whether a parameter is one of the linear coefficients k, α.
+fn is_linear(name: &str) -> bool {
+    name == "k" || name == "alpha"
+}
+
 /// Admissible range of a parameter: (low, high, description).
 fn domain(name: &str) -> (f64, f64, &'static str) {
     match name {
@@ -213,7 +219,14 @@ impl Calibration {
             b.validate()?;
         }
         // the starting element must be admissible
-        self.element_from(self.free.iter().map(|b| b.start))?;
+        let e = self.element_from(self.free.iter().map(|b| b.start))?;
+        if !e.z_saturation().is_finite() {
+            return Err(Error::Spec(format!(
+                "model {}: the starting point does not saturate (a loading ψ <= 0); the paper's calibration needs \
+                 ψ > 0 on every loading phase",
+                self.model
+            )));
+        }
         Ok(())
     }
 
@@ -225,9 +238,112 @@ impl Calibration {
         spec.to_element()
     }
 
-    /// The element at unit-cube point `u`.
+    /// The free shape parameters (every free one but `k` and `alpha`): the
+    /// coordinates of the search.
+    pub fn shape_free(&self) -> Vec<&ParamBound> {
+        self.free.iter().filter(|b| !is_linear(&b.name)).collect()
+    }
+
+    /// A free parameter's bounds, or its fixed value as (v, v).
+    fn range_of(&self, name: &str) -> Result<(f64, f64)> {
+        if let Some(b) = self.free.iter().find(|b| b.name == name) {
+            return Ok((b.min, b.max));
+        }
+        let v = self.base.get(name).ok_or_else(|| Error::Spec(format!("model {}: `{name}` is neither free nor fixed", self.model)))?;
+        Ok((v, v))
+    }
+
+    /// The unit-stiffness element (k = 1, α = 0, b = 0) with the shape at
+    /// unit-cube point `u` of the shape coordinates: its z is the element's.
+    fn shape_at(&self, u: &[f64]) -> Result<Element> {
+        let mut spec = self.base.clone();
+        let mut phi = None;
+        for (b, &x) in self.shape_free().into_iter().zip(u) {
+            if b.name == "phi" {
+                phi = Some((b, x));
+            } else {
+                spec.set(&b.name, b.from_unit(x))?;
+            }
+        }
+        if let Some((b, x)) = phi {
+            let (lo, hi) = phi_range(b, spec.get("beta").unwrap_or(0.0), spec.get("gamma").unwrap_or(0.0));
+            spec.set("phi", lo + (hi - lo) * x.clamp(0.0, 1.0))?;
+        }
+        spec.set("k", 1.0)?;
+        spec.set("alpha", 0.0)?;
+        spec.set("b", 0.0)?;
+        spec.to_element()
+    }
+
+    /// The best (k, α) for steady cycles of a shape (see the module docs).
+    fn linear_part(&self, cycles: &[SteadyCycle]) -> Result<(f64, f64)> {
+        let (kmin, kmax) = self.range_of("k")?;
+        let (amin, amax) = self.range_of("alpha")?;
+        let kref = self.reference.k;
+        let m = cycles.len() as f64;
+        // in units of kref: x₁ = α k / kref, x₂ = (1 − α) k / kref
+        let b = self.base.get("b").unwrap_or(0.0);
+        let w = self.omega();
+        let target: Vec<f64> = self
+            .reference_energies()
+            .iter()
+            .zip(cycles)
+            .map(|(w0, c)| w0 - PI * b * w * c.amplitude * c.amplitude)
+            .collect();
+        let l: Vec<f64> = cycles.iter().map(|c| kref * c.loop_integral).collect();
+        let s: Vec<f64> = cycles.iter().map(|c| c.z_top / c.amplitude).collect();
+        let (x1, x2) = match self.objective {
+            Objective::Energy => {
+                // energy fixes x₂ alone: the 1-D least squares, clamped to
+                // the range of (1 − α) k over the box
+                let (lo, hi) = ((1.0 - amax) * kmin / kref, (1.0 - amin) * kmax / kref);
+                let ll: f64 = l.iter().map(|v| v * v).sum();
+                let x2 = if ll > 0.0 { l.iter().zip(&target).map(|(a, t)| a * t).sum::<f64>() / ll } else { lo };
+                let x2 = x2.clamp(lo, hi);
+                // then x₁ brings the secant stiffness closest to k_ref,
+                // within k ∈ [kmin, kmax] and α ∈ [amin, amax] at this x₂
+                let mut lo1 = kmin / kref - x2;
+                let mut hi1 = kmax / kref - x2;
+                lo1 = lo1.max(amin * x2 / (1.0 - amin));
+                if amax < 1.0 {
+                    hi1 = hi1.min(amax * x2 / (1.0 - amax));
+                }
+                let best = s.iter().map(|sj| 1.0 - x2 * sj).sum::<f64>() / m;
+                (best.min(hi1).max(lo1).max(0.0), x2)
+            }
+            Objective::EnergyStiffness => {
+                let mean_ref = self.reference_energies().iter().sum::<f64>() / m;
+                // rows: energy residuals (x₂ L_j − W_j)/W̄, stiffness
+                // residuals (x₁ + x₂ s_j − 1)
+                let n = cycles.len();
+                let mut c1 = vec![0.0; 2 * n];
+                let mut c2 = vec![0.0; 2 * n];
+                let mut y = vec![0.0; 2 * n];
+                for j in 0..n {
+                    c2[j] = l[j] / mean_ref;
+                    y[j] = target[j] / mean_ref;
+                    c1[n + j] = 1.0;
+                    c2[n + j] = s[j];
+                    y[n + j] = 1.0;
+                }
+                let k_row = |sign: f64| vec![sign, sign];
+                let mut le = vec![Constraint { a: k_row(1.0), b: kmax / kref }, Constraint { a: k_row(-1.0), b: -kmin / kref }];
+                // α ≥ amin: amin x₂ − (1 − amin) x₁ ≤ 0; α ≤ amax: (1 − amax) x₁ − amax x₂ ≤ 0
+                le.push(Constraint { a: vec![-(1.0 - amin), amin], b: 0.0 });
+                le.push(Constraint { a: vec![1.0 - amax, -amax], b: 0.0 });
+                let x = constrained_least_squares(&[&c1, &c2], &y, &le, &[])?;
+                (x[0].max(0.0), x[1].max(0.0))
+            }
+        };
+        let k = (x1 + x2) * kref;
+        let alpha = if k > 0.0 { (x1 * kref / k).clamp(amin, amax) } else { amin };
+        Ok((k.clamp(kmin, kmax), alpha))
+    }
+
+    /// The element at unit-cube point `u` of the shape coordinates, with the
+    /// best k and α for that shape.
     pub fn element_at(&self, u: &[f64]) -> Result<Element> {
-        self.element_from(self.free.iter().zip(u).map(|(b, &x)| b.from_unit(x)))
+        Ok(self.admissible_at(u)?.0)
     }
 
     /// W_lin(X_j) (J).
@@ -238,8 +354,13 @@ impl Calibration {
 
     /// Energies, stiffness and errors of an element.
     pub fn assess(&self, e: &Element) -> Result<Assessment> {
-        let w = self.omega();
         let cycles = steady_cycles(e, &self.amplitudes)?;
+        Ok(self.assess_cycles(e, &cycles))
+    }
+
+    /// [`Calibration::assess`] from the element's steady cycles.
+    fn assess_cycles(&self, e: &Element, cycles: &[SteadyCycle]) -> Assessment {
+        let w = self.omega();
         let energy: Vec<f64> = cycles.iter().map(|c| cycle_energy(e, c, w)).collect();
         let secant: Vec<f64> = cycles.iter().map(|c| c.secant_stiffness(e)).collect();
         let energy_ref = self.reference_energies();
@@ -252,32 +373,108 @@ impl Calibration {
             let k = self.reference.k;
             cost += secant.iter().map(|s| ((s - k) / k).powi(2)).sum::<f64>() / m;
         }
-        Ok(Assessment { energy, energy_ref, secant_stiffness: secant, rms_j, rms_rel, cost })
+        Assessment { energy, energy_ref, secant_stiffness: secant, rms_j, rms_rel, cost }
     }
 }
 
 /// Cost of an inadmissible point (far above any admissible cost).
 const PENALTY: f64 = 1e6;
 
-impl BoxProblem for Calibration {
-    fn dim(&self) -> usize {
-        self.free.len()
+impl Calibration {
+    /// The element at u if the calibration admits it (it saturates, and not
+    /// below [`Calibration::min_saturation_m`]), with its assessment.
+    fn admissible_at(&self, u: &[f64]) -> Result<(Element, Assessment)> {
+        let shape = self.shape_at(u)?;
+        self.admissible(&shape)?;
+        let cycles = steady_cycles(&shape, &self.amplitudes)?;
+        let (k, alpha) = self.linear_part(&cycles)?;
+        let mut spec = ElementSpec::from_element(&shape);
+        spec.set("k", k)?;
+        spec.set("alpha", alpha)?;
+        spec.set("b", self.base.get("b").unwrap_or(0.0))?;
+        let e = spec.to_element()?;
+        let a = self.assess_cycles(&e, &cycles);
+        Ok((e, a))
     }
-    fn cost(&self, u: &[f64]) -> f64 {
+
+    /// Refuse a shape the paper's calibration does not admit.
+    fn admissible(&self, e: &Element) -> Result<()> {
         let admissible = |e: Element| {
-            if e.z_saturation_min() < self.min_saturation_m {
+            if !e.z_saturation().is_finite() {
+                // the paper's calibration needs a saturating loop (a loading
+                // ψ > 0 on every loading phase): its W(X) must level off
+                Err(Error::param("z_saturation", f64::INFINITY, "a calibrated loop must saturate"))
+            } else if e.z_saturation_min() < self.min_saturation_m {
                 Err(Error::param("z_saturation", e.z_saturation_min(), "below min_saturation_m"))
             } else {
                 Ok(e)
             }
         };
-        match self.element_at(u).and_then(admissible).and_then(|e| self.assess(&e)) {
-            Ok(a) if a.cost.is_finite() => a.cost,
+        admissible(e.clone()).map(|_| ())
+    }
+}
+
+impl BoxProblem for Calibration {
+    fn dim(&self) -> usize {
+        self.shape_free().len()
+    }
+    fn cost(&self, u: &[f64]) -> f64 {
+        match self.admissible_at(u) {
+            Ok((_, a)) if a.cost.is_finite() => a.cost,
             _ => PENALTY,
         }
     }
     fn start(&self) -> Vec<f64> {
-        self.free.iter().map(|b| b.to_unit(b.start)).collect()
+        let start_of = |n: &str| self.free.iter().find(|b| b.name == n).map(|b| b.start).or_else(|| self.base.get(n));
+        self.shape_free()
+            .iter()
+            .map(|b| {
+                if b.name == "phi" {
+                    let (lo, hi) = phi_range(b, start_of("beta").unwrap_or(0.0), start_of("gamma").unwrap_or(0.0));
+                    if hi > lo {
+                        ((b.start - lo) / (hi - lo)).clamp(0.0, 1.0)
+                    } else {
+                        0.5
+                    }
+                } else {
+                    b.to_unit(b.start)
+                }
+            })
+            .collect()
+    }
+}
+
+/// The searched range of the Wang–Wen φ at given β and γ: the config's
+/// [min, max] cut to the admissible strip |φ| ≤ min(β, (β + γ)/2)·(1 − 10⁻⁹),
+/// where unloading ψ stays below loading ψ (β ≥ |φ|) and both loading ψ
+/// stay positive (γ + β ± 2φ > 0), so that every point of the search is a
+/// saturating Wang–Wen law. Searching φ on the config's range directly would
+/// leave the admissible strip a sliver of the box whenever β is small.
+fn phi_range(b: &ParamBound, beta: f64, gamma: f64) -> (f64, f64) {
+    let cap = beta.min(0.5 * (beta + gamma)).max(0.0) * (1.0 - 1e-9);
+    let lo = b.min.max(-cap);
+    let hi = b.max.min(cap);
+    if hi >= lo {
+        (lo, hi)
+    } else {
+        (b.min.clamp(-cap, cap), b.min.clamp(-cap, cap))
+    }
+}
+
+impl ResidualProblem for Calibration {
+    /// (W_model(X_j) − W_lin(X_j)) / (√m · mean W_lin), then with
+    /// [`Objective::EnergyStiffness`] (F(X_j)/X_j − k)/(k √m): the sum of
+    /// squares is the cost.
+    fn residuals(&self, u: &[f64]) -> Option<Vec<f64>> {
+        let (_, a) = self.admissible_at(u).ok()?;
+        let m = a.energy.len() as f64;
+        let mean_ref = a.energy_ref.iter().sum::<f64>() / m;
+        let mut r: Vec<f64> = a.energy.iter().zip(&a.energy_ref).map(|(w, w0)| (w - w0) / (m.sqrt() * mean_ref)).collect();
+        if self.objective == Objective::EnergyStiffness {
+            let k = self.reference.k;
+            r.extend(a.secant_stiffness.iter().map(|s| (s - k) / (k * m.sqrt())));
+        }
+        Some(r)
     }
 }
 
@@ -306,13 +503,40 @@ pub struct CalibrationResult {
     pub converged: bool,
     /// Termination reason in words.
     pub termination: String,
+    /// Starts of the multi-start search.
+    pub starts: usize,
+    /// Starts that reached the best cost (within the search's tolerance).
+    pub starts_agreeing: usize,
 }
 
-/// Run one calibration.
+/// The multi-start settings of a calibration: up to 12 starts in batches of
+/// 4 (the config's start first, then a Latin hypercube of 32 points per
+/// parameter), stopping when 3 agree on the cost within 0.2 % (0.1 % in RMS).
+pub fn calibration_search() -> MultiStartOptions {
+    MultiStartOptions { max_starts: 12, batch: 4, agree: 3, rtol: 2e-3, atol: 1e-14, design_per_dim: 32, min_separation: 0.15, radius: None }
+}
+
+/// Run one calibration with the multi-start search of [`calibration_search`],
+/// each start polished by `opts.solver`.
 pub fn calibrate(cal: &Calibration, opts: &FitOptions) -> Result<CalibrationResult> {
+    calibrate_with(cal, opts, &calibration_search())
+}
+
+/// [`calibrate`] with explicit multi-start settings.
+pub fn calibrate_with(cal: &Calibration, opts: &FitOptions, search: &MultiStartOptions) -> Result<CalibrationResult> {
     cal.validate()?;
     let t0 = Instant::now();
-    let r = fit::minimize(cal, opts)?;
+    let lm = LmOptions::default();
+    let local = |u: &[f64]| fit::local_search(cal, u, opts, &lm);
+    let (r, starts, starts_agreeing) = if cal.dim() == 0 {
+        // nothing to search: the linear part is solved directly
+        let cost = cal.cost(&[]);
+        let r = fit::FitResult { u: vec![], cost, evaluations: 1, converged: true, termination: "linear part only".into() };
+        (r, 1, 1)
+    } else {
+        let ms = fit::multistart(cal, cal, &[cal.start()], local, search, opts.seed)?;
+        (ms.best, ms.starts, ms.agreeing)
+    };
     let element = cal.element_at(&r.u)?;
     let assessment = cal.assess(&element)?;
     Ok(CalibrationResult {
@@ -327,6 +551,8 @@ pub fn calibrate(cal: &Calibration, opts: &FitOptions) -> Result<CalibrationResu
         seconds: t0.elapsed().as_secs_f64(),
         converged: r.converged,
         termination: r.termination,
+        starts,
+        starts_agreeing,
     })
 }
 

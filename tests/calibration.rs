@@ -1,5 +1,5 @@
 //! The paper's calibration (MODEL.md §2) on the embedded configs/paper.toml:
-//! regression figures, the paper's ranking, solver comparison and
+//! regression figures, the paper's ranking, independence of the seed, and
 //! reproducibility across thread counts.
 
 use hysfit::calibrate::{calibrate, calibrate_many, CalibrationResult};
@@ -8,23 +8,29 @@ use hysfit::hysteresis::ModelKind;
 use hysfit::io::config::Config;
 use std::sync::OnceLock;
 
-fn jobs(solver: Solver) -> Vec<(hysfit::calibrate::Calibration, FitOptions)> {
+fn jobs(solver: Solver, seed: u64) -> Vec<(hysfit::calibrate::Calibration, FitOptions)> {
     let cfg = Config::paper();
     let mut out = Vec::new();
     for m in ModelKind::NONLINEAR {
         for g in ["A", "B"] {
             let cal = cfg.calibration(m, g, cfg.solver.objective).unwrap();
-            let o = FitOptions { solver, seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
+            let o = FitOptions { solver, seed: Config::calibration_seed(seed, m, g), ..cfg.fit_options() };
             out.push((cal, o));
         }
     }
     out
 }
 
-/// The eight default calibrations (pso+nm, seed 2026), computed once.
+/// The config's local solver (Nelder–Mead polish of every start).
+fn default_solver() -> Solver {
+    Config::paper().solver.method
+}
+
+/// The eight default calibrations (the config's settings, seed 2026),
+/// computed once.
 fn default_results() -> &'static [CalibrationResult] {
     static R: OnceLock<Vec<CalibrationResult>> = OnceLock::new();
-    R.get_or_init(|| calibrate_many(&jobs(Solver::PsoNm), &|_| {}).into_iter().map(|r| r.unwrap()).collect())
+    R.get_or_init(|| calibrate_many(&jobs(default_solver(), 2026), &|_| {}).into_iter().map(|r| r.unwrap()).collect())
 }
 
 fn find<'a>(rs: &'a [CalibrationResult], m: ModelKind, g: &str) -> &'a CalibrationResult {
@@ -32,24 +38,27 @@ fn find<'a>(rs: &'a [CalibrationResult], m: ModelKind, g: &str) -> &'a Calibrati
 }
 
 /// RMS loop-area error (J) of every law and group. Source of the figures:
-/// `hysfit calibrate --json` with the embedded configs/paper.toml (pso+nm,
-/// seed 2026), printed by this code on the 2-core development machine when
-/// the config was fixed. The computation is deterministic (seeded swarm,
-/// fixed evaluation order), so the figures repeat to the last bit on the
-/// same build; the tolerance 1e-6 relative leaves room only for a different
-/// libm or compiler rounding. A larger change means the model, the solver
-/// path or the config changed: re-derive the figures on purpose.
+/// `hysfit calibrate --json` with the embedded configs/paper.toml
+/// (multi-start, Nelder–Mead polish, seed 2026), printed by this code on the
+/// 2-core development machine when the multi-start search replaced the
+/// single swarm (issue 9; ww improved from 0.02809 to 0.02445 J in group A
+/// and from 0.01661 to 0.01223 J in group B, the others agree with the old
+/// figures to 1e-7). The computation is deterministic (seeded design, fixed
+/// evaluation order), so the figures repeat to the last bit on the same
+/// build; the tolerance 1e-6 relative leaves room only for a different libm
+/// or compiler rounding. A larger change means the model, the solver path or
+/// the config changed: re-derive the figures on purpose.
 #[test]
 fn rms_errors_are_pinned() {
     let pinned = [
-        ("bilinear", "A", 1.122961200633498),
-        ("bilinear", "B", 0.5614806002701723),
-        ("bw", "A", 0.08416610659280031),
-        ("bw", "B", 0.04208306079666731),
-        ("ww", "A", 0.02809394744010118),
-        ("ww", "B", 0.01660729553130987),
-        ("gbw", "A", 0.09533757962529127),
-        ("gbw", "B", 0.04766878901773606),
+        ("bilinear", "A", 1.1229612004598406),
+        ("bilinear", "B", 0.5614806002597416),
+        ("bw", "A", 0.08416609949219171),
+        ("bw", "B", 0.04208304986394654),
+        ("ww", "A", 0.02445043635120997),
+        ("ww", "B", 0.01222521573277313),
+        ("gbw", "A", 0.09533757377641178),
+        ("gbw", "B", 0.04766878690270819),
     ];
     let rs = default_results();
     for (m, g, rms) in pinned {
@@ -75,36 +84,33 @@ fn bilinear_is_worst_in_both_groups() {
     }
 }
 
-/// The swarm plus polish must do at least as well as Nelder–Mead alone
-/// from the configured start (the swarm contains that start as a particle).
-/// Slack 1e-6 relative on the RMS: Nelder–Mead stops when the standard
-/// deviation of its simplex costs is below 1e-11 (config), and the cost is
-/// rms_rel² ≈ 1e-4 … 1e-2, so two runs reaching the same optimum agree to
-/// about 1e-7 in cost, 5e-8 in RMS; 1e-6 is twenty times that, far below
-/// the differences between distinct optima (≥ 1e-2 relative here).
+/// The answer must not depend on the seed: over 10 seeds every law and group
+/// reaches the same RMS within 1 % (the issue's target; observed: identical
+/// to 1e-7 over 20 seeds, `cargo bench --bench recovery`), and at least two
+/// starts agree on it every time.
 #[test]
-fn pso_nm_is_never_worse_than_nelder_mead_alone() {
-    let nm: Vec<CalibrationResult> =
-        calibrate_many(&jobs(Solver::NelderMead), &|_| {}).into_iter().map(|r| r.unwrap()).collect();
-    let both = default_results();
-    for r in &nm {
-        let p = find(both, r.model, &r.group);
-        assert!(
-            p.assessment.rms_j <= r.assessment.rms_j * (1.0 + 1e-6),
-            "{}/{}: pso+nm {} J worse than nelder-mead {} J",
-            r.model,
-            r.group,
-            p.assessment.rms_j,
-            r.assessment.rms_j
-        );
+fn ten_seeds_give_the_same_rms_within_one_percent() {
+    let mut best: std::collections::BTreeMap<(String, String), (f64, f64)> = Default::default();
+    for seed in 1..=10 {
+        for r in calibrate_many(&jobs(default_solver(), seed), &|_| {}) {
+            let r = r.unwrap();
+            assert!(r.starts_agreeing >= 2, "{}/{} seed {seed}: {} of {} starts agree", r.model, r.group, r.starts_agreeing, r.starts);
+            let e = best.entry((r.model.name().to_string(), r.group.clone())).or_insert((f64::INFINITY, 0.0));
+            e.0 = e.0.min(r.assessment.rms_j);
+            e.1 = e.1.max(r.assessment.rms_j);
+        }
+    }
+    for ((m, g), (lo, hi)) in best {
+        assert!(hi <= lo * 1.01, "{m}/{g}: RMS from {lo} to {hi} J over seeds");
     }
 }
 
-/// Same seed, same bits, whatever the number of threads: the swarm's cost
-/// evaluations run in parallel but are combined in particle order.
+/// Same seed, same bits, whatever the number of threads: the design's cost
+/// evaluations and the batches of starts run in parallel but are combined
+/// in order.
 #[test]
 fn same_seed_same_bits_on_one_and_two_threads() {
-    let all = jobs(Solver::PsoNm);
+    let all = jobs(default_solver(), 2026);
     let pick: Vec<_> = all
         .iter()
         .filter(|(c, _)| (c.model == ModelKind::Gbw && c.group == "A") || (c.model == ModelKind::Ww && c.group == "B"))

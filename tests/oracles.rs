@@ -483,7 +483,8 @@ fn trace_loop_virgin_matches_time_domain() {
 /// (0.5–20 mm) and the ψ scale follows from it, so that every draw is a
 /// law whose nonlinearity matters at millimetre deflections. Some draws are
 /// inadmissible on purpose (β < 0, |φ| too large, random gbw shapes) and are
-/// discarded by `validate()`.
+/// discarded by `validate()`, and so are hardening draws (a loading ψ ≤ 0,
+/// valid for identification but without a saturation bound to check).
 fn arb_law() -> impl Strategy<Value = Element> {
     let common = (1e4f64..1e6, 0.0f64..=1.0, 0.5f64..3.0, 0.5e-3f64..20e-3, 0.5f64..2.0);
     let bw = (common.clone(), -0.2f64..3.0).prop_map(|((k, alpha, n, zu, a), rb)| {
@@ -551,7 +552,7 @@ proptest! {
         e in arb_law(),
         pts in prop::collection::vec(-15e-3f64..15e-3, 5..=20),
     ) {
-        prop_assume!(e.validate().is_ok());
+        prop_assume!(e.validate().is_ok() && e.z_saturation().is_finite());
         let zsat = e.z_saturation();
         prop_assert!(zsat.is_finite() && zsat > 0.0);
         let bound = zsat * (1.0 + ZSAT_SLACK);
@@ -586,7 +587,7 @@ proptest! {
         e in arb_law(),
         pts in prop::collection::vec(-15e-3f64..15e-3, 5..=20),
     ) {
-        prop_assume!(e.validate().is_ok());
+        prop_assume!(e.validate().is_ok() && e.z_saturation().is_finite());
         let zsat = e.z_saturation();
         let bound = zsat * (1.0 + ZSAT_SLACK);
         let hd = zsat.min(1e-3) / 400.0; // largest step in δ (m)
@@ -641,7 +642,7 @@ proptest! {
         e in arb_law(),
         xs in prop::collection::vec(0.5e-3f64..12e-3, 3),
     ) {
-        prop_assume!(e.validate().is_ok());
+        prop_assume!(e.validate().is_ok() && e.z_saturation().is_finite());
         for &x in &xs {
             let w = energy_per_cycle(&e, x, 2.0 * PI);
             prop_assert!(w.is_ok(), "X {}: {:?}", x, w);

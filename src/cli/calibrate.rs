@@ -84,6 +84,8 @@ struct JsonRow<'a> {
     evaluations: u64,
     seconds: f64,
     converged: bool,
+    starts: usize,
+    starts_agreeing: usize,
 }
 
 /// Parameters as name → SI value (β⃗ as an array).
@@ -158,6 +160,8 @@ pub fn run(a: Args) -> Result<Outcome> {
                 evaluations: r.evaluations,
                 seconds: r.seconds,
                 converged: r.converged,
+                starts: r.starts,
+                starts_agreeing: r.starts_agreeing,
             })
             .collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
@@ -190,6 +194,18 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_atomic(path, &bytes).with_context(|| "writing the plot")?;
     }
 
+    let untrusted: Vec<String> = results
+        .iter()
+        .filter(|r| r.starts_agreeing < 2)
+        .map(|r| format!("{}/{} ({} of {} starts)", r.model, r.group, r.starts_agreeing, r.starts))
+        .collect();
+    if !untrusted.is_empty() {
+        eprintln!(
+            "hysfit: warning: fewer than 2 starts reached the best value, so it may be a local optimum: {}",
+            untrusted.join(", ")
+        );
+        return Ok(Outcome::NotConverged);
+    }
     let unconverged: Vec<String> =
         results.iter().filter(|r| !r.converged).map(|r| format!("{}/{} ({})", r.model, r.group, r.termination)).collect();
     if unconverged.is_empty() {
@@ -256,8 +272,8 @@ fn print_tables(
             amps[amps.len() - 1] * 1e3
         );
         println!(
-            "  {:<9} {:>10} {:>9} {:>9} {:>7} {:>8}  parameters",
-            "law", "RMS (J)", "RMS (%)", "K_sec/k", "evals", "time (s)"
+            "  {:<9} {:>10} {:>9} {:>9} {:>7} {:>6} {:>8}  parameters",
+            "law", "RMS (J)", "RMS (%)", "K_sec/k", "evals", "agree", "time (s)"
         );
         for r in results.iter().filter(|r| &r.group == g) {
             let shown: Vec<String> = r
@@ -269,12 +285,13 @@ fn print_tables(
                 .collect();
             let k_sec = r.assessment.secant_stiffness.last().copied().unwrap_or(f64::NAN);
             println!(
-                "  {:<9} {:>10.4} {:>9.3} {:>9.3} {:>7} {:>8.2}  {}{}",
+                "  {:<9} {:>10.4} {:>9.3} {:>9.3} {:>7} {:>6} {:>8.2}  {}{}",
                 r.model.name(),
                 r.assessment.rms_j,
                 100.0 * r.assessment.rms_rel,
                 k_sec / lin.k,
                 r.evaluations,
+                format!("{}/{}", r.starts_agreeing, r.starts),
                 r.seconds,
                 shown.join(", "),
                 if r.converged { "" } else { "  (NOT CONVERGED)" }

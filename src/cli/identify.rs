@@ -66,11 +66,13 @@ pub struct Args {
     /// Print one JSON document on stdout instead of tables.
     #[arg(long)]
     json: bool,
-    /// Optimiser: pso+nm (default for records), pso or nelder-mead (default
-    /// for --response).
+    /// Local optimiser of each start of the multi-start search: lm
+    /// (Levenberg–Marquardt, the default), nelder-mead, pso or pso+nm.
     #[arg(long, value_name = "SOLVER")]
     solver: Option<String>,
-    /// Seed of the particle swarm.
+    /// Seed of the search's space-filling design (and of a swarm). It makes
+    /// a run reproducible; it does not change the answer, which is checked
+    /// by how many starts agree.
     #[arg(long, default_value_t = 2026, value_name = "N")]
     seed: u64,
     /// Measured ride response (CSV with time_s and any channels that
@@ -91,6 +93,11 @@ pub struct Args {
     /// instead of calibrating now.
     #[arg(long, value_name = "FILE.toml")]
     calibrated: Option<PathBuf>,
+    /// With --response: the measured track the ride ran over (CSV with
+    /// columns distance_m,left_m,right_m, as `hysfit simulate --track` reads
+    /// and `--export-track` writes) instead of the config's seeded one.
+    #[arg(long, value_name = "FILE.csv")]
+    track: Option<PathBuf>,
     /// With --response: the channels to match (default: every response
     /// channel in the file).
     #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
@@ -167,7 +174,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     let record = parse_record_csv(&text, &file.display().to_string(), a.columns.as_deref(), &units)?;
     let models = models(&a)?;
     let baseline = a.baseline.as_deref().map(read_element).transpose()?;
-    let opts = IdentifyOptions { fit: solver(&a, Solver::PsoNm)?, viscous: !a.no_viscous, start: None };
+    let opts = IdentifyOptions { fit: solver(&a, Solver::Lm)?, viscous: !a.no_viscous, ..Default::default() };
     let bar = spinner(&a, format!("fitting {} law(s) to {} samples", models.len(), record.len()));
     let (fits, best) = if models.len() == 1 {
         (vec![identify(&record, models[0], &opts)?], 0)
@@ -220,6 +227,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_atomic(p, &bytes).context("writing the plot")?;
     }
     let all_converged = fits.iter().all(|f| f.converged);
+    let trusted = chosen.starts_agreeing >= 2 || chosen.model == ModelKind::Linear;
     if a.json {
         let mut doc = json!({
             "file": file.display().to_string(),
@@ -237,6 +245,13 @@ pub fn run(a: Args) -> Result<Outcome> {
             print_damage(d);
         }
     }
+    if !trusted {
+        eprintln!(
+            "hysfit: warning: the {} fit is not trusted: only {} of {} starts reached its best value (at least 2 must agree)",
+            chosen.model, chosen.starts_agreeing, chosen.starts
+        );
+        return Ok(Outcome::NotConverged);
+    }
     if !all_converged {
         for f in fits.iter().filter(|f| !f.converged) {
             eprintln!("hysfit: warning: the {} fit did not converge ({})", f.model, f.termination);
@@ -246,22 +261,27 @@ pub fn run(a: Args) -> Result<Outcome> {
     Ok(Outcome::Converged)
 }
 
-fn estimates_json(params: &[Estimate]) -> (Value, Value) {
+/// (params, ci95, not_identifiable) of a fit's estimates.
+fn estimates_json(params: &[Estimate]) -> (Value, Value, Value) {
     let mut p = serde_json::Map::new();
     let mut ci = serde_json::Map::new();
     for e in params {
         p.insert(e.name.clone(), json!(e.value));
         ci.insert(e.name.clone(), e.ci95.map_or(Value::Null, |(lo, hi)| json!([lo, hi])));
     }
-    (Value::Object(p), Value::Object(ci))
+    let blind: Vec<&str> = params.iter().filter(|e| !e.identifiable).map(|e| e.name.as_str()).collect();
+    (Value::Object(p), Value::Object(ci), json!(blind))
 }
 
 fn fit_json(f: &Identified) -> Value {
-    let (params, ci) = estimates_json(&f.params);
+    let (params, ci, blind) = estimates_json(&f.params);
     json!({
         "model": f.model.name(),
         "params": params,
         "ci95": ci,
+        "not_identifiable": blind,
+        "starts": f.starts,
+        "starts_agreeing": f.starts_agreeing,
         "rmse_N": f.metrics.rmse_n,
         "nrmse": f.metrics.nrmse_pct,
         "nrmse_unit": "% of the force range",
@@ -315,11 +335,14 @@ fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
         record.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max) / 1e3,
         if record.time.is_some() { "" } else { " (no time: no viscous part)" }
     );
-    println!("\n  {:<9} {:>3} {:>12} {:>9} {:>10} {:>12} {:>12}", "law", "p", "RMSE (N)", "NRMSE %", "R²", "AIC", "BIC");
+    println!(
+        "\n  {:<9} {:>3} {:>12} {:>9} {:>10} {:>12} {:>12} {:>8}",
+        "law", "p", "RMSE (N)", "NRMSE %", "R²", "AIC", "BIC", "agree"
+    );
     for (i, f) in fits.iter().enumerate() {
         let m = &f.metrics;
         println!(
-            "{} {:<9} {:>3} {:>12.4} {:>9.4} {:>10.6} {:>12.1} {:>12.1}",
+            "{} {:<9} {:>3} {:>12.4} {:>9.4} {:>10.6} {:>12.1} {:>12.1} {:>8}",
             if i == best { "*" } else { " " },
             f.model.name(),
             m.free_params,
@@ -327,12 +350,14 @@ fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
             m.nrmse_pct,
             m.r2,
             m.aic,
-            m.bic
+            m.bic,
+            format!("{}/{}", f.starts_agreeing, f.starts)
         );
     }
     if fits.len() > 1 {
         println!("  (* best by BIC)");
     }
+    println!("  (agree: starts of the multi-start search that reached the best value / starts run)");
     let f = &fits[best];
     println!("\n  {} parameters (SI):", f.model.long_name());
     print_params(&f.params);
@@ -385,7 +410,19 @@ fn run_response(a: &Args) -> Result<Outcome> {
     // the same track as `hysfit simulate --duration T` generated (T = the
     // response's last time); Ride::channels rides half a sample beyond it,
     // well inside the track's 1 m margin
-    let profile = cfg.generate_track(&speed, response.duration_s())?;
+    let profile = match &a.track {
+        Some(tp) => {
+            let text = hysfit::io::read_text(tp)?;
+            let profile = hysfit::io::track_csv::parse_profile_csv(&text, &tp.display().to_string())?;
+            // the ride must stay on the measured profile (a short one is refused)
+            let wheelbase = cfg.vehicle.wheelbase();
+            let duration = response.duration_s() + 0.5 / response.rate_hz;
+            hysfit::vehicle::excitation::TrackExcitation::new(&profile, speed, wheelbase, duration)
+                .map_err(|e| hysfit::Error::Input(format!("{}: {e}", tp.display())))?;
+            profile
+        }
+        None => cfg.generate_track(&speed, response.duration_s())?,
+    };
     let mut laws = vec![healthy];
     let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };
     laws.extend(candidate_laws.iter().copied());
@@ -393,9 +430,12 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let group_of = |i: usize| if i < 4 { "A" } else { "B" };
     let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, group_of(i).to_string())].clone());
     let ride = Ride { vehicle: hysfit::vehicle::Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
-    // costs are relative to the healthy misfit: 1e-6 of it is far below any
-    // measurement's noise; 300 iterations are ample for 2–4 parameters
-    let opts = FitOptions { nm_max_iterations: 300, nm_restarts: 0, nm_sd_tolerance: 1e-6, ..solver(a, Solver::NelderMead)? };
+    // each start polished by Nelder–Mead (or the --solver given): the ride's
+    // output carries numerical noise at the 1e-4 level, which derivative-free
+    // polish tolerates; costs are relative to the healthy misfit, 1e-6 of it
+    // is far below any measurement's noise and 300 iterations are ample for
+    // 2–4 parameters
+    let opts = FitOptions { nm_max_iterations: 100, nm_restarts: 0, nm_sd_tolerance: 1e-6, ..solver(a, Solver::Lm)? };
     let t0 = std::time::Instant::now();
     let bar = spinner(
         a,
@@ -469,18 +509,21 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let converged = fits.iter().all(|f| f.converged);
     if a.json {
         let one = |f: &ElementFit| {
-            let (params, ci) = estimates_json(&f.params);
+            let (params, ci, blind) = estimates_json(&f.params);
             json!({
                 "element": f.element,
                 "model": f.identified.kind().name(),
                 "params": params,
                 "ci95": ci,
+                "not_identifiable": blind,
                 "misfit": f.misfit,
                 "healthy_misfit": f.healthy_misfit,
                 "explained": f.explained(),
                 "bic": bic(f),
                 "evaluations": f.evaluations,
                 "converged": f.converged,
+                "starts": f.starts,
+                "starts_agreeing": f.starts_agreeing,
             })
         };
         let mut doc = json!({
@@ -512,16 +555,17 @@ fn run_response(a: &Args) -> Result<Outcome> {
                 println!("    element {}  {:>6.1} %", r.element, 100.0 * r.predicted);
             }
         }
-        println!("\n  {:<8} {:<9} {:>12} {:>12} {:>10}", "element", "law", "misfit", "healthy", "explained");
+        println!("\n  {:<8} {:<9} {:>12} {:>12} {:>10} {:>6}", "element", "law", "misfit", "healthy", "explained", "agree");
         for (i, f) in fits.iter().enumerate() {
             println!(
-                "{} {:<8} {:<9} {:>12.4e} {:>12.4e} {:>9.2}%",
+                "{} {:<8} {:<9} {:>12.4e} {:>12.4e} {:>9.2}% {:>6}",
                 if i == best { "*" } else { " " },
                 f.element,
                 f.identified.kind().name(),
                 f.misfit,
                 f.healthy_misfit,
-                100.0 * f.explained()
+                100.0 * f.explained(),
+                format!("{}/{}", f.starts_agreeing, f.starts)
             );
         }
         println!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
@@ -536,6 +580,21 @@ fn run_response(a: &Args) -> Result<Outcome> {
             println!("    {:<30} 95 % CI {}{was}", show_param(&e.name, e.value), show_interval(&e.name, e.ci95));
         }
         println!("  ({seconds:.1} s)");
+    }
+    if chosen.starts_agreeing < 2 {
+        eprintln!(
+            "hysfit: warning: element {} ({}) is not trusted: only {} of {} starts reached its best misfit (at least 2 must agree)",
+            chosen.element,
+            chosen.identified.kind(),
+            chosen.starts_agreeing,
+            chosen.starts
+        );
+        return Ok(Outcome::NotConverged);
+    }
+    if !converged {
+        for f in fits.iter().filter(|f| !f.converged) {
+            eprintln!("hysfit: warning: the fit of element {} ({}) did not converge", f.element, f.identified.kind());
+        }
     }
     Ok(if converged { Outcome::Converged } else { Outcome::NotConverged })
 }

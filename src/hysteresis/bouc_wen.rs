@@ -5,9 +5,12 @@
 //! ż = (A − |z|ⁿ ψ) δ̇,      ψ = γ + β sgn(δ̇ z)
 //! ```
 //!
-//! Loading (δ̇ z > 0): ψ = β + γ, which must be > 0 so that |z| saturates at
-//! z_u = (A/(β+γ))^(1/n); unloading ψ = γ − β must not exceed it (β ≥ 0),
-//! or z runs away after a reversal at saturation. References: R. Bouc (1967); Y.-K. Wen, J. Eng.
+//! Loading (δ̇ z > 0): ψ = β + γ. With β + γ > 0, |z| saturates at
+//! z_u = (A/(β+γ))^(1/n) (a softening loop, which the paper's calibration
+//! requires); β + γ ≤ 0 gives a hardening loop, which identification and
+//! simulation accept as long as z stays finite over the data. Unloading
+//! ψ = γ − β must not exceed the loading ψ (β ≥ 0), or z runs away after a
+//! reversal at saturation. References: R. Bouc (1967); Y.-K. Wen, J. Eng.
 //! Mech. Div. ASCE 102 (1976) 249–263.
 
 use super::smooth::Shape;
@@ -48,7 +51,6 @@ impl BoucWen {
         check::positive("A", self.a)?;
         check::finite("beta", self.beta)?;
         check::finite("gamma", self.gamma)?;
-        check::loading_psi("beta+gamma", self.beta + self.gamma)?;
         check::no_runaway("beta", self.beta)?;
         check::non_negative("b", self.b)
     }

@@ -14,9 +14,10 @@
 //! 1 (+,+,+), 2 (+,−,+), 3 (+,−,−), 4 (−,−,−), 5 (−,+,−), 6 (−,+,+); in
 //! phase i, s · β⃗ = ψᵢ. Given ψ₁…ψ₆, β⃗ solves the 6×6 system
 //! [`GeneralizedBoucWen::beta_from_psi`] (nalgebra LU; determinant −128). The
-//! loading phases 1, 3, 4, 6 (δ̇ z > 0) need c ψᵢ > 0, and no unloading ψ
-//! may exceed the smallest loading ψ of the same sign of z (else z runs
-//! away after a reversal at saturation).
+//! loading phases 1, 3, 4, 6 (δ̇ z > 0) saturate where c ψᵢ > 0 (the paper's
+//! calibration requires it; identification and simulation also accept
+//! hardening phases, c ψᵢ ≤ 0), and no unloading ψ may exceed the smallest
+//! loading ψ of the same sign of z (else z runs away after a reversal).
 //!
 //! Identities (tested): β⃗ = [β+γ, −γ, γ, 0, 0, 0] gives Bouc–Wen, and
 //! [β+γ, −γ, γ, 0, φ, φ] gives Wang–Wen, within the six phases.
@@ -115,10 +116,6 @@ impl GeneralizedBoucWen {
         for (i, b) in self.beta_vec.iter().enumerate() {
             check::finite(&format!("beta_vec[{i}]"), *b)?;
         }
-        let psi = self.psi_phases();
-        for i in [0, 2, 3, 5] {
-            check::loading_psi(&format!("c*psi_{}", i + 1), self.c * psi[i])?;
-        }
         // unloading (δ̇ z < 0, either sign of δ) may not exceed the smallest
         // loading ψ of the same sign of z
         for sz in [1.0, -1.0] {
@@ -198,9 +195,10 @@ mod tests {
     }
 
     #[test]
-    fn rejects_negative_loading_psi() {
+    fn rejects_unloading_psi_above_loading() {
+        // c < 0 turns every loading ψ into an unloading one and back
         let e = GeneralizedBoucWen { c: -1.0, ..Default::default() };
         let msg = e.validate().unwrap_err().to_string();
-        assert!(msg.contains("c*psi_1"), "{msg}");
+        assert!(msg.contains("psi_load_min - psi_unload"), "{msg}");
     }
 }

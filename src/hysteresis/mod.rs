@@ -361,12 +361,4 @@ pub(crate) mod check {
             ))
         }
     }
-    /// Shape value on a loading phase: ψ > 0 so that |z| saturates.
-    pub fn loading_psi(name: &str, v: f64) -> Result<()> {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(Error::param(name, v, "must be > 0 on loading phases (δ̇·z > 0) so that |z| stays bounded"))
-        }
-    }
 }

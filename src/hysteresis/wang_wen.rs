@@ -6,8 +6,10 @@
 //! ```
 //!
 //! Phase values: ψ₁ = γ + β + 2φ (δ̇ > 0, z > 0), ψ₂ = γ − β (δ̇ z < 0),
-//! ψ₃ = γ + β − 2φ (δ̇ < 0, z < 0); ψ₁ and ψ₃ must be > 0, and ψ₂ may not
-//! exceed either (β ≥ |φ|), or z runs away after a reversal at saturation. φ ≠ 0 makes the
+//! ψ₃ = γ + β − 2φ (δ̇ < 0, z < 0). ψ₁, ψ₃ > 0 saturate |z| (the paper's
+//! calibration requires it; identification and simulation accept hardening
+//! values ≤ 0 while z stays finite), and ψ₂ may not exceed either
+//! (β ≥ |φ|), or z runs away after a reversal at saturation. φ ≠ 0 makes the
 //! loop asymmetric. Reference: C.-H. Wang, Y.-K. Wen, J. Struct. Eng. 126(10)
 //! (2000) 1160–1168.
 
@@ -52,8 +54,6 @@ impl WangWen {
         check::finite("beta", self.beta)?;
         check::finite("gamma", self.gamma)?;
         check::finite("phi", self.phi)?;
-        check::loading_psi("gamma+beta+2*phi", self.gamma + self.beta + 2.0 * self.phi)?;
-        check::loading_psi("gamma+beta-2*phi", self.gamma + self.beta - 2.0 * self.phi)?;
         check::no_runaway("beta-|phi|", self.beta - self.phi.abs())?;
         check::non_negative("b", self.b)
     }

@@ -7,10 +7,20 @@
 //!
 //! The force is linear in (α k, (1 − α) k, b) for a fixed shape, so the
 //! problem separates (variable projection, Golub & Pereyra 1973): the outer
-//! search runs over the shape only ([`super::shape::ShapeSpace`]: argmin's
-//! particle swarm, then Nelder–Mead), and for each candidate shape the linear
-//! part is the bound-constrained least squares of [`super::linear_ls`]
-//! (Clarabel). z starts at 0 at the first sample (a virgin element) and
+//! search runs over the shape only ([`super::shape::ShapeSpace`]), and for
+//! each candidate shape the linear part is the bound-constrained least
+//! squares of [`super::linear_ls`] (Clarabel).
+//!
+//! The shape search is a multi-start search ([`crate::fit::multistart`]):
+//! the nested laws' optima (bw → ww → gbw, fitted first even when one law is
+//! named), the box's own start, and the best distinct points of a Latin
+//! hypercube screened on a thinned record ([`Record::thinned`], the same cost
+//! on fewer samples) are each polished by Levenberg–Marquardt on the
+//! residual vector, first on the thinned record, then on every sample. The
+//! search stops when three starts agree on the best S within 0.1 %
+//! ([`IdentifyOptions::search`]); how many ran and how many agreed is
+//! reported with the fit, since a best value that only one start found is
+//! not to be trusted. z starts at 0 at the first sample (a virgin element) and
 //! follows the record piecewise linearly in δ ([`crate::hysteresis::trace::z_along`]),
 //! which is exact for rate-independent laws on that path.
 //!
@@ -30,19 +40,26 @@ use super::shape::{element_from_natural, natural_names, natural_of, shape_elemen
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
-use crate::fit::{minimize, BoxProblem, FitOptions, Solver};
+use crate::fit::{local_search, multistart, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem, Solver};
 use crate::hysteresis::trace::z_along;
 use crate::hysteresis::{Element, Hysteresis, ModelKind};
 
-/// Samples of the thinned record on which the swarm explores.
+/// Samples of the thinned record on which the design is screened and each
+/// start is first polished.
 pub const SWARM_SAMPLES: usize = 2000;
 
 /// Settings of a force–displacement identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdentifyOptions {
-    /// Optimiser settings of the shape search. Default: [`FitOptions`]'s
-    /// defaults (particle swarm 32 × 40, then Nelder–Mead), seed 2026.
+    /// Local optimiser of each start and its settings. Default
+    /// [`Solver::Lm`] (Levenberg–Marquardt), seed 2026 (the seed scrambles
+    /// the design only).
     pub fit: FitOptions,
+    /// The multi-start search. Default: [`MultiStartOptions`]'s defaults
+    /// (up to 16 starts in batches of 4, stop when 3 agree within 0.1 % of S).
+    pub search: MultiStartOptions,
+    /// Levenberg–Marquardt settings. Default [`LmOptions::default`].
+    pub lm: LmOptions,
     /// Fit a viscous part b δ̇ (needs time in the record). Default true; it is
     /// dropped when the record has no time.
     pub viscous: bool,
@@ -54,7 +71,13 @@ pub struct IdentifyOptions {
 
 impl Default for IdentifyOptions {
     fn default() -> Self {
-        IdentifyOptions { fit: FitOptions::default(), viscous: true, start: None }
+        IdentifyOptions {
+            fit: FitOptions { solver: Solver::Lm, ..FitOptions::default() },
+            search: MultiStartOptions::default(),
+            lm: LmOptions::default(),
+            viscous: true,
+            start: None,
+        }
     }
 }
 
@@ -116,6 +139,12 @@ pub struct Identified {
     pub fitted: Vec<f64>,
     /// Cost evaluations of the shape search.
     pub evaluations: u64,
+    /// Starts polished by the multi-start search (1 for the linear law,
+    /// which has no search).
+    pub starts: usize,
+    /// Starts whose S agrees with the best (the best included); fewer than
+    /// two means the best may be a local optimum.
+    pub starts_agreeing: usize,
     /// Whether the shape search met its tolerance.
     pub converged: bool,
     /// The search's termination reason.
@@ -230,6 +259,32 @@ impl<'a> ForceProblem<'a> {
     }
 }
 
+impl ForceProblem<'_> {
+    /// The residual (F_meas − F_model)/√ΣF² at u with the best linear part.
+    fn residual_at(&self, u: &[f64]) -> Option<Vec<f64>> {
+        let shape = self.space.shape_params(&self.space.coords(u));
+        let z = self.z_for(&shape)?;
+        let fit = self.linear_part(&z).ok()?;
+        let d = &self.record.delta;
+        let scale = 1.0 / self.ff.sqrt();
+        let r = (0..d.len())
+            .map(|i| {
+                let mut f = fit.p[0] * d[i];
+                let mut j = 1;
+                if !z.is_empty() {
+                    f += fit.p[1] * z[i];
+                    j = 2;
+                }
+                if let Some(v) = &self.delta_dot {
+                    f += fit.p[j] * v[i];
+                }
+                (self.record.force[i] - f) * scale
+            })
+            .collect();
+        Some(r)
+    }
+}
+
 impl BoxProblem for ForceProblem<'_> {
     fn dim(&self) -> usize {
         self.space.dim()
@@ -249,30 +304,59 @@ impl BoxProblem for ForceProblem<'_> {
     }
 }
 
-/// Identify one law from a record.
-pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Result<Identified> {
-    let mut prob = ForceProblem::new(model, record, opts.viscous);
-    if let Some(e) = &opts.start {
-        prob.start_from(e);
+impl ResidualProblem for ForceProblem<'_> {
+    fn residuals(&self, u: &[f64]) -> Option<Vec<f64>> {
+        self.residual_at(u)
     }
-    let (shape, evaluations, converged, termination) = if prob.dim() == 0 {
-        (vec![], 1, true, "linear least squares".to_string())
+}
+
+/// The laws nested in `model` (bw ⊂ ww ⊂ gbw), simplest first: their
+/// optima are the warm starts of its search.
+pub fn nested_below(model: ModelKind) -> &'static [ModelKind] {
+    match model {
+        ModelKind::Ww => &[ModelKind::Bw],
+        ModelKind::Gbw => &[ModelKind::Bw, ModelKind::Ww],
+        _ => &[],
+    }
+}
+
+/// Identify one law from a record. The laws nested in it are fitted first
+/// ([`nested_below`]) and start its search, so a richer law never fits
+/// worse than a simpler one it contains.
+pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Result<Identified> {
+    let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
+    for &m in nested_below(model) {
+        warm.push(identify_from(record, m, opts, &warm)?.element);
+    }
+    identify_from(record, model, opts, &warm)
+}
+
+/// Identify one law, its multi-start search starting from the shapes of
+/// `warm` that nest in it (others are ignored), then the box's start and
+/// the design.
+pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Identified> {
+    let prob = ForceProblem::new(model, record, opts.viscous);
+    let (shape, evaluations, converged, termination, starts, starts_agreeing) = if prob.dim() == 0 {
+        (vec![], 1, true, "linear least squares".to_string(), 1, 1)
     } else {
-        let r = if opts.fit.solver == Solver::PsoNm {
-            // the swarm explores on a thinned record (the same cost on fewer
-            // samples, see Record::thinned), Nelder–Mead polishes on all
-            let coarse_record = record.thinned(SWARM_SAMPLES);
-            let mut coarse = ForceProblem::new(model, &coarse_record, opts.viscous);
-            coarse.start = prob.start.clone();
-            let swarm = minimize(&coarse, &FitOptions { solver: Solver::Pso, ..opts.fit.clone() })?;
-            prob.start = swarm.u;
-            let mut polish = minimize(&prob, &FitOptions { solver: Solver::NelderMead, ..opts.fit.clone() })?;
-            polish.evaluations += swarm.evaluations;
-            polish
-        } else {
-            minimize(&prob, &opts.fit)?
+        let space = &prob.space;
+        let mut warm_u: Vec<Vec<f64>> = warm.iter().filter_map(|e| space.coords_of(e)).map(|c| space.unit(&c)).collect();
+        warm_u.push(prob.start.clone());
+        let coarse_record = record.thinned(SWARM_SAMPLES);
+        let coarse = ForceProblem::new(model, &coarse_record, opts.viscous);
+        let two_stage = coarse_record.len() < record.len();
+        let polish = |u: &[f64]| -> Result<crate::fit::FitResult> {
+            let mut first = if two_stage { Some(local_search(&coarse, u, &opts.fit, &opts.lm)?) } else { None };
+            let u1 = first.as_ref().map_or(u, |r| &r.u[..]);
+            let mut r = local_search(&prob, u1, &opts.fit, &opts.lm)?;
+            if let Some(f) = first.take() {
+                r.evaluations += f.evaluations;
+            }
+            Ok(r)
         };
-        (prob.space.shape_params(&prob.space.coords(&r.u)), r.evaluations, r.converged, r.termination)
+        let ms = multistart(&prob, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
+        let r = ms.best;
+        (space.shape_params(&space.coords(&r.u)), r.evaluations, r.converged, r.termination, ms.starts, ms.agreeing)
     };
     let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
         what: format!("identification of {model}"),
@@ -294,24 +378,26 @@ pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Re
     let params = confidence_intervals(&names, &theta, &residual, |t| prob.force_for(t))?;
     let metrics = Metrics::new(&record.force, sse, names.len());
     debug_assert_eq!(natural_of(&element, prob.viscous()).len(), names.len());
-    Ok(Identified { model, element, params, metrics, fitted, evaluations, converged, termination })
+    Ok(Identified { model, element, params, metrics, fitted, evaluations, starts, starts_agreeing, converged, termination })
 }
 
 /// Identify each of `models` (in order) and return them with the index of
-/// the best by BIC. A law's search starts from the best-fitting law already
-/// identified that is nested in it (bw ⊂ ww ⊂ gbw), so a richer law never
-/// fits worse than a simpler one it contains.
+/// the best by BIC. A law's search starts from every law already identified
+/// that is nested in it (bw ⊂ ww ⊂ gbw); nested laws not in `models` are
+/// fitted first for the purpose, as in [`identify`].
 pub fn identify_auto(record: &Record, models: &[ModelKind], opts: &IdentifyOptions) -> Result<(Vec<Identified>, usize)> {
     let mut out: Vec<Identified> = Vec::with_capacity(models.len());
+    let mut extra: Vec<Identified> = Vec::new();
     for &m in models {
-        let space = ShapeSpace::new(m, record.max_abs_delta());
-        let nested = out
-            .iter()
-            .filter(|id| id.model != m && space.coords_of(&id.element).is_some())
-            .min_by(|a, b| a.metrics.rmse_n.total_cmp(&b.metrics.rmse_n))
-            .map(|id| id.element.clone());
-        let o = IdentifyOptions { start: nested.or_else(|| opts.start.clone()), ..opts.clone() };
-        out.push(identify(record, m, &o)?);
+        for &sub in nested_below(m) {
+            if !out.iter().chain(&extra).any(|id| id.model == sub) {
+                let warm: Vec<Element> = out.iter().chain(&extra).map(|id| id.element.clone()).collect();
+                extra.push(identify_from(record, sub, opts, &warm)?);
+            }
+        }
+        let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
+        warm.extend(out.iter().chain(&extra).filter(|id| id.model != m).map(|id| id.element.clone()));
+        out.push(identify_from(record, m, opts, &warm)?);
     }
     let best = (0..out.len())
         .min_by(|&a, &b| out[a].metrics.bic.total_cmp(&out[b].metrics.bic))

@@ -83,6 +83,65 @@ pub fn nonnegative_least_squares(columns: &[&[f64]], y: &[f64]) -> Result<Linear
     Ok(LinearFit { p, sse })
 }
 
+/// A linear constraint a · x ≤ b (or = b).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// Coefficients a.
+    pub a: Vec<f64>,
+    /// Right-hand side b.
+    pub b: f64,
+}
+
+/// Minimise ‖C x − y‖² subject to `le` (a · x ≤ b) and `eq` (a · x = b),
+/// for a small number of unknowns (the columns of C). The quadratic program
+/// ½ xᵀ(CᵀC)x − (Cᵀy)ᵀx is solved by Clarabel, with the inequalities in the
+/// non-negative cone and the equalities in the zero cone.
+pub fn constrained_least_squares(columns: &[&[f64]], y: &[f64], le: &[Constraint], eq: &[Constraint]) -> Result<Vec<f64>> {
+    let m = columns.len();
+    if columns.iter().any(|c| c.len() != y.len()) || le.iter().chain(eq).any(|c| c.a.len() != m) {
+        return Err(Error::Spec("constrained least squares: dimensions differ".into()));
+    }
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    for j in 0..m {
+        for i in 0..=j {
+            rowval.push(i);
+            nzval.push(dot(columns[i], columns[j]));
+        }
+        colptr.push(rowval.len());
+    }
+    let p_mat = CscMatrix::new(m, m, colptr, rowval, nzval);
+    let q: Vec<f64> = columns.iter().map(|c| -dot(c, y)).collect();
+    // rows: equalities first (zero cone), then inequalities (a·x + s = b, s ≥ 0)
+    let rows: Vec<&Constraint> = eq.iter().chain(le).collect();
+    let (mut cp, mut rv, mut nz) = (vec![0usize], Vec::new(), Vec::new());
+    for j in 0..m {
+        for (i, c) in rows.iter().enumerate() {
+            if c.a[j] != 0.0 {
+                rv.push(i);
+                nz.push(c.a[j]);
+            }
+        }
+        cp.push(rv.len());
+    }
+    let a_mat = CscMatrix::new(rows.len(), m, cp, rv, nz);
+    let b: Vec<f64> = rows.iter().map(|c| c.b).collect();
+    let mut cones = Vec::new();
+    if !eq.is_empty() {
+        cones.push(SupportedConeT::ZeroConeT(eq.len()));
+    }
+    if !le.is_empty() {
+        cones.push(SupportedConeT::NonnegativeConeT(le.len()));
+    }
+    let settings = DefaultSettings { verbose: false, tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, tol_feas: 1e-12, ..Default::default() };
+    let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings)
+        .map_err(|e| Error::NoConvergence { what: "least squares (clarabel setup)".into(), detail: format!("{e:?}") })?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x.clone()),
+        s => Err(Error::NoConvergence { what: "least squares (clarabel)".into(), detail: format!("status {s:?}") }),
+    }
+}
+
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
@@ -176,6 +235,26 @@ mod tests {
             let sse: f64 = (0..40).map(|k| (y[k] - q[0] * a[k] - q[1] * b[k]).powi(2)).sum();
             assert!(sse >= fit.sse);
         }
+    }
+
+    #[test]
+    fn constrained_fit_lands_on_the_active_constraint() {
+        // y = 3a + 2b, but x₁ + x₂ ≤ 4: the answer is the projection onto
+        // the line x₁ + x₂ = 4 in the metric of CᵀC; with orthonormal-ish
+        // columns of equal norm that is (3 − 1/2, 2 − 1/2)
+        let n = 400;
+        let a: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * i as f64 / n as f64).sin()).collect();
+        let b: Vec<f64> = (0..n).map(|i| (2.0 * std::f64::consts::PI * i as f64 / n as f64).cos()).collect();
+        let y: Vec<f64> = a.iter().zip(&b).map(|(a, b)| 3.0 * a + 2.0 * b).collect();
+        let le = [Constraint { a: vec![1.0, 1.0], b: 4.0 }];
+        let x = constrained_least_squares(&[&a, &b], &y, &le, &[]).unwrap();
+        // sin and cos over whole periods are orthogonal with equal norms:
+        // the exact answer is (2.5, 1.5); interior point to ~1e-8
+        assert!((x[0] - 2.5).abs() < 1e-6 && (x[1] - 1.5).abs() < 1e-6, "{x:?}");
+        // an equality pins x₂
+        let eq = [Constraint { a: vec![0.0, 1.0], b: 0.5 }];
+        let x = constrained_least_squares(&[&a, &b], &y, &[], &eq).unwrap();
+        assert!((x[0] - 3.0).abs() < 1e-6 && (x[1] - 0.5).abs() < 1e-9, "{x:?}");
     }
 
     #[test]

@@ -9,14 +9,32 @@
 //! | law | searched | maps to |
 //! |---|---|---|
 //! | bilinear | x_y ∈ [10⁻³ X, X] | x_y |
-//! | bw | n, z_u, ρ | ψ_load = z_u⁻ⁿ = β + γ, ψ_unload = ρ ψ_load = γ − β |
-//! | ww | n, z_u⁺, z_u⁻, ρ | ψ₁ = (z_u⁺)⁻ⁿ, ψ₃ = (z_u⁻)⁻ⁿ, ψ₂ = ρ min(ψ₁, ψ₃) |
-//! | gbw | n, z_u1, z_u3, z_u4, z_u6, ρ₂, ρ₅ | ψᵢ = z_ui⁻ⁿ, ψ₂ = ρ₂ min(ψ₁, ψ₆), ψ₅ = ρ₅ min(ψ₃, ψ₄) |
+//! | bw | n, q, r | ψ_load = L(q), ψ_unload = U(ψ_load, r); β = (ψ_load − ψ_unload)/2, γ = (ψ_load + ψ_unload)/2 |
+//! | ww | n, q₁, q₃, r | ψ₁ = L(q₁), ψ₃ = L(q₃), ψ₂ = U(min(ψ₁, ψ₃), r) |
+//! | gbw | n, q₁, q₃, q₄, q₆, r₂, r₅ | ψᵢ = L(qᵢ), ψ₂ = U(min(ψ₁, ψ₆), r₂), ψ₅ = U(min(ψ₃, ψ₄), r₅) |
 //!
-//! z_u is the saturation value of |z| on a loading branch (m), searched on a
-//! log scale in [10⁻³ X, 20 X]; n ∈ [0.1, 10] (log); ρ ∈ [−4, 1] is the
-//! ratio of unloading to loading ψ (ρ ≤ 1 is the admissibility rule of
-//! MODEL.md §1 and of the element docs). A = 1 throughout (MODEL.md §1).
+//! A loading coordinate q ∈ [−1, 1] covers softening and hardening loops
+//! alike. In the dimensionless ψ̃ = ψ Xⁿ:
+//!
+//! ```text
+//! q ≥ 0:  ψ̃ = w⁻ⁿ − 20⁻ⁿ,  w = 20 (10⁻³/20)^q     (saturating; z_u ≈ w X)
+//! q < 0:  ψ̃ = 2 q                                   (hardening, ψ ≤ 0)
+//! ```
+//!
+//! so q = 1 saturates at z_u = 10⁻³ X, q → 0 is the linear limit, and q = −1
+//! a hardening loop whose z grows by e² ≈ 7.4 over X when n = 1. The map is
+//! continuous and monotone. Saturation is a rule of the paper's calibration
+//! only (MODEL.md §1): identification accepts any shape whose z stays finite
+//! over the record. An unloading coordinate r ∈ [0, 1] lowers the unloading
+//! ψ below the loading one (the admissibility rule, unloading ψ ≤ loading ψ):
+//!
+//! ```text
+//! ψ̃_unload = ψ̃_load − r (5 |ψ̃_load| + 2),
+//! ```
+//!
+//! which for a saturating loop spans the ratio ψ_unload/ψ_load ∈ [−4, 1] of
+//! the earlier search, and for a hardening one a drop of up to 5|ψ̃| + 2.
+//! n ∈ [0.1, 10] (log). A = 1 throughout (MODEL.md §1).
 //! Wang–Wen: β = ((ψ₁ + ψ₃)/2 − ψ₂)/2, γ = ((ψ₁ + ψ₃)/2 + ψ₂)/2,
 //! φ = (ψ₁ − ψ₃)/4. The generalised law is reported by its six phase values
 //! ψ₁…ψ₆ (c = 1, β⃗ = M⁻¹ ψ), since c and β⃗ are not separately identifiable.
@@ -28,6 +46,44 @@ use crate::calibrate::ParamBound;
 use crate::error::Result;
 use crate::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear, ModelKind, WangWen};
 
+/// Largest and smallest saturation value on the softening branch of a
+/// loading coordinate, in units of the record's largest |δ|.
+const W_MAX: f64 = 20.0;
+const W_MIN: f64 = 1e-3;
+/// ψ̃ at q = −1 (the deepest hardening searched).
+const HARDENING: f64 = 2.0;
+
+/// Loading ψ (m⁻ⁿ) at coordinate q for exponent n and record scale x (m).
+fn load_psi(q: f64, n: f64, x: f64) -> f64 {
+    let t = if q >= 0.0 { (W_MAX * (W_MIN / W_MAX).powf(q)).powf(-n) - W_MAX.powf(-n) } else { HARDENING * q };
+    t / x.powf(n)
+}
+
+/// The loading coordinate of a loading ψ (inverse of [`load_psi`]).
+fn q_of(psi: f64, n: f64, x: f64) -> f64 {
+    let t = psi * x.powf(n);
+    if t >= 0.0 {
+        let w = (t + W_MAX.powf(-n)).powf(-1.0 / n);
+        (w / W_MAX).ln() / (W_MIN / W_MAX).ln()
+    } else {
+        t / HARDENING
+    }
+}
+
+/// Unloading ψ from the loading ψ it may not exceed and coordinate r.
+fn unload_psi(load: f64, r: f64, n: f64, x: f64) -> f64 {
+    let xn = x.powf(n);
+    let t = load * xn;
+    (t - r * (5.0 * t.abs() + 2.0)) / xn
+}
+
+/// The unloading coordinate (inverse of [`unload_psi`]).
+fn r_of(load: f64, unload: f64, n: f64, x: f64) -> f64 {
+    let xn = x.powf(n);
+    let t = load * xn;
+    (t - unload * xn) / (5.0 * t.abs() + 2.0)
+}
+
 /// The searched shape coordinates of one law, for a record whose largest
 /// |δ| is `x` (m).
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +92,8 @@ pub struct ShapeSpace {
     pub model: ModelKind,
     /// Bounds and start of each searched coordinate.
     pub bounds: Vec<ParamBound>,
+    /// Largest |δ| of the record (m), the length scale of the coordinates.
+    pub x: f64,
 }
 
 fn bound(name: &str, start: f64, min: f64, max: f64) -> ParamBound {
@@ -55,18 +113,18 @@ impl ShapeSpace {
     /// The default search space of `model` for a record of largest |δ| `x` (m).
     pub fn new(model: ModelKind, x: f64) -> Self {
         let n = || bound("n", 1.0, 0.1, 10.0);
-        let zu = |name: &str| bound(name, 0.5 * x, 1e-3 * x, 20.0 * x);
-        let rho = |name: &str| bound(name, 0.0, -4.0, 1.0);
+        // q = 0.373 saturates at about X/2 for n = 1 (the earlier start)
+        let q = |name: &str| bound(name, 0.373, -1.0, 1.0);
+        // r = 0.2: unloading ψ ≈ 0 (ρ = 0 of the earlier search)
+        let r = |name: &str| bound(name, 0.2, 0.0, 1.0);
         let bounds = match model {
             ModelKind::Linear => vec![],
             ModelKind::Bilinear => vec![bound("x_y", 0.3 * x, 1e-3 * x, x)],
-            ModelKind::Bw => vec![n(), zu("z_u"), rho("rho")],
-            ModelKind::Ww => vec![n(), zu("z_u_pos"), zu("z_u_neg"), rho("rho")],
-            ModelKind::Gbw => {
-                vec![n(), zu("z_u1"), zu("z_u3"), zu("z_u4"), zu("z_u6"), rho("rho2"), rho("rho5")]
-            }
+            ModelKind::Bw => vec![n(), q("q"), r("r")],
+            ModelKind::Ww => vec![n(), q("q1"), q("q3"), r("r")],
+            ModelKind::Gbw => vec![n(), q("q1"), q("q3"), q("q4"), q("q6"), r("r2"), r("r5")],
         };
-        ShapeSpace { model, bounds }
+        ShapeSpace { model, bounds, x }
     }
 
     /// Number of searched coordinates.
@@ -82,6 +140,11 @@ impl ShapeSpace {
     /// The start in u.
     pub fn start(&self) -> Vec<f64> {
         self.bounds.iter().map(|b| b.to_unit(b.start)).collect()
+    }
+
+    /// u ∈ [0, 1]ᵈ of physical coordinates.
+    pub fn unit(&self, c: &[f64]) -> Vec<f64> {
+        self.bounds.iter().zip(c).map(|(b, &v)| b.to_unit(v)).collect()
     }
 
     /// The searched coordinates (physical, clamped into the box) of an
@@ -105,23 +168,22 @@ impl ShapeSpace {
             (Element::Gbw(l), _) => (l.n, l.psi_phases().map(|p| l.c * p)),
             _ => return None,
         };
-        if psi[0] <= 0.0 || psi[2] <= 0.0 || psi[3] <= 0.0 || psi[5] <= 0.0 {
-            return None;
-        }
-        let zu = |p: f64| p.powf(-1.0 / n);
+        let x = self.x;
+        let q = |p: f64| q_of(p, n, x);
+        let r = |load: f64, unload: f64| r_of(load, unload, n, x);
         let raw = match self.model {
-            ModelKind::Bw if psi[0] == psi[2] && psi[1] == psi[4] => vec![n, zu(psi[0]), psi[1] / psi[0]],
+            ModelKind::Bw if psi[0] == psi[2] && psi[1] == psi[4] => vec![n, q(psi[0]), r(psi[0], psi[1])],
             ModelKind::Ww if psi[0] == psi[5] && psi[2] == psi[3] && psi[1] == psi[4] => {
-                vec![n, zu(psi[0]), zu(psi[2]), psi[1] / psi[0].min(psi[2])]
+                vec![n, q(psi[0]), q(psi[2]), r(psi[0].min(psi[2]), psi[1])]
             }
             ModelKind::Gbw => vec![
                 n,
-                zu(psi[0]),
-                zu(psi[2]),
-                zu(psi[3]),
-                zu(psi[5]),
-                psi[1] / psi[0].min(psi[5]),
-                psi[4] / psi[2].min(psi[3]),
+                q(psi[0]),
+                q(psi[2]),
+                q(psi[3]),
+                q(psi[5]),
+                r(psi[0].min(psi[5]), psi[1]),
+                r(psi[2].min(psi[3]), psi[4]),
             ],
             _ => return None,
         };
@@ -131,26 +193,29 @@ impl ShapeSpace {
     /// The shape parameters (natural names, as in [`shape_names`]) at the
     /// searched coordinates.
     pub fn shape_params(&self, c: &[f64]) -> Vec<f64> {
+        let x = self.x;
         match self.model {
             ModelKind::Linear => vec![],
             ModelKind::Bilinear => vec![c[0]],
             ModelKind::Bw => {
-                let (n, load) = (c[0], c[1].powf(-c[0]));
-                let unload = c[2] * load;
+                let n = c[0];
+                let load = load_psi(c[1], n, x);
+                let unload = unload_psi(load, c[2], n, x);
                 vec![n, 0.5 * (load - unload), 0.5 * (load + unload)]
             }
             ModelKind::Ww => {
                 let n = c[0];
-                let (p1, p3) = (c[1].powf(-n), c[2].powf(-n));
-                let p2 = c[3] * p1.min(p3);
+                let (p1, p3) = (load_psi(c[1], n, x), load_psi(c[2], n, x));
+                let p2 = unload_psi(p1.min(p3), c[3], n, x);
                 let mean = 0.5 * (p1 + p3);
                 vec![n, 0.5 * (mean - p2), 0.5 * (mean + p2), 0.25 * (p1 - p3)]
             }
             ModelKind::Gbw => {
                 let n = c[0];
-                let (p1, p3, p4, p6) = (c[1].powf(-n), c[2].powf(-n), c[3].powf(-n), c[4].powf(-n));
-                let p2 = c[5] * p1.min(p6);
-                let p5 = c[6] * p3.min(p4);
+                let l = |q: f64| load_psi(q, n, x);
+                let (p1, p3, p4, p6) = (l(c[1]), l(c[2]), l(c[3]), l(c[4]));
+                let p2 = unload_psi(p1.min(p6), c[5], n, x);
+                let p5 = unload_psi(p3.min(p4), c[6], n, x);
                 vec![n, p1, p2, p3, p4, p5, p6]
             }
         }
@@ -353,9 +418,19 @@ mod tests {
             }
         }
         assert!(ShapeSpace::new(ModelKind::Bw, 0.01).coords_of(&ww).is_none());
-        // bw: the start (z_u = X/2, rho = 0) is beta = gamma = (X/2)^-n / 2
+        // hardening shapes (loading ψ ≤ 0) are in the space and round-trip
+        let hard = Element::Bw(BoucWen { n: 1.0, beta: 150.0, gamma: -250.0, ..Default::default() });
+        let s = ShapeSpace::new(ModelKind::Bw, 0.01);
+        let c = s.coords_of(&hard).unwrap();
+        assert!(c[1] < 0.0, "{c:?}");
+        let back = s.shape_params(&c);
+        assert!((back[1] - 150.0).abs() < 1e-9 && (back[2] + 250.0).abs() < 1e-9, "{back:?}");
+        // bw: the start saturates at about X/2 (z_u = 1/ψ for n = 1), with
+        // an unloading ψ of about −ψ_load/5
         let s = ShapeSpace::new(ModelKind::Bw, 0.01);
         let p = s.shape_params(&s.coords(&s.start()));
-        assert!((p[1] - 100.0).abs() < 1e-9 && (p[2] - 100.0).abs() < 1e-9, "{p:?}");
+        let (load, unload) = (p[1] + p[2], p[2] - p[1]);
+        assert!((1.0 / load / 0.01 - 0.5).abs() < 0.03, "{p:?}");
+        assert!(unload < 0.0 && unload.abs() < 0.25 * load, "{p:?}");
     }
 }

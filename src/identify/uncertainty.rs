@@ -13,13 +13,38 @@
 //! errors. Where the residuals are correlated (model error in real records,
 //! not white sensor noise), the covariance is inflated by (1 + r₁)/(1 − r₁),
 //! r₁ > 0 the lag-one autocorrelation of the residuals, the variance factor
-//! of an AR(1) error. Parameters on a direction that the data cannot see
-//! (a singular value of the scaled J below 10⁻¹² of the largest) get no
-//! interval. Intervals are clipped to the parameter's admissible range
+//! of an AR(1) error.
+//!
+//! J (N × p, N up to 10⁶) is reduced by a thin QR factorisation with faer,
+//! J = Q R, and the small R (p × p) is decomposed by SVD with nalgebra:
+//! J and R have the same singular values and right singular vectors, and
+//! the condition of JᵀJ is never formed.
+//!
+//! **Not identifiable.** A parameter is reported as not identifiable, with
+//! no interval, when it lies on a direction the data cannot see (a singular
+//! value of the scaled J below 10⁻¹² of the largest), or when its 95 %
+//! half-width exceeds its own scale (|θ|, or for shape parameters the
+//! largest |β|, |γ|, |φ|, |ψᵢ| of the fit): the record does not fix even its
+//! order of magnitude, and a number with an interval 10⁶ times its size
+//! would mislead. Intervals are clipped to the parameter's admissible range
 //! (k, n, x_y > 0; α ∈ [0, 1]; b ≥ 0).
 
 use crate::error::{Error, Result};
 use nalgebra::DMatrix;
+
+/// The singular values σ and right singular vectors V (columns) of a tall
+/// matrix given by columns: thin QR with faer, then the SVD of R.
+pub fn tall_svd(cols: &[Vec<f64>]) -> (Vec<f64>, DMatrix<f64>) {
+    let p = cols.len();
+    let n = cols.first().map_or(0, |c| c.len());
+    let jac = faer::Mat::<f64>::from_fn(n, p, |i, j| cols[j][i]);
+    let qr = jac.qr();
+    let r = qr.thin_R();
+    let rm = DMatrix::<f64>::from_fn(r.nrows(), p, |i, j| r[(i, j)]);
+    let svd = rm.svd(false, true);
+    let v = svd.v_t.as_ref().expect("requested").transpose();
+    (svd.singular_values.iter().copied().collect(), v)
+}
 
 /// Two-sided 95 % quantile of the standard normal distribution.
 pub const Z95: f64 = 1.959963984540054;
@@ -36,6 +61,8 @@ pub struct Estimate {
     /// 95 % interval (low, high), clipped to the admissible range; None when
     /// not identifiable from the record.
     pub ci95: Option<(f64, f64)>,
+    /// Whether the data determine the parameter (see the module docs).
+    pub identifiable: bool,
 }
 
 /// Admissible range of a reported parameter.
@@ -47,14 +74,17 @@ fn domain(name: &str) -> (f64, f64) {
     }
 }
 
-/// The magnitude that scales parameter j's column and step: |θⱼ|, or for a
-/// parameter at 0 a scale of its kind (α: 1; b: 10⁻³ s × k; a shape
-/// parameter: the largest |β|, |γ|, |φ|, |ψᵢ|; else 1).
+/// The magnitude that scales parameter j's column and step, and against
+/// which its identifiability is judged: α: 1; b: the larger of |b| and
+/// 10⁻³ s × k; a shape parameter (β, γ, φ, ψᵢ): the larger of its own
+/// value and the largest |β|, |γ|, |φ|, |ψᵢ| of the fit (a phase value near
+/// 0 is measured on the loop's scale); else |θⱼ|, or 1 at 0.
 fn scale_of(names: &[&str], theta: &[f64], j: usize) -> f64 {
     if names[j] == "alpha" {
         return 1.0;
     }
-    if theta[j] != 0.0 {
+    let is_shape = |n: &str| matches!(n, "beta" | "gamma" | "phi" | "b") || n.starts_with("psi_");
+    if theta[j] != 0.0 && !is_shape(names[j]) {
         return theta[j].abs();
     }
     let find = |n: &str| names.iter().position(|x| *x == n).map(|i| theta[i].abs());
@@ -68,7 +98,8 @@ fn scale_of(names: &[&str], theta: &[f64], j: usize) -> f64 {
         "beta" | "gamma" | "phi" => shape,
         n if n.starts_with("psi_") => shape,
         _ => 1.0,
-    };
+    }
+    .max(theta[j].abs());
     if s > 0.0 {
         s
     } else {
@@ -92,6 +123,25 @@ pub fn confidence_intervals<F>(names: &[&str], theta: &[f64], residual: &[f64], 
 where
     F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
 {
+    confidence_intervals_with(names, theta, residual, model, 1e-5, &[])
+}
+
+/// [`confidence_intervals`] with the difference step `rel_step` (relative to
+/// each parameter's scale; a model with numerical noise wants a larger one)
+/// and an extra variance per parameter `extra_var` (SI², e.g. the scatter of
+/// an optimiser's agreeing starts; empty for none), added to the
+/// linearised variance before the interval is formed.
+pub fn confidence_intervals_with<F>(
+    names: &[&str],
+    theta: &[f64],
+    residual: &[f64],
+    model: F,
+    rel_step: f64,
+    extra_var: &[f64],
+) -> Result<Vec<Estimate>>
+where
+    F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
+{
     let p = theta.len();
     let n = residual.len();
     if n <= p {
@@ -108,7 +158,7 @@ where
         .into_par_iter()
         .map(|j| {
             let m = scale_of(names, theta, j);
-            let h = 1e-5 * m;
+            let h = rel_step * m;
             let at = |x: f64| {
                 let mut t = theta.to_vec();
                 t[j] = x;
@@ -130,16 +180,15 @@ where
         })
         .collect();
     // SVD of the scaled J itself (not JᵀJ, which would square its condition)
-    let jac = DMatrix::<f64>::from_fn(n, p, |i, j| cols[j].0[i]);
-    let svd = jac.svd(false, true);
-    let v = svd.v_t.as_ref().expect("requested").transpose();
-    let smax = svd.singular_values.max();
+    let scaled: Vec<Vec<f64>> = cols.iter().map(|(c, _)| c.clone()).collect();
+    let (sv, v) = tall_svd(&scaled);
+    let smax = sv.iter().cloned().fold(0.0, f64::max);
     let mut out = Vec::with_capacity(p);
     for j in 0..p {
         let mut var = 0.0;
         let mut blind = false;
-        for k in 0..p {
-            let sk = svd.singular_values[k];
+        for k in 0..sv.len() {
+            let sk = sv[k];
             if !(sk > 1e-12 * smax) {
                 if v[(j, k)].abs() > 1e-3 {
                     blind = true;
@@ -149,10 +198,13 @@ where
             var += v[(j, k)] * v[(j, k)] / (sk * sk);
         }
         let m = cols[j].1;
-        let std = if blind || smax == 0.0 { f64::INFINITY } else { (s2 * var).sqrt() * m };
+        let extra = extra_var.get(j).copied().unwrap_or(0.0);
+        let std = if blind || smax == 0.0 { f64::INFINITY } else { (s2 * var * m * m + extra).sqrt() };
         let (lo, hi) = domain(names[j]);
-        let ci95 = std.is_finite().then(|| ((theta[j] - Z95 * std).max(lo), (theta[j] + Z95 * std).min(hi)));
-        out.push(Estimate { name: names[j].to_string(), value: theta[j], std, ci95 });
+        // the data must fix at least the parameter's order of magnitude
+        let identifiable = std.is_finite() && Z95 * std <= m;
+        let ci95 = identifiable.then(|| ((theta[j] - Z95 * std).max(lo), (theta[j] + Z95 * std).min(hi)));
+        out.push(Estimate { name: names[j].to_string(), value: theta[j], std, ci95, identifiable });
     }
     Ok(out)
 }
@@ -198,12 +250,42 @@ mod tests {
         let res: Vec<f64> = (0..50).map(|i| if i % 2 == 0 { 0.1 } else { -0.1 }).collect();
         let est = confidence_intervals(&["a", "ghost"], &[1.0, 2.0], &res, |t: &[f64]| Some(vec![t[0]; 50])).unwrap();
         assert!(est[0].ci95.is_some());
-        assert!(est[1].ci95.is_none() && est[1].std.is_infinite());
+        assert!(est[1].ci95.is_none() && est[1].std.is_infinite() && !est[1].identifiable);
+    }
+
+    #[test]
+    fn barely_seen_parameter_is_not_identifiable() {
+        // y = a + 1e-9·g: g moves the model by far less than the noise, so
+        // its interval would be ~10⁸ times its value; flagged, no interval
+        let res: Vec<f64> = (0..80).map(|i| ((i * 7919) % 17) as f64 / 17.0 - 0.5).collect();
+        let x: Vec<f64> = (0..80).map(|i| i as f64 / 80.0).collect();
+        let model = |t: &[f64]| Some(x.iter().map(|x| t[0] + 1e-9 * t[1] * x).collect::<Vec<f64>>());
+        let est = confidence_intervals(&["a", "g"], &[1.0, 2.0], &res, model).unwrap();
+        assert!(est[0].identifiable && est[0].ci95.is_some());
+        assert!(!est[1].identifiable && est[1].ci95.is_none() && est[1].std.is_finite());
+    }
+
+    #[test]
+    fn tall_svd_matches_the_direct_svd() {
+        let cols: Vec<Vec<f64>> = (0..3).map(|j| (0..500).map(|i| ((i * (j + 3)) as f64 * 0.37).sin() + j as f64 * 0.1).collect()).collect();
+        let (sv, v) = tall_svd(&cols);
+        let direct = DMatrix::<f64>::from_fn(500, 3, |i, j| cols[j][i]).svd(false, true);
+        let mut a: Vec<f64> = sv.clone();
+        let mut b: Vec<f64> = direct.singular_values.iter().copied().collect();
+        a.sort_by(f64::total_cmp);
+        b.sort_by(f64::total_cmp);
+        for (x, y) in a.iter().zip(&b) {
+            // both are backward stable: agreement to ~1e-13 relative
+            assert!((x - y).abs() < 1e-11 * y, "{x} vs {y}");
+        }
+        // V is orthogonal
+        let vtv = v.transpose() * &v;
+        assert!((vtv - DMatrix::identity(3, 3)).norm() < 1e-12);
     }
 
     #[test]
     fn alpha_interval_is_clipped_to_the_unit_interval() {
-        let res: Vec<f64> = (0..30).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let res: Vec<f64> = (0..30).map(|i| 0.01 * (((i * 7919) % 13) as f64 - 6.0)).collect();
         let est = confidence_intervals(&["alpha"], &[0.999], &res, |t: &[f64]| Some(vec![t[0]; 30])).unwrap();
         assert_eq!(est[0].ci95.unwrap().1, 1.0);
     }

@@ -15,8 +15,19 @@
 //! argmin evaluates a swarm in parallel (rayon) but the results are combined
 //! in particle order, so the outcome does not depend on the thread count.
 //!
+//! The global search that every fit of hysfit uses is [`multistart`]: a
+//! space-filling design, several starts each polished locally (Nelder–Mead,
+//! or Levenberg–Marquardt for least-squares problems, [`lm`]), and a stop
+//! once enough starts agree on the best cost.
+//!
 //! References: J. A. Nelder, R. Mead, Comput. J. 7 (1965) 308–313;
 //! J. Kennedy, R. Eberhart, Proc. ICNN'95, 1942–1948.
+
+pub mod lm;
+pub mod multistart;
+
+pub use lm::{LmOptions, ResidualProblem};
+pub use multistart::{multistart, MultiStartOptions, MultiStartResult};
 
 use crate::error::{Error, Result};
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};
@@ -51,6 +62,10 @@ pub enum Solver {
     /// Particle swarm, then a Nelder–Mead polish from its best point.
     #[serde(rename = "pso+nm")]
     PsoNm,
+    /// Levenberg–Marquardt on the residual vector (least-squares problems
+    /// only, [`ResidualProblem`]).
+    #[serde(rename = "lm")]
+    Lm,
 }
 
 impl Solver {
@@ -60,6 +75,7 @@ impl Solver {
             Solver::NelderMead => "nelder-mead",
             Solver::Pso => "pso",
             Solver::PsoNm => "pso+nm",
+            Solver::Lm => "lm",
         }
     }
 }
@@ -77,7 +93,8 @@ impl FromStr for Solver {
             "nelder-mead" | "nm" => Ok(Solver::NelderMead),
             "pso" => Ok(Solver::Pso),
             "pso+nm" => Ok(Solver::PsoNm),
-            _ => Err(Error::Spec(format!("unknown solver `{s}`: expected nelder-mead, pso or pso+nm"))),
+            "lm" => Ok(Solver::Lm),
+            _ => Err(Error::Spec(format!("unknown solver `{s}`: expected nelder-mead, pso, pso+nm or lm"))),
         }
     }
 }
@@ -182,11 +199,11 @@ impl<P: BoxProblem> CostFunction for CubeCost<'_, P> {
 /// Nelder–Mead's view: v ∈ ℝᵈ, u = logistic(v).
 struct LogitCost<'a, P: BoxProblem>(Counted<'a, P>);
 
-fn logistic(v: &[f64]) -> Vec<f64> {
+pub(crate) fn logistic(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| 1.0 / (1.0 + (-x).exp())).collect()
 }
 
-fn logit(u: &[f64]) -> Vec<f64> {
+pub(crate) fn logit(u: &[f64]) -> Vec<f64> {
     u.iter().map(|&x| {
         let x = x.clamp(1e-9, 1.0 - 1e-9);
         (x / (1.0 - x)).ln()
@@ -250,13 +267,47 @@ fn nelder_mead<P: BoxProblem>(p: &P, u0: &[f64], opts: &FitOptions, count: &Atom
     Ok(out)
 }
 
-/// Minimise `p` with the chosen solver.
-pub fn minimize<P: BoxProblem>(p: &P, opts: &FitOptions) -> Result<FitResult> {
+/// Nelder–Mead (with the restarts of `opts`) from `u0`, on its own.
+pub fn nelder_mead_from<P: BoxProblem>(p: &P, u0: &[f64], opts: &FitOptions) -> Result<FitResult> {
     opts.validate()?;
     let count = AtomicU64::new(0);
-    let start = p.start();
+    let (u, cost, converged, termination) = nelder_mead(p, u0, opts, &count)?;
+    Ok(FitResult { u, cost, evaluations: count.load(Ordering::Relaxed), converged, termination })
+}
+
+/// Levenberg–Marquardt from `u0`, on its own.
+pub fn levenberg_marquardt_from<P: ResidualProblem>(p: &P, u0: &[f64], opts: &LmOptions) -> FitResult {
+    let count = AtomicU64::new(0);
+    let mut r = lm::polish(p, u0, opts, &count);
+    r.evaluations = count.load(Ordering::Relaxed);
+    r
+}
+
+/// The local stage of a multi-start search from `u0`, by `opts.solver`:
+/// Levenberg–Marquardt, Nelder–Mead, or a swarm (seeded, with `u0` as one
+/// particle) with or without a Nelder–Mead polish.
+pub fn local_search<P: ResidualProblem>(p: &P, u0: &[f64], opts: &FitOptions, lm: &LmOptions) -> Result<FitResult> {
+    match opts.solver {
+        Solver::Lm => Ok(levenberg_marquardt_from(p, u0, lm)),
+        Solver::NelderMead => nelder_mead_from(p, u0, opts),
+        Solver::Pso | Solver::PsoNm => minimize_from(p, u0, opts),
+    }
+}
+
+/// Minimise `p` with the chosen solver from its own start
+/// ([`Solver::Lm`] needs a [`ResidualProblem`]: use [`local_search`]; here
+/// it falls back to Nelder–Mead).
+pub fn minimize<P: BoxProblem>(p: &P, opts: &FitOptions) -> Result<FitResult> {
+    minimize_from(p, &p.start(), opts)
+}
+
+/// [`minimize`] from `start` instead of the problem's own start.
+pub fn minimize_from<P: BoxProblem>(p: &P, start: &[f64], opts: &FitOptions) -> Result<FitResult> {
+    opts.validate()?;
+    let count = AtomicU64::new(0);
+    let start = start.to_vec();
     let (u, cost, converged, termination) = match opts.solver {
-        Solver::NelderMead => nelder_mead(p, &start, opts, &count)?,
+        Solver::NelderMead | Solver::Lm => nelder_mead(p, &start, opts, &count)?,
         Solver::Pso | Solver::PsoNm => {
             let d = p.dim();
             let counted = Counted { p, count: &count };

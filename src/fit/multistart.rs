@@ -1,0 +1,267 @@
+//! Multi-start global search: a space-filling design screens the box, the
+//! most promising distinct points (after any given warm starts) are each
+//! polished locally, and the search stops once enough polished starts agree
+//! on the best objective value.
+//!
+//! Agreement is judged on the objective, not on the parameters, because
+//! some parameters are not pinned by the data (flat directions): two starts
+//! agree when both costs lie within `rtol` (relative) or `atol` (absolute)
+//! of the best cost found. Starts are polished in batches of a fixed size,
+//! in parallel; the batch size, the design and the order in which results
+//! are combined do not depend on the thread count, so a seed gives the same
+//! bits on any machine. The seed only scrambles the design: when the search
+//! works, it does not change the answer (the tests sweep seeds to show it).
+//!
+//! The design is a Latin hypercube (M. D. McKay, R. J. Beckman,
+//! W. J. Conover, Technometrics 21 (1979) 239–245); multi-start with local
+//! polish and a stopping rule on agreeing optima follows A. H. G. Rinnooy Kan
+//! and G. T. Timmer, Math. Programming 39 (1987) 27–56.
+
+use super::{BoxProblem, FitResult};
+use crate::error::{Error, Result};
+use rand::rngs::StdRng;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+/// Settings of the multi-start search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultiStartOptions {
+    /// Most polished starts. Default 16.
+    pub max_starts: usize,
+    /// Starts polished per batch (in parallel); fixed, so the result does
+    /// not depend on the thread count. Default 4.
+    pub batch: usize,
+    /// Starts that must agree on the best cost before the search stops.
+    /// Default 3.
+    pub agree: usize,
+    /// Relative tolerance of agreement on the cost. Default 1e-3.
+    pub rtol: f64,
+    /// Absolute tolerance of agreement on the cost (for costs near 0).
+    /// Default 1e-12.
+    pub atol: f64,
+    /// Design points per searched dimension (at least 16 in all). Default 48.
+    pub design_per_dim: usize,
+    /// Smallest distance in u (per √d) between two design starts. Default 0.15.
+    pub min_separation: f64,
+    /// When set, the design fills the box of this half-width (in u) around
+    /// the first warm start, cut to the unit cube, instead of the whole cube:
+    /// for problems whose every evaluation is expensive and whose first start
+    /// is already informed (a response fit starts from the healthy element or
+    /// a screening). Default None.
+    pub radius: Option<f64>,
+}
+
+impl Default for MultiStartOptions {
+    fn default() -> Self {
+        MultiStartOptions {
+            max_starts: 16,
+            batch: 4,
+            agree: 3,
+            rtol: 1e-3,
+            atol: 1e-12,
+            design_per_dim: 48,
+            min_separation: 0.15,
+            radius: None,
+        }
+    }
+}
+
+impl MultiStartOptions {
+    /// Check the settings; the error names the bad one.
+    pub fn validate(&self) -> Result<()> {
+        if self.batch == 0 {
+            return Err(Error::param("batch", 0.0, "must be >= 1"));
+        }
+        if self.agree == 0 || self.agree > self.max_starts {
+            return Err(Error::param("agree", self.agree as f64, format!("must lie in 1..={} (max_starts)", self.max_starts)));
+        }
+        if !(self.rtol >= 0.0 && self.atol >= 0.0) {
+            return Err(Error::param("rtol", self.rtol, "tolerances must be >= 0"));
+        }
+        Ok(())
+    }
+
+    /// Whether `cost` agrees with the best cost `best`.
+    pub fn agrees(&self, cost: f64, best: f64) -> bool {
+        cost <= best + self.rtol * best.abs() + self.atol
+    }
+}
+
+/// What the multi-start search found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MultiStartResult {
+    /// The best polished start.
+    pub best: FitResult,
+    /// Starts polished.
+    pub starts: usize,
+    /// Starts whose cost agrees with the best (the best included).
+    pub agreeing: usize,
+    /// Final cost of every start, in the order polished.
+    pub costs: Vec<f64>,
+    /// Final point (u) of every start, in the order polished.
+    pub points: Vec<Vec<f64>>,
+}
+
+impl MultiStartResult {
+    /// The final points of the starts that agree with the best.
+    pub fn agreeing_points(&self, opts: &MultiStartOptions) -> Vec<&[f64]> {
+        self.costs.iter().zip(&self.points).filter(|(c, _)| opts.agrees(**c, self.best.cost)).map(|(_, p)| &p[..]).collect()
+    }
+}
+
+impl MultiStartResult {
+    /// Whether at least two starts reached the best cost, the least
+    /// evidence that it is the global one.
+    pub fn trusted(&self) -> bool {
+        self.agreeing >= 2
+    }
+}
+
+/// A Latin hypercube of `m` points in [0, 1]ᵈ, seeded.
+pub fn latin_hypercube(d: usize, m: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut pts = vec![vec![0.0; d]; m];
+    for j in 0..d {
+        let mut cells: Vec<usize> = (0..m).collect();
+        cells.shuffle(&mut rng);
+        for (i, c) in cells.into_iter().enumerate() {
+            pts[i][j] = (c as f64 + rng.random::<f64>()) / m as f64;
+        }
+    }
+    pts
+}
+
+/// Design starts: the design's points ranked by `screen`'s cost, taking the
+/// best ones that lie at least `min_separation·√d` from each other and from
+/// the warm starts.
+fn design_starts<S: BoxProblem>(screen: &S, warm: &[Vec<f64>], opts: &MultiStartOptions, seed: u64) -> (Vec<Vec<f64>>, u64) {
+    let d = screen.dim();
+    let m = (opts.design_per_dim * d).max(16);
+    let mut pts = latin_hypercube(d, m, seed);
+    if let (Some(r), Some(c)) = (opts.radius, warm.first()) {
+        for p in &mut pts {
+            for (x, &cj) in p.iter_mut().zip(c) {
+                let (lo, hi) = ((cj - r).max(0.0), (cj + r).min(1.0));
+                *x = lo + (hi - lo) * *x;
+            }
+        }
+    }
+    let costs: Vec<f64> = pts.par_iter().map(|u| screen.cost(u)).collect();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
+    let sep = opts.min_separation * (d as f64).sqrt() * opts.radius.map_or(1.0, |r| (2.0 * r).min(1.0));
+    let dist = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+    let mut chosen: Vec<Vec<f64>> = Vec::new();
+    for i in order {
+        if chosen.len() + warm.len() >= opts.max_starts {
+            break;
+        }
+        let u = &pts[i];
+        if warm.iter().chain(&chosen).all(|w| dist(w, u) >= sep) {
+            chosen.push(u.clone());
+        }
+    }
+    (chosen, m as u64)
+}
+
+/// Multi-start search of `p`: the warm starts first (in order), then the
+/// design's best distinct points screened on `screen` (the same cost, maybe
+/// on less data), each polished by `polish`; stops at the first batch after
+/// which `opts.agree` starts agree on the best cost, or after
+/// `opts.max_starts`.
+pub fn multistart<P, S, F>(p: &P, screen: &S, warm: &[Vec<f64>], polish: F, opts: &MultiStartOptions, seed: u64) -> Result<MultiStartResult>
+where
+    P: BoxProblem,
+    S: BoxProblem,
+    F: Fn(&[f64]) -> Result<FitResult> + Sync,
+{
+    opts.validate()?;
+    if p.dim() != screen.dim() {
+        return Err(Error::Spec(format!("screening problem has {} dimensions, the problem {}", screen.dim(), p.dim())));
+    }
+    let (design, screened) = design_starts(screen, warm, opts, seed);
+    let starts: Vec<Vec<f64>> = warm.iter().cloned().chain(design).take(opts.max_starts).collect();
+    let mut results: Vec<FitResult> = Vec::new();
+    let mut evaluations = screened;
+    for batch in starts.chunks(opts.batch) {
+        let done: Vec<FitResult> = batch.par_iter().map(|u| polish(u)).collect::<Result<_>>()?;
+        evaluations += done.iter().map(|r| r.evaluations).sum::<u64>();
+        results.extend(done);
+        let best = results.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
+        if results.iter().filter(|r| opts.agrees(r.cost, best)).count() >= opts.agree {
+            break;
+        }
+    }
+    // the best; ties go to the earliest start
+    let ib = (0..results.len())
+        .min_by(|&a, &b| results[a].cost.total_cmp(&results[b].cost).then(a.cmp(&b)))
+        .ok_or_else(|| Error::Spec("no start to polish".into()))?;
+    let best_cost = results[ib].cost;
+    let agreeing = results.iter().filter(|r| opts.agrees(r.cost, best_cost)).count();
+    let costs: Vec<f64> = results.iter().map(|r| r.cost).collect();
+    let points = results.iter().map(|r| r.u.clone()).collect();
+    let mut best = results.swap_remove(ib);
+    best.evaluations = evaluations;
+    Ok(MultiStartResult { best, starts: results.len() + 1, agreeing, costs, points })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::{nelder_mead_from, FitOptions};
+
+    /// Two basins on [0, 1]²: a shallow one at (0.2, 0.2), cost 0.1, and a
+    /// deep one at (0.8, 0.7), cost 0, a fifth of the box wide.
+    struct TwoWells;
+    impl BoxProblem for TwoWells {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn cost(&self, u: &[f64]) -> f64 {
+            let d2 = |a: f64, b: f64| (u[0] - a).powi(2) + (u[1] - b).powi(2);
+            let shallow = 0.1 + d2(0.2, 0.2);
+            let deep = 2.0 * d2(0.8, 0.7);
+            shallow.min(deep)
+        }
+        fn start(&self) -> Vec<f64> {
+            vec![0.2, 0.25]
+        }
+    }
+
+    #[test]
+    fn latin_hypercube_has_one_point_per_cell_and_axis() {
+        let m = 40;
+        let pts = latin_hypercube(3, m, 5);
+        for j in 0..3 {
+            let mut cells: Vec<usize> = pts.iter().map(|p| (p[j] * m as f64) as usize).collect();
+            cells.sort();
+            assert_eq!(cells, (0..m).collect::<Vec<_>>());
+        }
+        assert_eq!(pts, latin_hypercube(3, m, 5));
+    }
+
+    #[test]
+    fn finds_the_deep_well_from_a_shallow_warm_start_for_every_seed() {
+        let o = FitOptions::default();
+        let polish = |u: &[f64]| nelder_mead_from(&TwoWells, u, &o);
+        for seed in 0..10 {
+            let r = multistart(&TwoWells, &TwoWells, &[TwoWells.start()], polish, &MultiStartOptions::default(), seed).unwrap();
+            // Nelder–Mead at sd tolerance 1e-13 reaches the minimum to ~1e-6 in u
+            assert!(r.best.cost < 1e-9, "seed {seed}: {:?}", r.costs);
+            assert!(r.agreeing >= 3 && r.trusted(), "seed {seed}: {:?}", r.costs);
+            assert!(r.starts <= 16);
+        }
+    }
+
+    #[test]
+    fn agreement_counts_only_starts_at_the_best_cost() {
+        let o = MultiStartOptions { max_starts: 2, agree: 2, batch: 2, ..Default::default() };
+        let fo = FitOptions::default();
+        // two warm starts, both in the shallow well: they agree with each other
+        let r = multistart(&TwoWells, &TwoWells, &[vec![0.1, 0.1], vec![0.3, 0.2]], |u: &[f64]| nelder_mead_from(&TwoWells, u, &fo), &o, 1).unwrap();
+        assert_eq!(r.starts, 2);
+        assert_eq!(r.agreeing, 2);
+        assert!((r.best.cost - 0.1).abs() < 1e-9);
+    }
+}
