@@ -318,9 +318,18 @@ fn damage_json(d: &Damage) -> Value {
     })
 }
 
+/// "95 % CI [lo, hi] unit", or why there is none.
+fn ci_text(e: &Estimate) -> String {
+    if e.identifiable {
+        format!("95 % CI {}", show_interval(&e.name, e.ci95))
+    } else {
+        "not identifiable (the data do not fix its magnitude)".to_string()
+    }
+}
+
 fn print_params(params: &[Estimate]) {
     for e in params {
-        println!("    {:<30} 95 % CI {}", show_param(&e.name, e.value), show_interval(&e.name, e.ci95));
+        println!("    {:<30} {}", show_param(&e.name, e.value), ci_text(e));
     }
 }
 
@@ -577,7 +586,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             } else {
                 String::new()
             };
-            println!("    {:<30} 95 % CI {}{was}", show_param(&e.name, e.value), show_interval(&e.name, e.ci95));
+            println!("    {:<30} {}{was}", show_param(&e.name, e.value), ci_text(e));
         }
         println!("  ({seconds:.1} s)");
     }

@@ -14,6 +14,7 @@
 pub mod damage;
 pub mod force;
 pub mod linear_ls;
+pub mod recovery;
 pub mod response;
 pub mod shape;
 pub mod synth;

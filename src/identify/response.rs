@@ -491,6 +491,17 @@ fn fit_element(
     // differences of 1 % of each parameter: the ride's output is a function
     // of θ with numerical noise (adaptive steps, located switches) at the
     // 10⁻⁴ level, which a smaller step would amplify into the Jacobian
+    // the integrator's own error at the estimate: the ride again at 100×
+    // tighter tolerances; its difference, projected on the parameters, is
+    // the bias the integration causes (added to the variance)
+    let tight = Ride {
+        opts: SimOptions { rtol: ride.opts.rtol / 100.0, atol_m: ride.opts.atol_m / 100.0, ..ride.opts },
+        ..ride.clone()
+    };
+    let integration_error: Vec<f64> = match tight.channels(response, Some((index, &identified))) {
+        Ok(fine) => response.normalised_difference(&fine, &sim),
+        Err(_) => Vec::new(),
+    };
     let params = confidence_intervals_with(
         &names,
         &theta,
@@ -498,6 +509,7 @@ fn fit_element(
         |t| prob.run(t).ok().map(|s| response.normalised(&s)),
         1e-2,
         &extra,
+        &integration_error,
     )?;
     Ok(ElementFit {
         element: index + 1,

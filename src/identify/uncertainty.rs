@@ -123,14 +123,17 @@ pub fn confidence_intervals<F>(names: &[&str], theta: &[f64], residual: &[f64], 
 where
     F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
 {
-    confidence_intervals_with(names, theta, residual, model, 1e-5, &[])
+    confidence_intervals_with(names, theta, residual, model, 1e-5, &[], &[])
 }
 
 /// [`confidence_intervals`] with the difference step `rel_step` (relative to
-/// each parameter's scale; a model with numerical noise wants a larger one)
-/// and an extra variance per parameter `extra_var` (SI², e.g. the scatter of
-/// an optimiser's agreeing starts; empty for none), added to the
-/// linearised variance before the interval is formed.
+/// each parameter's scale; a model with numerical noise wants a larger one),
+/// an extra variance per parameter `extra_var` (SI², e.g. the scatter of an
+/// optimiser's agreeing starts; empty for none), and a known error of the
+/// model output `model_error` (same length as the residual; empty for
+/// none), e.g. the integrator's: its least-squares image in the parameters,
+/// Δθ = (JᵀJ)⁻¹Jᵀ e, is the bias it causes, and Δθ² is added to the
+/// variance before the interval is formed.
 pub fn confidence_intervals_with<F>(
     names: &[&str],
     theta: &[f64],
@@ -138,6 +141,7 @@ pub fn confidence_intervals_with<F>(
     model: F,
     rel_step: f64,
     extra_var: &[f64],
+    model_error: &[f64],
 ) -> Result<Vec<Estimate>>
 where
     F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
@@ -183,6 +187,22 @@ where
     let scaled: Vec<Vec<f64>> = cols.iter().map(|(c, _)| c.clone()).collect();
     let (sv, v) = tall_svd(&scaled);
     let smax = sv.iter().cloned().fold(0.0, f64::max);
+    // the bias of a known output error e, in the scaled parameters:
+    // x = V Σ⁻² Vᵀ (Jᵀ e)
+    let bias: Vec<f64> = if model_error.len() == n {
+        let jte: Vec<f64> = scaled.iter().map(|c| c.iter().zip(model_error).map(|(a, b)| a * b).sum()).collect();
+        (0..p)
+            .map(|j| {
+                (0..sv.len())
+                    .filter(|&k| sv[k] > 1e-12 * smax)
+                    .map(|k| v[(j, k)] / (sv[k] * sv[k]) * (0..p).map(|i| v[(i, k)] * jte[i]).sum::<f64>())
+                    .sum::<f64>()
+                    * cols[j].1
+            })
+            .collect()
+    } else {
+        vec![0.0; p]
+    };
     let mut out = Vec::with_capacity(p);
     for j in 0..p {
         let mut var = 0.0;
@@ -198,7 +218,7 @@ where
             var += v[(j, k)] * v[(j, k)] / (sk * sk);
         }
         let m = cols[j].1;
-        let extra = extra_var.get(j).copied().unwrap_or(0.0);
+        let extra = extra_var.get(j).copied().unwrap_or(0.0) + bias[j] * bias[j];
         let std = if blind || smax == 0.0 { f64::INFINITY } else { (s2 * var * m * m + extra).sqrt() };
         let (lo, hi) = domain(names[j]);
         // the data must fix at least the parameter's order of magnitude
@@ -263,6 +283,24 @@ mod tests {
         let est = confidence_intervals(&["a", "g"], &[1.0, 2.0], &res, model).unwrap();
         assert!(est[0].identifiable && est[0].ci95.is_some());
         assert!(!est[1].identifiable && est[1].ci95.is_none() && est[1].std.is_finite());
+    }
+
+    #[test]
+    fn a_known_model_error_widens_by_its_least_squares_image() {
+        // y = a + s x; an output error e = 0.3 x biases s by exactly 0.3
+        // (its least-squares image), so the variance of s grows by 0.09
+        let x: Vec<f64> = (0..100).map(|i| i as f64 / 100.0).collect();
+        let res: Vec<f64> = (0..100).map(|i| 1e-3 * (((i * 7919) % 13) as f64 - 6.0)).collect();
+        let model = |t: &[f64]| Some(x.iter().map(|x| t[0] + t[1] * x).collect::<Vec<f64>>());
+        let plain = confidence_intervals(&["a", "slope"], &[1.0, 2.0], &res, model).unwrap();
+        let e: Vec<f64> = x.iter().map(|x| 0.3 * x).collect();
+        let wide = confidence_intervals_with(&["a", "slope"], &[1.0, 2.0], &res, model, 1e-5, &[], &e).unwrap();
+        // central differences of a linear model are exact: 1e-9 relative
+        let want = (plain[1].std.powi(2) + 0.09).sqrt();
+        assert!((wide[1].std - want).abs() < 1e-9 * want, "{} vs {want}", wide[1].std);
+        // a's image is 0 (e has no constant part in the least squares with x)
+        // only up to the fit of a line to e = 0.3 x: exactly zero here
+        assert!((wide[0].std - plain[0].std).abs() < 1e-9 * plain[0].std);
     }
 
     #[test]

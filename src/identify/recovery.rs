@@ -1,0 +1,861 @@
+//! Recovery study: how often does [`identify`] with its default settings
+//! give back a law drawn at random, and are its 95 % intervals honest?
+//!
+//! For one law, truth i = 0, 1, … is made and fitted as follows, every
+//! random number from one generator ([`study_rng`]: `StdRng` seeded with
+//! the study's seed mixed with the law), so a study is reproducible bit for
+//! bit for a given version of `rand`:
+//!
+//! 1. **Excitation.** Even i: growing cycles [`CYCLES`] (0.5 → 10 mm at
+//!    1 Hz). Odd i: band-limited random motion (flat to 5 Hz, RMS 4 mm) whose
+//!    seed is drawn from the generator. Both 60 s at 100 Hz (6001 samples).
+//!    The seed of the force noise is drawn next.
+//! 2. **Scale.** X = the largest |δ| of that deflection history (m), found
+//!    by sampling the excitation before any truth exists. The truth's shape
+//!    is drawn in the coordinates of [`ShapeSpace::new`]`(law, X)`, the very
+//!    box [`identify`] searches on this record.
+//! 3. **Truth** ([`draw_truth`]), every coordinate independent:
+//!
+//!    | parameter | distribution |
+//!    |---|---|
+//!    | k (N/m) | log-uniform on [5·10⁴, 2·10⁶] |
+//!    | α (–) | uniform on [0.1, 0.6] |
+//!    | x_y (m), bilinear | X · uniform on [0.05, 0.6] |
+//!    | n (–), smooth laws | log-uniform on [0.5, 2.5] |
+//!    | loading q (bw q; ww q₁, q₃; gbw q₁, q₃, q₄, q₆) | uniform on [−0.7, −0.2] ∪ [0.2, 0.6] |
+//!    | unloading r (bw r; ww r; gbw r₂, r₅) | uniform on [0.05, 0.8] |
+//!
+//!    so each loading phase is hardening (q < 0, loading ψ ≤ 0) with
+//!    probability 5/9 and saturating otherwise; |q| ≥ 0.2 keeps away from
+//!    the near-linear limit q → 0, where the loop is too thin to pin α;
+//!    q ≤ 0.6 keeps the saturation value z_u ≥ 0.05 X, about one sample
+//!    step of these records (a sharper, Coulomb-like loop has no sampled
+//!    elastic branch, and k and α are then not fixed to 5 % by the data:
+//!    with q up to 0.9, 12 of 100 bw truths failed that way), and α ≥ 0.1
+//!    because below it the record fixes α only to 3–10 % of itself (8 of
+//!    the remaining failures of a study with α from 0.05); and
+//!    every coordinate stays inside the search box (n ∈ [0.1, 10],
+//!    q ∈ [−1, 1], r ∈ [0, 1], x_y ∈ [10⁻³ X, X]) away from its edges. The
+//!    shape parameters follow from [`ShapeSpace::shape_params`] and the
+//!    element from [`element_from_natural`] (A = 1, no viscous part: b = 0).
+//!    A draw the element's validation refuses is drawn again and counted as
+//!    *refused* ([`draw_admissible`]). Every bilinear, bw and ww draw is
+//!    admissible by construction. A gbw draw is not always: the coordinates
+//!    bound the unloading ψ₂ and ψ₅ of the six phases, but z may also
+//!    unload in the two sign states outside them, (δ, δ̇, z) = (−, −, +) with
+//!    ψ = −ψ₁ − ψ₃ − ψ₅ and (+, +, −) with ψ = −ψ₂ − ψ₄ − ψ₆, which
+//!    validation bounds by the smallest loading ψ of the same sign of z.
+//!    About two gbw draws in three are refused, hardening ones most often,
+//!    so the accepted gbw truths harden in about a quarter of their loading
+//!    phases instead of 5/9.
+//! 4. **Record.** [`synthesize_full`] with 2 % force noise (σ = 0.02 ·
+//!    RMS of the clean force). A hardening truth can run away on a random
+//!    record: if synthesis fails, or the clean force or z is not finite, or
+//!    max |z| exceeds [`MAX_Z_OVER_X`] · X (a hysteretic force beyond
+//!    100 (1 − α) k X, a hundred times what the stiffness gives at X), the
+//!    truth is drawn again from the same generator (the excitation stays)
+//!    and counted as a *redraw*. The distribution is thus conditioned on an
+//!    admissible element with a finite, bounded z on its record.
+//! 5. **Fit.** [`identify`]`(record, law, &IdentifyOptions::default())`,
+//!    timed by wall clock. Trials run one after another (each fit is
+//!    parallel inside), so the time is that of one fit on the machine.
+//!
+//! ## Measures ([`Summary`])
+//!
+//! * **Noise floor** (N): the RMS of the noise actually added,
+//!   √(Σ (F_noisy,i − F_clean,i)² / N).
+//! * **Recovered**: the fit's RMSE ≤ [`RMSE_FACTOR`] (1.02) × floor, and k
+//!   and α each within [`PARAM_TOLERANCE`] (5 %) of the truth, relative.
+//!   A fit that returns an error is not recovered.
+//! * **Coverage**, per reported parameter (k, α, the shape, and b, whose
+//!   truth is 0 on its bound): among the fits that report the parameter
+//!   identifiable, the share whose 95 % interval `ci95` contains the truth
+//!   (ends included). Parameters reported not identifiable
+//!   (`identifiable == false`, no interval) are counted apart.
+//! * **Time per fit** (s): mean and maximum of the wall time of `identify`.
+//! * **Trusted**: the share of fits whose best cost was found by at least
+//!   two starts (`starts_agreeing ≥ 2`).
+//!
+//! Targets ([`RECOVERY_TARGET`], [`COVERAGE_TARGET`]): recovery ≥ 99 %,
+//! coverage within 90–98 %.
+//!
+//! Nothing here reads or writes files or prints; `benches/recovery.rs` runs
+//! the study and prints [`markdown_table`].
+
+use super::shape::{element_from_natural, natural_names, natural_of, ShapeSpace};
+use super::synth::{synthesize_full, Excitation, SynthOptions, Synthetic};
+use super::uncertainty::Estimate;
+use super::{identify, IdentifyOptions};
+use crate::error::{Error, Result};
+use crate::hysteresis::{Element, ModelKind};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use std::fmt::Write as _;
+use std::ops::RangeInclusive;
+use std::time::Instant;
+
+/// Stiffness k (N/m), drawn log-uniform.
+pub const K_RANGE: RangeInclusive<f64> = 5e4..=2e6;
+/// Stiffness ratio α (–), drawn uniform.
+pub const ALPHA_RANGE: RangeInclusive<f64> = 0.1..=0.6;
+/// Bilinear yield displacement as a fraction of X (–), drawn uniform.
+pub const XY_FRACTION: RangeInclusive<f64> = 0.05..=0.6;
+/// Exponent n of the smooth laws (–), drawn log-uniform.
+pub const N_RANGE: RangeInclusive<f64> = 0.5..=2.5;
+/// Hardening part of a loading coordinate q (–).
+pub const Q_HARDENING: RangeInclusive<f64> = -0.7..=-0.2;
+/// Saturating part of a loading coordinate q (–).
+pub const Q_SATURATING: RangeInclusive<f64> = 0.2..=0.6;
+/// Unloading coordinate r (–), drawn uniform.
+pub const R_RANGE: RangeInclusive<f64> = 0.05..=0.8;
+
+/// Force noise as a fraction of the clean force's RMS (–).
+pub const NOISE: f64 = 0.02;
+/// Record duration (s).
+pub const DURATION_S: f64 = 60.0;
+/// Sampling rate (Hz).
+pub const RATE_HZ: f64 = 100.0;
+/// The excitation of even-numbered truths: 0.5 → 10 mm at 1 Hz.
+pub const CYCLES: Excitation = Excitation::Cycles { a0_m: 0.5e-3, a1_m: 10e-3, freq_hz: 1.0 };
+/// Highest frequency of the random excitation of odd-numbered truths (Hz).
+pub const RANDOM_F_MAX_HZ: f64 = 5.0;
+/// RMS of the random excitation (m).
+pub const RANDOM_RMS_M: f64 = 4e-3;
+
+/// A truth is redrawn when max |z| over the record exceeds this multiple
+/// of X (–). A saturating truth of the distribution stays below about
+/// 3 X; a hardening one beyond 100 X would be a spring whose hysteretic
+/// force dwarfs its elastic one by two orders of magnitude.
+pub const MAX_Z_OVER_X: f64 = 100.0;
+/// Redraws allowed for one truth before the study gives up.
+pub const MAX_REDRAWS: usize = 1000;
+
+/// Recovery: RMSE at most this multiple of the noise floor (–).
+pub const RMSE_FACTOR: f64 = 1.02;
+/// Recovery: k and α within this relative error of the truth (–).
+pub const PARAM_TOLERANCE: f64 = 0.05;
+/// Trusted: at least this many starts agree on the best cost.
+pub const TRUSTED_AGREEING: usize = 2;
+/// Target share of recovered truths (–).
+pub const RECOVERY_TARGET: f64 = 0.99;
+/// Target band of the coverage of the 95 % intervals (–).
+pub const COVERAGE_TARGET: RangeInclusive<f64> = 0.90..=0.98;
+
+/// The sampling and noise of every record, with noise seed `seed`.
+pub fn synth_options(seed: u64) -> SynthOptions {
+    SynthOptions { duration_s: DURATION_S, rate_hz: RATE_HZ, noise: NOISE, seed }
+}
+
+/// The largest |δ| (m) of excitation `x` sampled as `o` samples it (the X
+/// that [`identify`] will take from the record).
+pub fn record_scale(x: &Excitation, o: &SynthOptions) -> Result<f64> {
+    o.validate()?;
+    x.validate(o)?;
+    let t: Vec<f64> = (0..o.samples()).map(|i| i as f64 / o.rate_hz).collect();
+    let (delta, _) = x.sample(&t, o.duration_s);
+    Ok(delta.iter().fold(0.0, |m, d| m.max(d.abs())))
+}
+
+/// One draw of the truth distribution before it is made an element.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draw {
+    /// Stiffness k (N/m).
+    pub k: f64,
+    /// Stiffness ratio α (–).
+    pub alpha: f64,
+    /// The searched shape coordinates of [`ShapeSpace`] at scale X, in its
+    /// order (bilinear: x_y in m; bw: n, q, r; ww: n, q₁, q₃, r; gbw: n, q₁,
+    /// q₃, q₄, q₆, r₂, r₅).
+    pub coords: Vec<f64>,
+}
+
+impl Draw {
+    /// The element (A = 1, b = 0) of this draw at scale `x` (m).
+    pub fn element(&self, model: ModelKind, x: f64) -> Result<Element> {
+        let mut theta = vec![self.k, self.alpha];
+        theta.extend(ShapeSpace::new(model, x).shape_params(&self.coords));
+        element_from_natural(model, false, &theta)
+    }
+}
+
+fn uniform(rng: &mut StdRng, r: &RangeInclusive<f64>) -> f64 {
+    r.start() + (r.end() - r.start()) * rng.random::<f64>()
+}
+
+fn log_uniform(rng: &mut StdRng, r: &RangeInclusive<f64>) -> f64 {
+    let (lo, hi) = (r.start().ln(), r.end().ln());
+    (lo + (hi - lo) * rng.random::<f64>()).exp()
+}
+
+/// q uniform on the union of [`Q_HARDENING`] and [`Q_SATURATING`].
+fn loading_coordinate(rng: &mut StdRng) -> f64 {
+    let (h, s) = (&Q_HARDENING, &Q_SATURATING);
+    let (lh, ls) = (h.end() - h.start(), s.end() - s.start());
+    let u = (lh + ls) * rng.random::<f64>();
+    if u < lh {
+        h.start() + u
+    } else {
+        s.start() + (u - lh)
+    }
+}
+
+/// Draw k, α and the shape coordinates of `model` at scale `x` (m) from the
+/// distribution of the module docs. Errors for the linear law, which has
+/// nothing to recover beyond least squares.
+pub fn draw(model: ModelKind, x: f64, rng: &mut StdRng) -> Result<Draw> {
+    let k = log_uniform(rng, &K_RANGE);
+    let alpha = uniform(rng, &ALPHA_RANGE);
+    let coords = match model {
+        ModelKind::Linear => return Err(Error::Spec("the recovery study covers the nonlinear laws only".into())),
+        ModelKind::Bilinear => vec![x * uniform(rng, &XY_FRACTION)],
+        ModelKind::Bw => vec![log_uniform(rng, &N_RANGE), loading_coordinate(rng), uniform(rng, &R_RANGE)],
+        ModelKind::Ww => {
+            vec![log_uniform(rng, &N_RANGE), loading_coordinate(rng), loading_coordinate(rng), uniform(rng, &R_RANGE)]
+        }
+        ModelKind::Gbw => {
+            let n = log_uniform(rng, &N_RANGE);
+            let mut c = vec![n];
+            c.extend((0..4).map(|_| loading_coordinate(rng)));
+            c.extend((0..2).map(|_| uniform(rng, &R_RANGE)));
+            c
+        }
+    };
+    Ok(Draw { k, alpha, coords })
+}
+
+/// Draws until one is an admissible element ([`Draw::element`]): the
+/// accepted draw, its element and how many draws were refused before it.
+/// Errors after [`MAX_REDRAWS`] refusals in a row, or for the linear law.
+pub fn draw_admissible(model: ModelKind, x: f64, rng: &mut StdRng) -> Result<(Draw, Element, usize)> {
+    for refused in 0..=MAX_REDRAWS {
+        let d = draw(model, x, rng)?;
+        if let Ok(e) = d.element(model, x) {
+            return Ok((d, e, refused));
+        }
+    }
+    Err(Error::NoConvergence {
+        what: format!("drawing a {model} truth"),
+        detail: format!("{} draws in a row were inadmissible", MAX_REDRAWS + 1),
+    })
+}
+
+/// A truth of `model` for a record of largest |δ| `x` (m), drawn from the
+/// distribution of the module docs: the first admissible [`draw`].
+pub fn draw_truth(model: ModelKind, x: f64, rng: &mut StdRng) -> Result<Element> {
+    draw_admissible(model, x, rng).map(|(_, e, _)| e)
+}
+
+/// The noise floor of a synthetic record (N): the RMS of the noise added.
+pub fn noise_floor(s: &Synthetic) -> f64 {
+    let n = s.clean_force.len().max(1) as f64;
+    (s.record.force.iter().zip(&s.clean_force).map(|(f, c)| (f - c) * (f - c)).sum::<f64>() / n).sqrt()
+}
+
+/// Whether a synthetic record is usable as a truth's record at scale `x`
+/// (m): finite clean force and z, max |z| ≤ [`MAX_Z_OVER_X`] · x.
+fn usable(s: &Synthetic, x: f64) -> bool {
+    s.clean_force.iter().all(|f| f.is_finite()) && s.z.iter().all(|z| z.is_finite() && z.abs() <= MAX_Z_OVER_X * x)
+}
+
+/// The smallest saturation value z_u (m) over a truth's saturating loading
+/// phases: z_u = ψ^(−1/n) for loading ψ > 0 (bw: β + γ; ww: γ + β ± 2φ; gbw:
+/// ψ₁, ψ₃, ψ₄, ψ₆), or x_y for the bilinear law; None for the linear law or
+/// when every loading phase hardens. A diagnostic of the failure table: a
+/// loop that saturates within a few samples' travel hides k.
+pub fn smallest_saturation(e: &Element) -> Option<f64> {
+    let theta = natural_of(e, false);
+    let (n, loads): (f64, Vec<f64>) = match e.kind() {
+        ModelKind::Linear => return None,
+        ModelKind::Bilinear => return Some(theta[2]),
+        ModelKind::Bw => (theta[2], vec![theta[3] + theta[4]]),
+        ModelKind::Ww => {
+            let (b, g, p) = (theta[3], theta[4], theta[5]);
+            (theta[2], vec![g + b + 2.0 * p, g + b - 2.0 * p])
+        }
+        ModelKind::Gbw => (theta[2], vec![theta[3], theta[5], theta[6], theta[8]]),
+    };
+    loads.into_iter().filter(|&p| p > 0.0).map(|p| p.powf(-1.0 / n)).reduce(f64::min)
+}
+
+/// One reported parameter against its truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamOutcome {
+    /// The true value (SI).
+    pub truth: f64,
+    /// What the fit reported.
+    pub estimate: Estimate,
+}
+
+impl ParamOutcome {
+    /// Whether the truth lies in the 95 % interval (ends included); None
+    /// when the parameter was reported not identifiable.
+    pub fn covered(&self) -> Option<bool> {
+        self.estimate.ci95.filter(|_| self.estimate.identifiable).map(|(lo, hi)| lo <= self.truth && self.truth <= hi)
+    }
+
+    /// (estimate − truth) / standard error (–); 0 for an infinite error.
+    pub fn z_score(&self) -> f64 {
+        let s = self.estimate.std;
+        if s.is_finite() && s > 0.0 {
+            (self.estimate.value - self.truth) / s
+        } else if s.is_infinite() {
+            0.0
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// |estimate / truth − 1| (–); ∞ for a zero truth.
+    pub fn relative_error(&self) -> f64 {
+        ((self.estimate.value - self.truth) / self.truth).abs()
+    }
+}
+
+/// The fit of one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// RMSE of the fit (N).
+    pub rmse_n: f64,
+    /// Wall time of [`identify`] (s).
+    pub seconds: f64,
+    /// Starts polished.
+    pub starts: usize,
+    /// Starts agreeing with the best.
+    pub starts_agreeing: usize,
+    /// Whether the search met its tolerance.
+    pub converged: bool,
+    /// Every reported parameter (k, α, the shape, b) against its truth.
+    pub params: Vec<ParamOutcome>,
+}
+
+impl Fit {
+    /// The outcome of parameter `name`.
+    pub fn param(&self, name: &str) -> Option<&ParamOutcome> {
+        self.params.iter().find(|p| p.estimate.name == name)
+    }
+}
+
+/// One truth, its record and its fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// The law.
+    pub model: ModelKind,
+    /// Position in the study (even: cycles, odd: random).
+    pub index: usize,
+    /// The record's excitation.
+    pub excitation: Excitation,
+    /// Seed of the force noise.
+    pub noise_seed: u64,
+    /// Largest |δ| of the record, the scale of the shape coordinates (m).
+    pub scale_m: f64,
+    /// The accepted draw.
+    pub draw: Draw,
+    /// The truth.
+    pub truth: Element,
+    /// Inadmissible draws refused before this one (module docs, step 3).
+    pub refused: usize,
+    /// Admissible draws whose record was unusable (module docs, step 4).
+    pub redraws: usize,
+    /// The noise floor (N).
+    pub floor_n: f64,
+    /// The fit, or the error [`identify`] returned.
+    pub fit: std::result::Result<Fit, String>,
+}
+
+impl Trial {
+    /// RMSE / floor (–); NaN if the fit failed.
+    pub fn rmse_ratio(&self) -> f64 {
+        self.fit.as_ref().map_or(f64::NAN, |f| f.rmse_n / self.floor_n)
+    }
+
+    /// Whether the RMSE is within [`RMSE_FACTOR`] of the floor.
+    pub fn reaches_floor(&self) -> bool {
+        self.rmse_ratio() <= RMSE_FACTOR
+    }
+
+    /// Whether k and α are both within [`PARAM_TOLERANCE`] of the truth.
+    pub fn k_alpha_within(&self) -> bool {
+        self.fit.as_ref().is_ok_and(|f| {
+            ["k", "alpha"].iter().all(|n| f.param(n).is_some_and(|p| p.relative_error() <= PARAM_TOLERANCE))
+        })
+    }
+
+    /// Recovered: at the floor and k, α within tolerance (module docs).
+    pub fn recovered(&self) -> bool {
+        self.reaches_floor() && self.k_alpha_within()
+    }
+
+    /// Trusted: at least [`TRUSTED_AGREEING`] starts agreed on the best.
+    pub fn trusted(&self) -> bool {
+        self.fit.as_ref().is_ok_and(|f| f.starts_agreeing >= TRUSTED_AGREEING)
+    }
+}
+
+/// Draw one truth with its record (redrawing as the module docs say) and
+/// fit it. `index` picks the excitation: even cycles, odd random.
+pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Trial> {
+    let excitation = if index % 2 == 0 {
+        CYCLES
+    } else {
+        Excitation::Random { f_max_hz: RANDOM_F_MAX_HZ, rms_m: RANDOM_RMS_M, seed: rng.random() }
+    };
+    let noise_seed: u64 = rng.random();
+    let o = synth_options(noise_seed);
+    let x = record_scale(&excitation, &o)?;
+    let (mut refused, mut redraws) = (0, 0);
+    let (draw, truth, syn) = loop {
+        let (d, e, r) = draw_admissible(model, x, rng)?;
+        refused += r;
+        if let Ok(s) = synthesize_full(&e, &excitation, &o) {
+            if usable(&s, x) {
+                break (d, e, s);
+            }
+        }
+        redraws += 1;
+        if redraws > MAX_REDRAWS {
+            return Err(Error::NoConvergence {
+                what: format!("recovery truth {index} of {model}"),
+                detail: format!("{MAX_REDRAWS} admissible draws gave no usable record"),
+            });
+        }
+    };
+    let floor_n = noise_floor(&syn);
+    let t0 = Instant::now();
+    let fitted = identify(&syn.record, model, &IdentifyOptions::default());
+    let seconds = t0.elapsed().as_secs_f64();
+    let viscous = syn.record.time.is_some();
+    let fit = fitted.map_err(|e| e.to_string()).map(|id| {
+        let params = natural_names(model, viscous)
+            .iter()
+            .zip(natural_of(&truth, viscous))
+            .filter_map(|(name, t)| id.param(name).map(|est| ParamOutcome { truth: t, estimate: est.clone() }))
+            .collect();
+        Fit {
+            rmse_n: id.metrics.rmse_n,
+            seconds,
+            starts: id.starts,
+            starts_agreeing: id.starts_agreeing,
+            converged: id.converged,
+            params,
+        }
+    });
+    Ok(Trial { model, index, excitation, noise_seed, scale_m: x, draw, truth, refused, redraws, floor_n, fit })
+}
+
+/// The generator of a law's study: `seed` mixed with the law, so that the
+/// laws draw independent truths from one seed.
+pub fn study_rng(model: ModelKind, seed: u64) -> StdRng {
+    let law = ModelKind::ALL.iter().position(|&m| m == model).unwrap_or(0) as u64 + 1;
+    StdRng::seed_from_u64(seed ^ law.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// Coverage of one parameter over a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coverage {
+    /// Parameter name as in element files.
+    pub name: String,
+    /// Fits reporting it identifiable.
+    pub identifiable: usize,
+    /// Of those, intervals containing the truth.
+    pub inside: usize,
+    /// Fits reporting it not identifiable (no interval).
+    pub not_identifiable: usize,
+}
+
+impl Coverage {
+    /// inside / identifiable (–); NaN when none was identifiable.
+    pub fn rate(&self) -> f64 {
+        self.inside as f64 / self.identifiable as f64
+    }
+}
+
+/// The measures of one law's study (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Truths fitted.
+    pub truths: usize,
+    /// Inadmissible draws refused in all (module docs, step 3).
+    pub refused: usize,
+    /// Draws redrawn for an unusable record in all (module docs, step 4).
+    pub redraws: usize,
+    /// Fits that returned an error.
+    pub failed_fits: usize,
+    /// Truths recovered.
+    pub recovered: usize,
+    /// Fits at the noise floor (whatever k and α did).
+    pub at_floor: usize,
+    /// Fits trusted (`starts_agreeing ≥ 2`).
+    pub trusted: usize,
+    /// Per parameter, in the law's reported order.
+    pub coverage: Vec<Coverage>,
+    /// Mean wall time per fit (s).
+    pub mean_seconds: f64,
+    /// Longest wall time of a fit (s).
+    pub max_seconds: f64,
+}
+
+impl Summary {
+    /// Summarise the trials of one law.
+    pub fn of(model: ModelKind, trials: &[Trial]) -> Summary {
+        let mut coverage: Vec<Coverage> = natural_names(model, true)
+            .iter()
+            .map(|n| Coverage { name: n.to_string(), identifiable: 0, inside: 0, not_identifiable: 0 })
+            .collect();
+        let fits: Vec<&Fit> = trials.iter().filter_map(|t| t.fit.as_ref().ok()).collect();
+        for f in &fits {
+            for p in &f.params {
+                let Some(c) = coverage.iter_mut().find(|c| c.name == p.estimate.name) else { continue };
+                match p.covered() {
+                    Some(inside) => {
+                        c.identifiable += 1;
+                        c.inside += inside as usize;
+                    }
+                    None => c.not_identifiable += 1,
+                }
+            }
+        }
+        let secs: Vec<f64> = fits.iter().map(|f| f.seconds).collect();
+        Summary {
+            truths: trials.len(),
+            refused: trials.iter().map(|t| t.refused).sum(),
+            redraws: trials.iter().map(|t| t.redraws).sum(),
+            failed_fits: trials.len() - fits.len(),
+            recovered: trials.iter().filter(|t| t.recovered()).count(),
+            at_floor: trials.iter().filter(|t| t.reaches_floor()).count(),
+            trusted: trials.iter().filter(|t| t.trusted()).count(),
+            coverage,
+            mean_seconds: secs.iter().sum::<f64>() / secs.len().max(1) as f64,
+            max_seconds: secs.iter().cloned().fold(0.0, f64::max),
+        }
+    }
+
+    /// recovered / truths (–).
+    pub fn recovery_rate(&self) -> f64 {
+        self.recovered as f64 / self.truths.max(1) as f64
+    }
+
+    /// trusted / truths (–).
+    pub fn trusted_rate(&self) -> f64 {
+        self.trusted as f64 / self.truths.max(1) as f64
+    }
+
+    /// Coverage pooled over all parameters (–).
+    pub fn pooled_coverage(&self) -> f64 {
+        let (i, n) = self.coverage.iter().fold((0, 0), |(i, n), c| (i + c.inside, n + c.identifiable));
+        i as f64 / n as f64
+    }
+
+    /// Parameter reports "not identifiable" in all.
+    pub fn not_identifiable(&self) -> usize {
+        self.coverage.iter().map(|c| c.not_identifiable).sum()
+    }
+
+    /// Whether the recovery rate and every parameter's coverage meet the
+    /// targets ([`RECOVERY_TARGET`], [`COVERAGE_TARGET`]).
+    pub fn meets_targets(&self) -> bool {
+        self.recovery_rate() >= RECOVERY_TARGET
+            && self.coverage.iter().all(|c| c.identifiable == 0 || COVERAGE_TARGET.contains(&c.rate()))
+    }
+}
+
+/// A law's study: every trial and their summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawReport {
+    /// The law.
+    pub model: ModelKind,
+    /// The study's seed.
+    pub seed: u64,
+    /// The trials in order.
+    pub trials: Vec<Trial>,
+    /// Their measures.
+    pub summary: Summary,
+}
+
+impl LawReport {
+    /// The report of `trials` of `model`.
+    pub fn new(model: ModelKind, seed: u64, trials: Vec<Trial>) -> LawReport {
+        let summary = Summary::of(model, &trials);
+        LawReport { model, seed, trials, summary }
+    }
+}
+
+/// [`run_study_with`] without a progress callback.
+pub fn run_study(model: ModelKind, truths: usize, seed: u64) -> Result<LawReport> {
+    run_study_with(model, truths, seed, |_| {})
+}
+
+/// `truths` trials of `model`, one after another from [`study_rng`]`(model,
+/// seed)`; `progress` sees each trial when it is done. Errors only when no
+/// usable truth can be drawn ([`MAX_REDRAWS`]); a fit's error is recorded in
+/// its trial.
+pub fn run_study_with(
+    model: ModelKind,
+    truths: usize,
+    seed: u64,
+    mut progress: impl FnMut(&Trial),
+) -> Result<LawReport> {
+    let mut rng = study_rng(model, seed);
+    let mut trials = Vec::with_capacity(truths);
+    for i in 0..truths {
+        let t = run_trial(model, i, &mut rng)?;
+        progress(&t);
+        trials.push(t);
+    }
+    Ok(LawReport::new(model, seed, trials))
+}
+
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.1} %", 100.0 * x)
+    } else {
+        "–".into()
+    }
+}
+
+/// The studies as Markdown: a table of the measures per law, then one of
+/// the coverage per parameter.
+pub fn markdown_table(reports: &[LawReport]) -> String {
+    let mut s = String::new();
+    s.push_str(
+        "| law | truths | refused | redraws | recovered | at floor | coverage (pooled) | not identifiable | trusted | mean s/fit | max s/fit | targets |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
+    );
+    for r in reports {
+        let m = &r.summary;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {}/{} ({}) | {} | {} | {} | {} ({}) | {:.2} | {:.2} | {} |",
+            r.model,
+            m.truths,
+            m.refused,
+            m.redraws,
+            m.recovered,
+            m.truths,
+            pct(m.recovery_rate()),
+            m.at_floor,
+            pct(m.pooled_coverage()),
+            m.not_identifiable(),
+            m.trusted,
+            pct(m.trusted_rate()),
+            m.mean_seconds,
+            m.max_seconds,
+            if m.meets_targets() { "met" } else { "missed" },
+        );
+    }
+    s.push_str(
+        "\n| law | parameter | inside / identifiable | coverage | not identifiable |\n|---|---|---:|---:|---:|\n",
+    );
+    for r in reports {
+        for c in &r.summary.coverage {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {}/{} | {} | {} |",
+                r.model,
+                c.name,
+                c.inside,
+                c.identifiable,
+                pct(c.rate()),
+                c.not_identifiable
+            );
+        }
+    }
+    s
+}
+
+/// The trials that were not recovered or not trusted, as a Markdown table
+/// with their truths (natural parameters), coordinates and estimates; empty
+/// when there are none.
+pub fn failures_markdown(reports: &[LawReport]) -> String {
+    let mut s = String::new();
+    for r in reports {
+        for t in r.trials.iter().filter(|t| !t.recovered() || !t.trusted()) {
+            if s.is_empty() {
+                s.push_str(
+                    "| law | # | excitation | X (mm) | min z_u/X | RMSE/floor | agreeing/starts | truth | coordinates | estimate (± standard error) |\n\
+                     |---|---:|---|---:|---:|---:|---:|---|---|---|\n",
+                );
+            }
+            let names = natural_names(r.model, false);
+            let truth: Vec<String> =
+                names.iter().zip(natural_of(&t.truth, false)).map(|(n, v)| format!("{n} {v:.4e}")).collect();
+            let coords: Vec<String> = t.draw.coords.iter().map(|c| format!("{c:.4}")).collect();
+            let (agree, est) = match &t.fit {
+                Ok(f) => (
+                    format!("{}/{}", f.starts_agreeing, f.starts),
+                    f.params
+                        .iter()
+                        .map(|p| {
+                            let e = &p.estimate;
+                            let flag = if e.identifiable { "" } else { " (n.i.)" };
+                            format!("{} {:.4e} ± {:.2e}{flag}", e.name, e.value, e.std)
+                        })
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
+                Err(e) => ("–".into(), format!("error: {e}")),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.3} | {} | {:.4} | {} | {} | [{}] | {} |",
+                r.model,
+                t.index,
+                t.excitation.name(),
+                1e3 * t.scale_m,
+                smallest_saturation(&t.truth).map_or("–".into(), |z| format!("{:.4}", z / t.scale_m)),
+                t.rmse_ratio(),
+                agree,
+                truth.join(", "),
+                coords.join(", "),
+                est
+            );
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drawn_truths_are_admissible_and_inside_the_search_box() {
+        let x = 9.5e-3;
+        let mut rng = StdRng::seed_from_u64(7);
+        for model in ModelKind::NONLINEAR {
+            let space = ShapeSpace::new(model, x);
+            let (mut hardening, mut loading, mut refused) = (0, 0, 0);
+            for _ in 0..400 {
+                let (d, e, r) = draw_admissible(model, x, &mut rng).unwrap();
+                refused += r;
+                assert!(K_RANGE.contains(&d.k) && ALPHA_RANGE.contains(&d.alpha), "{d:?}");
+                e.validate().unwrap();
+                // strictly inside the box: at least 1 % of each side's
+                // width from its edges (n ≥ 0.5 in [0.1, 10] is ≥ 35 % in log)
+                for (b, &c) in space.bounds.iter().zip(&d.coords) {
+                    let u = b.to_unit(c);
+                    assert!((0.01..=0.99).contains(&u), "{model} {}: {c} → u = {u}", b.name);
+                }
+                // the identification space maps the truth back to the same
+                // coordinates (no clamping), to round-off
+                let back = space.coords_of(&e).unwrap();
+                for (a, b) in back.iter().zip(&d.coords) {
+                    assert!((a - b).abs() < 1e-9 * b.abs().max(1e-3), "{model}: {back:?} vs {:?}", d.coords);
+                }
+                let q = match model {
+                    ModelKind::Bw => &d.coords[1..2],
+                    ModelKind::Ww => &d.coords[1..3],
+                    ModelKind::Gbw => &d.coords[1..5],
+                    _ => &[][..],
+                };
+                for &q in q {
+                    assert!(q.abs() >= 0.2 && (-0.7..=0.6).contains(&q), "{q}");
+                    loading += 1;
+                    hardening += (q < 0.0) as usize;
+                }
+            }
+            if matches!(model, ModelKind::Bw | ModelKind::Ww) {
+                // every draw of these laws is admissible by construction,
+                // and a loading phase is hardening with probability 5/9:
+                // over ≥ 400 draws the share is within ±0.08 (more than 3
+                // standard deviations, √(p(1−p)/400) = 0.025)
+                assert_eq!(refused, 0, "{model}");
+                let share = hardening as f64 / loading as f64;
+                assert!((share - 5.0 / 9.0).abs() < 0.08, "{model}: {share}");
+            } else if model == ModelKind::Gbw {
+                // the off-phase unloading rules refuse many gbw draws (module
+                // docs), hardening ones most: the accepted truths are fewer
+                // hardening, but some remain
+                let share = hardening as f64 / loading as f64;
+                assert!(refused > 0 && share > 0.1, "gbw: {refused} refused, hardening share {share}");
+            } else {
+                assert_eq!(refused, 0, "{model}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_distribution_is_reproducible_for_a_seed() {
+        for model in ModelKind::NONLINEAR {
+            let draws = |seed| {
+                let mut rng = study_rng(model, seed);
+                (0..20).map(|_| draw_truth(model, 0.01, &mut rng).unwrap()).collect::<Vec<_>>()
+            };
+            assert_eq!(draws(3), draws(3));
+            assert_ne!(draws(3), draws(4));
+        }
+        // the laws draw from different streams of the same seed
+        let k = |m| draw(m, 0.01, &mut study_rng(m, 1)).unwrap().k;
+        assert_ne!(k(ModelKind::Bw), k(ModelKind::Ww));
+        assert!(draw(ModelKind::Linear, 0.01, &mut study_rng(ModelKind::Linear, 1)).is_err());
+    }
+
+    #[test]
+    fn the_cycles_scale_is_the_last_extreme() {
+        // a(t) = 0.5 + 9.5 t/60 mm; the last extreme is the trough at
+        // t = 59.75 s (sin = −1), sampled exactly at 100 Hz
+        let x = record_scale(&CYCLES, &synth_options(1)).unwrap();
+        assert!((x - (0.5e-3 + 9.5e-3 * 59.75 / 60.0)).abs() < 1e-12, "{x}");
+    }
+
+    fn trial(rmse: f64, k: f64, covered_k: bool, agreeing: usize) -> Trial {
+        let est = |name: &str, value: f64, ci: Option<(f64, f64)>| Estimate {
+            name: name.into(),
+            value,
+            std: ci.map_or(f64::INFINITY, |(lo, hi)| (hi - lo) / 3.92),
+            ci95: ci,
+            identifiable: ci.is_some(),
+        };
+        let kci = if covered_k { (0.9e5, 1.1e5) } else { (1.01e5, 1.2e5) };
+        Trial {
+            model: ModelKind::Bilinear,
+            index: 0,
+            excitation: CYCLES,
+            noise_seed: 1,
+            scale_m: 0.01,
+            draw: Draw { k: 1e5, alpha: 0.2, coords: vec![2e-3] },
+            truth: Element::Bilinear(crate::hysteresis::Bilinear { k: 1e5, alpha: 0.2, x_y: 2e-3, b: 0.0 }),
+            refused: 2,
+            redraws: 1,
+            floor_n: 10.0,
+            fit: Ok(Fit {
+                rmse_n: rmse,
+                seconds: 0.5,
+                starts: 4,
+                starts_agreeing: agreeing,
+                converged: true,
+                params: vec![
+                    ParamOutcome { truth: 1e5, estimate: est("k", k, Some(kci)) },
+                    ParamOutcome { truth: 0.2, estimate: est("alpha", 0.2, Some((0.19, 0.21))) },
+                    ParamOutcome { truth: 2e-3, estimate: est("x_y", 2e-3, Some((1.9e-3, 2.1e-3))) },
+                    ParamOutcome { truth: 0.0, estimate: est("b", 1.0, None) },
+                ],
+            }),
+        }
+    }
+
+    #[test]
+    fn summary_counts_each_measure_by_its_definition() {
+        let trials = vec![
+            trial(10.1, 1.0e5, true, 3),   // recovered, trusted
+            trial(10.3, 1.0e5, true, 3),   // RMSE 1.03 × floor: not recovered
+            trial(10.0, 1.06e5, false, 1), // k off by 6 %: not recovered, not trusted
+        ];
+        let r = LawReport::new(ModelKind::Bilinear, 5, trials);
+        let m = &r.summary;
+        assert_eq!((m.truths, m.recovered, m.at_floor, m.trusted, m.failed_fits), (3, 1, 2, 2, 0));
+        assert_eq!((m.refused, m.redraws), (6, 3));
+        let k = &m.coverage[0];
+        assert_eq!((k.name.as_str(), k.inside, k.identifiable, k.not_identifiable), ("k", 2, 3, 0));
+        let b = &m.coverage[3];
+        assert_eq!((b.identifiable, b.not_identifiable), (0, 3));
+        assert_eq!(m.not_identifiable(), 3);
+        assert!((m.pooled_coverage() - 8.0 / 9.0).abs() < 1e-12);
+        assert!(!m.meets_targets());
+        let md = markdown_table(std::slice::from_ref(&r));
+        assert!(md.contains("| bilinear | 3 | 6 | 3 | 1/3 (33.3 %) | 2 |"), "{md}");
+        assert!(md.contains("| bilinear | k | 2/3 | 66.7 % | 0 |"), "{md}");
+        assert!(md.contains("| bilinear | b | 0/0 | – | 3 |"), "{md}");
+        let f = failures_markdown(std::slice::from_ref(&r));
+        assert_eq!(f.lines().count(), 2 + 2, "{f}");
+    }
+}
