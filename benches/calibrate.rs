@@ -1,5 +1,5 @@
 //! The eight calibrations of `hysfit calibrate --model all --group all`
-//! (pso+nm, the embedded paper config), as the binary runs them: in parallel
+//! (the multi-start search of the embedded paper config), as the binary runs them: in parallel
 //! on all cores. Target: ≤ 3 s wall on the 2-core machine. The end-to-end
 //! figure of the binary (process start, output) is measured with `time` in
 //! the README.
@@ -25,7 +25,7 @@ fn bench_calibrate(c: &mut Criterion) {
     }
     let mut g = c.benchmark_group("calibrate");
     g.sample_size(10).measurement_time(Duration::from_secs(30));
-    g.bench_function("all_laws_both_groups_pso_nm", |b| {
+    g.bench_function("all_laws_both_groups", |b| {
         b.iter(|| {
             let r = calibrate_many(&jobs, &|_| {});
             assert!(r.iter().all(|r| r.is_ok()));

@@ -1,15 +1,16 @@
 //! Identification (MODEL.md §7), with the library's own settings:
 //!
 //! * `identify gbw, 10 000 samples`: output-error fit of the generalised
-//!   Bouc–Wen law (pso+nm, defaults) to a synthetic record of 10 001 samples
+//!   Bouc–Wen law (multi-start, defaults) to a synthetic record of 10 001 samples
 //!   (a gbw element under growing cycles 0.5 → 10 mm at 1 Hz, 100 s at
 //!   100 Hz, 2 % force noise);
 //! * `identify auto, 10 000 samples`: all five laws on the same record,
 //!   the best by BIC (as `hysfit identify --model auto`);
 //! * `response --element 7, 120 s ride`: element 7 of the paper's gbw
 //!   vehicle fitted (k, α, c) to a 120 s response of the vehicle with that
-//!   element's α halved, seven body and bogie channels at 100 Hz, Nelder–Mead
-//!   with the settings of `hysfit identify --response … --element 7`;
+//!   element's α halved, seven body and bogie channels at 100 Hz, the
+//!   multi-start search with the settings of `hysfit identify --response …
+//!   --element 7` (Levenberg–Marquardt, then Nelder–Mead);
 //! * `response --locate, 120 s ride`: the same response, screening all eight
 //!   elements and refining the best two (`hysfit identify --locate`).
 //!
@@ -96,10 +97,10 @@ fn bench_response(c: &mut Criterion) {
 
     // the settings of `hysfit identify --response` (src/cli/identify.rs)
     let opts = FitOptions {
-        solver: Solver::NelderMead,
-        nm_max_iterations: 150,
+        solver: Solver::Lm,
+        nm_max_iterations: 100,
         nm_restarts: 0,
-        nm_sd_tolerance: 1e-8,
+        nm_sd_tolerance: 1e-6,
         ..Default::default()
     };
 

@@ -16,8 +16,9 @@
 //! named), the box's own start, and the best distinct points of a Latin
 //! hypercube screened on a thinned record ([`Record::thinned`], the same cost
 //! on fewer samples) are each polished by Levenberg–Marquardt on the
-//! residual vector, first on the thinned record, then on every sample. The
-//! search stops when three starts agree on the best S within 0.1 %
+//! residual vector of the thinned record; the best is polished once more on
+//! every sample. The search stops when three starts agree on the best S
+//! (of the thinned record) within 0.1 %
 //! ([`IdentifyOptions::search`]); how many ran and how many agreed is
 //! reported with the fit, since a best value that only one start found is
 //! not to be trusted. z starts at 0 at the first sample (a virgin element) and
@@ -344,18 +345,16 @@ pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, 
         warm_u.push(prob.start.clone());
         let coarse_record = record.thinned(SWARM_SAMPLES);
         let coarse = ForceProblem::new(model, &coarse_record, opts.viscous);
-        let two_stage = coarse_record.len() < record.len();
-        let polish = |u: &[f64]| -> Result<crate::fit::FitResult> {
-            let mut first = if two_stage { Some(local_search(&coarse, u, &opts.fit, &opts.lm)?) } else { None };
-            let u1 = first.as_ref().map_or(u, |r| &r.u[..]);
-            let mut r = local_search(&prob, u1, &opts.fit, &opts.lm)?;
-            if let Some(f) = first.take() {
-                r.evaluations += f.evaluations;
-            }
-            Ok(r)
-        };
-        let ms = multistart(&prob, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
-        let r = ms.best;
+        // every start is polished on the thinned record (the same cost on
+        // fewer samples) and agreement is judged there; the best is then
+        // polished once more on every sample
+        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
+        let ms = multistart(&coarse, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
+        let mut r = ms.best;
+        if coarse_record.len() < record.len() {
+            let full = local_search(&prob, &r.u, &opts.fit, &opts.lm)?;
+            r = crate::fit::FitResult { evaluations: r.evaluations + full.evaluations, ..full };
+        }
         (space.shape_params(&space.coords(&r.u)), r.evaluations, r.converged, r.termination, ms.starts, ms.agreeing)
     };
     let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
