@@ -399,18 +399,15 @@ impl Calibration {
 
     /// Refuse a shape the paper's calibration does not admit.
     fn admissible(&self, e: &Element) -> Result<()> {
-        let admissible = |e: Element| {
-            if !e.z_saturation().is_finite() {
-                // the paper's calibration needs a saturating loop (a loading
-                // ψ > 0 on every loading phase): its W(X) must level off
-                Err(Error::param("z_saturation", f64::INFINITY, "a calibrated loop must saturate"))
-            } else if e.z_saturation_min() < self.min_saturation_m {
-                Err(Error::param("z_saturation", e.z_saturation_min(), "below min_saturation_m"))
-            } else {
-                Ok(e)
-            }
-        };
-        admissible(e.clone()).map(|_| ())
+        if !e.z_saturation().is_finite() {
+            // the paper's calibration needs a saturating loop (a loading
+            // ψ > 0 on every loading phase): its W(X) must level off
+            return Err(Error::param("z_saturation", f64::INFINITY, "a calibrated loop must saturate"));
+        }
+        if e.z_saturation_min() < self.min_saturation_m {
+            return Err(Error::param("z_saturation", e.z_saturation_min(), "below min_saturation_m"));
+        }
+        Ok(())
     }
 }
 

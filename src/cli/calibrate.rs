@@ -196,7 +196,7 @@ pub fn run(a: Args) -> Result<Outcome> {
 
     let untrusted: Vec<String> = results
         .iter()
-        .filter(|r| r.starts_agreeing < 2)
+        .filter(|r| !hysfit::fit::trusted(r.starts, r.starts_agreeing))
         .map(|r| format!("{}/{} ({} of {} starts)", r.model, r.group, r.starts_agreeing, r.starts))
         .collect();
     if !untrusted.is_empty() {

@@ -227,7 +227,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_atomic(p, &bytes).context("writing the plot")?;
     }
     let all_converged = fits.iter().all(|f| f.converged);
-    let trusted = chosen.starts_agreeing >= 2 || chosen.model == ModelKind::Linear;
+    let trusted = hysfit::fit::trusted(chosen.starts, chosen.starts_agreeing);
     if a.json {
         let mut doc = json!({
             "file": file.display().to_string(),
@@ -590,7 +590,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
         }
         println!("  ({seconds:.1} s)");
     }
-    if chosen.starts_agreeing < 2 {
+    if !hysfit::fit::trusted(chosen.starts, chosen.starts_agreeing) {
         eprintln!(
             "hysfit: warning: element {} ({}) is not trusted: only {} of {} starts reached its best misfit (at least 2 must agree)",
             chosen.element,

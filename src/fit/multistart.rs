@@ -111,11 +111,17 @@ impl MultiStartResult {
 }
 
 impl MultiStartResult {
-    /// Whether at least two starts reached the best cost, the least
-    /// evidence that it is the global one.
+    /// See [`trusted`].
     pub fn trusted(&self) -> bool {
-        self.agreeing >= 2
+        trusted(self.starts, self.agreeing)
     }
+}
+
+/// Whether a fit's best value can be trusted as the global one: at least two
+/// of its starts reached it, or it had a single start because there was
+/// nothing to search (an exact linear solve).
+pub fn trusted(starts: usize, agreeing: usize) -> bool {
+    agreeing >= 2 || starts == 1
 }
 
 /// A Latin hypercube of `m` points in [0, 1]ᵈ, seeded.

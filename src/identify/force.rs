@@ -291,14 +291,9 @@ impl BoxProblem for ForceProblem<'_> {
         self.space.dim()
     }
     fn cost(&self, u: &[f64]) -> f64 {
-        let shape = self.space.shape_params(&self.space.coords(u));
         // S/ΣF² ≤ 1 for every admissible shape (p = 0 is feasible), so 2 is
         // worse than any of them
-        let Some(z) = self.z_for(&shape) else { return 2.0 };
-        match self.linear_part(&z) {
-            Ok(fit) => fit.sse / self.ff,
-            Err(_) => 2.0,
-        }
+        self.residual_at(u).map_or(2.0, |r| r.iter().map(|x| x * x).sum())
     }
     fn start(&self) -> Vec<f64> {
         self.start.clone()
