@@ -190,6 +190,8 @@ struct Curve {
     h: f64,
     saturated: bool,
     failed: bool,
+    /// |w| beyond which the curve is a runaway and fails.
+    w_cap: f64,
 }
 
 impl Curve {
@@ -212,8 +214,21 @@ impl Curve {
             h: 1e-4 * scale_w,
             saturated: false,
             failed: false,
+            w_cap: f64::INFINITY,
         };
         c.k1 = [rate0, w_start];
+        c
+    }
+
+    /// The dimensionless rising curve du/dσ = 1 ∓ uⁿ (sign = sgn ψ) that
+    /// every lower curve of the same n and sign of ψ is a scaling of
+    /// ([`SmoothSweeper::piece`]). Its tolerances are 10⁻³ of the relative
+    /// one in absolute terms, so that paths much shorter than the
+    /// saturation value (u ≪ 1) keep their relative accuracy.
+    fn universal(n: f64, sign: f64, u_cap: f64) -> Self {
+        let mut c = Curve::new(1.0, n, sign, 0.0, 1.0);
+        c.atol = [1e-3 * SWEEP_RTOL; 2];
+        c.w_cap = u_cap;
         c
     }
 
@@ -248,8 +263,9 @@ impl Curve {
                 }
                 continue;
             }
-            if !(st.y[0].abs() < 1e6 * (1.0 + y0[0].abs())) {
-                self.failed = true; // runaway (inadmissible shape); never expected
+            if !(st.y[0].abs() < 1e6 * (1.0 + y0[0].abs())) || st.y[0].abs() > self.w_cap {
+                // runaway: a hardening curve with n > 1 blows up at finite τ
+                self.failed = true;
                 return false;
             }
             if psi > 0.0 && self.m * (st.y[0] - y0[0]) <= 0.0 {
@@ -360,7 +376,17 @@ pub struct SmoothSweeper {
     /// Start of the falling curves: above every reachable |z| (m).
     w_top: f64,
     curves: Vec<Curve>,
+    /// The universal lower curves (one per sign of ψ), see [`Self::piece`].
+    universal: Vec<Curve>,
+    /// |z| beyond which a piece is a runaway (m): [`Z_CAP`] times the scale.
+    z_cap: f64,
 }
+
+/// A |z| above this many path lengths (or saturation values) is a runaway:
+/// the hysteretic force would exceed the linear one a thousandfold. It stops
+/// a hardening curve with n > 1, which blows up at finite τ, after a few
+/// hundred steps instead of the step limit.
+const Z_CAP: f64 = 1e3;
 
 fn pattern(sd: f64, dir: f64, sz: f64) -> usize {
     ((sd > 0.0) as usize) << 2 | ((dir > 0.0) as usize) << 1 | (sz > 0.0) as usize
@@ -382,7 +408,7 @@ impl SmoothSweeper {
         let w_top = 1.05 * zsat.min(1e6 * scale);
         // absolute tolerances follow the smaller of path length and |z| bound
         let scale = scale.min(zsat).max(f64::MIN_POSITIVE);
-        SmoothSweeper { a: s.a(), n: s.n(), scale, psi, w_top, curves: Vec::new() }
+        SmoothSweeper { a: s.a(), n: s.n(), scale, psi, w_top, curves: Vec::new(), universal: Vec::new(), z_cap: Z_CAP * scale }
     }
 
     fn curve(&mut self, psi: f64, upper: bool) -> &mut Curve {
@@ -399,9 +425,45 @@ impl SmoothSweeper {
 
     /// One constant-ψ piece of length `len` from |z| = w0. Returns
     /// (w1, ∫ w dτ, length used); length used < len means z reached 0.
+    ///
+    /// A lower curve with ψ ≠ 0 is read off the universal curve of its n and
+    /// sign of ψ: with w = s u, τ = (s/A) σ and s = (A/|ψ|)^(1/n),
+    /// dw/dτ = A − ψ wⁿ becomes du/dσ = 1 − sgn(ψ) uⁿ, and J = (s²/A) ∫ u dσ.
+    /// All phases of a law then share at most two lower curves.
     fn piece(&mut self, psi: f64, away: bool, w0: f64, len: f64) -> (f64, f64, f64) {
         // above this ψ's saturation value the falling curve applies
         let upper = psi > 0.0 && self.a - psi * w0.powf(self.n) < 0.0;
+        if !upper && psi != 0.0 {
+            let s = (self.a / psi.abs()).powf(1.0 / self.n);
+            let (ts, js) = (s / self.a, s * s / self.a);
+            let (n, sign) = (self.n, psi.signum());
+            let i = match self.universal.iter().position(|c| c.psi == sign) {
+                Some(i) => i,
+                None => {
+                    // the cap in u of the phase with the smallest s
+                    let psi_max = self.psi.iter().filter(|p| p.signum() == sign).fold(0.0f64, |m, p| m.max(p.abs()));
+                    let u_cap = self.z_cap / (self.a / psi_max).powf(1.0 / n);
+                    self.universal.push(Curve::universal(n, sign, u_cap));
+                    self.universal.len() - 1
+                }
+            };
+            let c = &mut self.universal[i];
+            if let Some(t0) = c.tau_of(w0 / s) {
+                let l = len / ts;
+                if away {
+                    if let (Some([_, j0]), Some([u1, j1])) = (c.at(t0), c.at(t0 + l)) {
+                        return (s * u1, js * (j1 - j0), len);
+                    }
+                } else if t0 <= l {
+                    if let Some([_, j0]) = c.at(t0) {
+                        return (0.0, js * j0, ts * t0);
+                    }
+                } else if let (Some([_, j0]), Some([u1, j1])) = (c.at(t0), c.at(t0 - l)) {
+                    return (s * u1, js * (j0 - j1), len);
+                }
+            }
+            return direct_piece(self.a, self.n, psi, away, w0, len, self.scale);
+        }
         let c = self.curve(psi, upper);
         if let Some(t0) = c.tau_of(w0) {
             if upper {
@@ -507,7 +569,7 @@ fn direct_piece(a: f64, n: f64, psi: f64, away: bool, w0: f64, len: f64, scale: 
         t = if hh >= len - t { len } else { t + hh };
         y = st.y;
         k1 = st.k[6];
-        if !(y[0].abs() < 1e6 * (1.0 + w0)) {
+        if !(y[0].abs() < Z_CAP * scale.max(w0)) {
             return (f64::NAN, f64::NAN, len); // runaway: reported as non-finite
         }
     }

@@ -11,7 +11,7 @@
 //! | bilinear | x_y ∈ [10⁻³ X, X] | x_y |
 //! | bw | n, q, r | ψ_load = L(q), ψ_unload = U(ψ_load, r); β = (ψ_load − ψ_unload)/2, γ = (ψ_load + ψ_unload)/2 |
 //! | ww | n, q₁, q₃, r | ψ₁ = L(q₁), ψ₃ = L(q₃), ψ₂ = U(min(ψ₁, ψ₃), r) |
-//! | gbw | n, q₁, q₃, q₄, q₆, r₂, r₅ | ψᵢ = L(qᵢ), ψ₂ = U(min(ψ₁, ψ₆), r₂), ψ₅ = U(min(ψ₃, ψ₄), r₅) |
+//! | gbw | n, q₁, q₃, q₄, q₆, r₂, r₅ | ψᵢ = L(qᵢ), ψ₂ = U(min(ψ₁, ψ₆), r₂) ≥ −ψ₄ − ψ₆ − min(ψ₃, ψ₄), ψ₅ = U(min(ψ₃, ψ₄), r₅) ≥ −ψ₁ − ψ₃ − min(ψ₁, ψ₆) |
 //!
 //! A loading coordinate q ∈ [−1, 1] covers softening and hardening loops
 //! alike. In the dimensionless ψ̃ = ψ Xⁿ:
@@ -34,6 +34,11 @@
 //!
 //! which for a saturating loop spans the ratio ψ_unload/ψ_load ∈ [−4, 1] of
 //! the earlier search, and for a hardening one a drop of up to 5|ψ̃| + 2.
+//! The generalised law's unloading ψ₂ and ψ₅ also have floors, from the two
+//! sign states outside the six phases (see `gbw_unload_floors`); the range
+//! is cut there, so every point of the box is admissible unless its loading
+//! values leave no room (deep hardening, which the six-phase law cannot
+//! carry: z runs away once δ crosses zero before z does).
 //! n ∈ [0.1, 10] (log). A = 1 throughout (MODEL.md §1).
 //! Wang–Wen: β = ((ψ₁ + ψ₃)/2 − ψ₂)/2, γ = ((ψ₁ + ψ₃)/2 + ψ₂)/2,
 //! φ = (ψ₁ − ψ₃)/4. The generalised law is reported by its six phase values
@@ -70,18 +75,45 @@ fn q_of(psi: f64, n: f64, x: f64) -> f64 {
     }
 }
 
-/// Unloading ψ from the loading ψ it may not exceed and coordinate r.
-fn unload_psi(load: f64, r: f64, n: f64, x: f64) -> f64 {
+/// Unloading ψ from the loading ψ it may not exceed, a floor it may not go
+/// below (−∞ for none) and coordinate r.
+fn unload_psi(load: f64, floor: f64, r: f64, n: f64, x: f64) -> f64 {
     let xn = x.powf(n);
     let t = load * xn;
-    (t - r * (5.0 * t.abs() + 2.0)) / xn
+    (t - r * unload_span(t, floor * xn)) / xn
+}
+
+/// The dimensionless range searched below the loading ψ̃ `t`: 5|t| + 2,
+/// cut at the floor, never negative.
+fn unload_span(t: f64, floor: f64) -> f64 {
+    // the margin keeps a point on the floor admissible after rounding
+    (5.0 * t.abs() + 2.0).min((t - floor) * (1.0 - 1e-9)).max(0.0)
 }
 
 /// The unloading coordinate (inverse of [`unload_psi`]).
-fn r_of(load: f64, unload: f64, n: f64, x: f64) -> f64 {
+fn r_of(load: f64, floor: f64, unload: f64, n: f64, x: f64) -> f64 {
     let xn = x.powf(n);
     let t = load * xn;
-    (t - unload * xn) / (5.0 * t.abs() + 2.0)
+    let span = unload_span(t, floor * xn);
+    if span > 0.0 {
+        (t - unload * xn) / span
+    } else {
+        0.0
+    }
+}
+
+/// The floors of the generalised law's unloading ψ₂ and ψ₅ given its
+/// loading ψ₁, ψ₃, ψ₄, ψ₆.
+///
+/// Two of the eight sign states (δ, δ̇, z) are not among the six phases:
+/// (−, −, +), unloading with z > 0 after δ has crossed zero, and (+, +, −).
+/// A function s · β⃗ on the eight states has zero sum and zero correlation
+/// with sgn(δ) sgn(δ̇) sgn(z), so there ψ₇ = −(ψ₁ + ψ₃ + ψ₅) and
+/// ψ₈ = −(ψ₂ + ψ₄ + ψ₆). Both are unloading states and may not exceed the
+/// smallest loading ψ of the same sign of z (else z runs away), which bounds
+/// ψ₅ ≥ −ψ₁ − ψ₃ − min(ψ₁, ψ₆) and ψ₂ ≥ −ψ₄ − ψ₆ − min(ψ₃, ψ₄).
+fn gbw_unload_floors(p1: f64, p3: f64, p4: f64, p6: f64) -> (f64, f64) {
+    (-p4 - p6 - p3.min(p4), -p1 - p3 - p1.min(p6))
 }
 
 /// The searched shape coordinates of one law, for a record whose largest
@@ -170,21 +202,24 @@ impl ShapeSpace {
         };
         let x = self.x;
         let q = |p: f64| q_of(p, n, x);
-        let r = |load: f64, unload: f64| r_of(load, unload, n, x);
+        let r = |load: f64, unload: f64| r_of(load, f64::NEG_INFINITY, unload, n, x);
         let raw = match self.model {
             ModelKind::Bw if psi[0] == psi[2] && psi[1] == psi[4] => vec![n, q(psi[0]), r(psi[0], psi[1])],
             ModelKind::Ww if psi[0] == psi[5] && psi[2] == psi[3] && psi[1] == psi[4] => {
                 vec![n, q(psi[0]), q(psi[2]), r(psi[0].min(psi[2]), psi[1])]
             }
-            ModelKind::Gbw => vec![
-                n,
-                q(psi[0]),
-                q(psi[2]),
-                q(psi[3]),
-                q(psi[5]),
-                r(psi[0].min(psi[5]), psi[1]),
-                r(psi[2].min(psi[3]), psi[4]),
-            ],
+            ModelKind::Gbw => {
+                let (f2, f5) = gbw_unload_floors(psi[0], psi[2], psi[3], psi[5]);
+                vec![
+                    n,
+                    q(psi[0]),
+                    q(psi[2]),
+                    q(psi[3]),
+                    q(psi[5]),
+                    r_of(psi[0].min(psi[5]), f2, psi[1], n, x),
+                    r_of(psi[2].min(psi[3]), f5, psi[4], n, x),
+                ]
+            }
             _ => return None,
         };
         Some(self.bounds.iter().zip(raw).map(|(b, v)| clamp_into(b, v)).collect())
@@ -200,13 +235,13 @@ impl ShapeSpace {
             ModelKind::Bw => {
                 let n = c[0];
                 let load = load_psi(c[1], n, x);
-                let unload = unload_psi(load, c[2], n, x);
+                let unload = unload_psi(load, f64::NEG_INFINITY, c[2], n, x);
                 vec![n, 0.5 * (load - unload), 0.5 * (load + unload)]
             }
             ModelKind::Ww => {
                 let n = c[0];
                 let (p1, p3) = (load_psi(c[1], n, x), load_psi(c[2], n, x));
-                let p2 = unload_psi(p1.min(p3), c[3], n, x);
+                let p2 = unload_psi(p1.min(p3), f64::NEG_INFINITY, c[3], n, x);
                 let mean = 0.5 * (p1 + p3);
                 vec![n, 0.5 * (mean - p2), 0.5 * (mean + p2), 0.25 * (p1 - p3)]
             }
@@ -214,8 +249,9 @@ impl ShapeSpace {
                 let n = c[0];
                 let l = |q: f64| load_psi(q, n, x);
                 let (p1, p3, p4, p6) = (l(c[1]), l(c[2]), l(c[3]), l(c[4]));
-                let p2 = unload_psi(p1.min(p6), c[5], n, x);
-                let p5 = unload_psi(p3.min(p4), c[6], n, x);
+                let (f2, f5) = gbw_unload_floors(p1, p3, p4, p6);
+                let p2 = unload_psi(p1.min(p6), f2, c[5], n, x);
+                let p5 = unload_psi(p3.min(p4), f5, c[6], n, x);
                 vec![n, p1, p2, p3, p4, p5, p6]
             }
         }
@@ -383,6 +419,45 @@ mod tests {
             // both sweeps are integrated to 1e-10 relative
             assert!((f0 - f1).abs() < 1e-8 * f0.abs().max(1.0), "{i}: {f0} vs {f1}");
         }
+    }
+
+    #[test]
+    fn gbw_states_outside_the_six_phases_follow_the_closed_form() {
+        // ψ₇ = −(ψ₁ + ψ₃ + ψ₅) on (−, −, +) and ψ₈ = −(ψ₂ + ψ₄ + ψ₆) on
+        // (+, +, −), against the sign vector of the law itself (exact in
+        // floating point up to a few ulps of the sums)
+        use crate::hysteresis::smooth::Shape;
+        let l = GeneralizedBoucWen { c: 1.0, beta_vec: [0.3, -0.7, 1.1, 0.2, -0.4, 0.9], ..Default::default() };
+        let p = l.psi_phases();
+        assert!((l.psi(-1.0, -1.0, 1.0) + p[0] + p[2] + p[4]).abs() < 1e-12);
+        assert!((l.psi(1.0, 1.0, -1.0) + p[1] + p[3] + p[5]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gbw_box_is_admissible_where_the_loading_values_allow() {
+        // the saturating part of the box (all q ≥ 0) is admissible but for
+        // rounding: at large n the phase values span 10¹⁵ and more, and the
+        // 6×6 solve for β⃗ loses the small ones (4 of 240 points here, all
+        // with n > 5; without the floors 91 of them were inadmissible). Of
+        // the whole box about 30 % is admissible: deep hardening in several
+        // loading phases leaves no room for the unloading ones.
+        use rand::{Rng, SeedableRng};
+        let s = ShapeSpace::new(ModelKind::Gbw, 0.01);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let (mut ok, mut saturating, mut saturating_bad) = (0, 0, 0);
+        let trials = 4000;
+        for _ in 0..trials {
+            let u: Vec<f64> = (0..s.dim()).map(|_| rng.random::<f64>()).collect();
+            let c = s.coords(&u);
+            let good = shape_element(ModelKind::Gbw, &s.shape_params(&c)).is_some();
+            ok += good as usize;
+            if c[1..5].iter().all(|&q| q >= 0.0) {
+                saturating += 1;
+                saturating_bad += !good as usize;
+            }
+        }
+        assert!(saturating_bad * 50 < saturating, "{saturating_bad} of {saturating} saturating points inadmissible");
+        assert!(ok as f64 > 0.25 * trials as f64, "{ok} of {trials} admissible");
     }
 
     #[test]
