@@ -40,14 +40,15 @@
 //!    element from [`element_from_natural`] (A = 1, no viscous part: b = 0).
 //!    A draw the element's validation refuses is drawn again and counted as
 //!    *refused* ([`draw_admissible`]). Every bilinear, bw and ww draw is
-//!    admissible by construction. A gbw draw is not always: the coordinates
-//!    bound the unloading ψ₂ and ψ₅ of the six phases, but z may also
-//!    unload in the two sign states outside them, (δ, δ̇, z) = (−, −, +) with
-//!    ψ = −ψ₁ − ψ₃ − ψ₅ and (+, +, −) with ψ = −ψ₂ − ψ₄ − ψ₆, which
-//!    validation bounds by the smallest loading ψ of the same sign of z.
-//!    About two gbw draws in three are refused, hardening ones most often,
-//!    so the accepted gbw truths harden in about a quarter of their loading
-//!    phases instead of 5/9.
+//!    admissible by construction. A gbw draw is not always: z may also
+//!    unload in the two sign states outside the six phases,
+//!    (δ, δ̇, z) = (−, −, +) with ψ = −ψ₁ − ψ₃ − ψ₅ and (+, +, −) with
+//!    ψ = −ψ₂ − ψ₄ − ψ₆, which validation bounds by the smallest loading ψ
+//!    of the same sign of z. The coordinates floor ψ₂ and ψ₅ accordingly
+//!    ([`ShapeSpace`]), but hardening loading values can leave no room at
+//!    all: 258 draws were refused for 100 accepted gbw truths (seed 1),
+//!    hardening ones most often, so the accepted gbw truths harden in
+//!    fewer of their loading phases than 5/9.
 //! 4. **Record.** [`synthesize_full`] with 2 % force noise (σ = 0.02 ·
 //!    RMS of the clean force). A hardening truth can run away on a random
 //!    record: if synthesis fails, or the clean force or z is not finite, or
