@@ -18,9 +18,11 @@
 //! Progress goes to stderr, the tables to stdout. Arguments that
 //! `cargo bench` passes (`--bench`, filters) are ignored.
 //!
-//! Run: `cargo bench --bench recovery` (about 40 minutes on
+//! Run: `cargo bench --bench recovery` (about 17 minutes on
 //! two cores at 100 truths: the gbw fits take most of it), or
-//! `RECOVERY_TRUTHS=10 cargo bench --bench recovery` for a quick look.
+//! `RECOVERY_TRUTHS=10 cargo bench --bench recovery` for a quick look;
+//! `RECOVERY_LAWS=gbw,ww` runs those laws only, and `RECOVERY_CALIBRATION=0`
+//! skips the calibration spread.
 
 use hysfit::calibrate::calibrate;
 use hysfit::fit::FitOptions;
@@ -62,10 +64,22 @@ fn progress(t: &Trial, total: usize) {
     );
 }
 
+/// The laws of `RECOVERY_LAWS` (comma-separated names), or every nonlinear
+/// law when unset.
+fn laws() -> Vec<ModelKind> {
+    match std::env::var("RECOVERY_LAWS") {
+        Ok(v) => v
+            .split(',')
+            .map(|s| s.trim().parse().unwrap_or_else(|e| panic!("RECOVERY_LAWS = {v:?}: {e}")))
+            .collect(),
+        Err(_) => ModelKind::NONLINEAR.to_vec(),
+    }
+}
+
 fn recovery(truths: usize, seed: u64) -> Vec<LawReport> {
-    ModelKind::NONLINEAR
-        .iter()
-        .map(|&model| {
+    laws()
+        .into_iter()
+        .map(|model| {
             eprintln!("recovery study of {model}: {truths} truths, seed {seed}");
             let t0 = Instant::now();
             let r = run_study_with(model, truths, seed, |t| progress(t, truths))
@@ -122,7 +136,9 @@ fn main() {
     } else {
         println!("### Truths not recovered or not trusted\n\n{failures}");
     }
-    println!("## Calibration spread over seeds {}..={}\n", CALIBRATION_SEEDS.start(), CALIBRATION_SEEDS.end());
-    println!("{}", calibration_spread());
+    if env_or("RECOVERY_CALIBRATION", 1) != 0 {
+        println!("## Calibration spread over seeds {}..={}\n", CALIBRATION_SEEDS.start(), CALIBRATION_SEEDS.end());
+        println!("{}", calibration_spread());
+    }
     eprintln!("total {:.0} s", t0.elapsed().as_secs_f64());
 }
