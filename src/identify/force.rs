@@ -41,6 +41,7 @@ use super::shape::{element_from_natural, natural_names, natural_of, shape_elemen
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
+use rayon::prelude::*;
 use crate::fit::{local_search, multistart, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem, Solver};
 use crate::hysteresis::trace::z_along;
 use crate::hysteresis::{Element, Hysteresis, ModelKind};
@@ -68,6 +69,13 @@ pub struct IdentifyOptions {
     /// the identified one, see [`ShapeSpace::coords_of`]; ignored
     /// otherwise). Default None: the search box's own start.
     pub start: Option<Element>,
+    /// Mirror images of the search's best across the linear limit q = 0
+    /// ([`ShapeSpace::mirrored`]) that are polished after the search: the
+    /// ones that screen best on the thinned record. A local search rarely
+    /// crosses q = 0, and the nested laws' optima tie phases together that a
+    /// record may harden or soften apart. Default 2; 0 for none. The nested
+    /// laws' fits that only provide warm starts use none.
+    pub mirrors: usize,
 }
 
 impl Default for IdentifyOptions {
@@ -78,6 +86,7 @@ impl Default for IdentifyOptions {
             lm: LmOptions::default(),
             viscous: true,
             start: None,
+            mirrors: 2,
         }
     }
 }
@@ -322,17 +331,31 @@ pub fn nested_below(model: ModelKind) -> &'static [ModelKind] {
 pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Result<Identified> {
     let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
     for &m in nested_below(model) {
-        warm.push(identify_from(record, m, opts, &warm)?.element);
+        warm.push(warm_start(record, m, opts, &warm)?);
     }
     identify_from(record, model, opts, &warm)
 }
 
-/// Identify one law, its multi-start search starting from the shapes of
-/// `warm` that nest in it (others are ignored), then the box's start and
-/// the design.
-pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Identified> {
-    let prob = ForceProblem::new(model, record, opts.viscous);
-    let (shape, evaluations, converged, termination, starts, starts_agreeing) = if prob.dim() == 0 {
+/// What a record fit is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    /// Reported to the user: mirrors, and a final polish on every sample.
+    Reported,
+    /// Only a warm start for a richer law: the thinned record's optimum.
+    WarmStart,
+}
+
+/// The shape search of one law on `prob` (the whole `record`): shape,
+/// evaluations, converged, termination, starts, starts agreeing.
+fn shape_search(
+    prob: &ForceProblem,
+    record: &Record,
+    model: ModelKind,
+    opts: &IdentifyOptions,
+    warm: &[Element],
+    role: Role,
+) -> Result<(Vec<f64>, u64, bool, String, usize, usize)> {
+    Ok(if prob.dim() == 0 {
         (vec![], 1, true, "linear least squares".to_string(), 1, 1)
     } else {
         let space = &prob.space;
@@ -345,13 +368,72 @@ pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, 
         // polished once more on every sample
         let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
         let ms = multistart(&coarse, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
+        // the best mirrored across q = 0 phase by phase: the best-screening
+        // mirrors are polished too, and one that does better wins
+        let mut flips = space.mirrored(&ms.best.u);
+        let screen: Vec<f64> = flips.iter().map(|u| coarse.cost(u)).collect();
+        let mut order: Vec<usize> = (0..flips.len()).collect();
+        order.sort_by(|&a, &b| screen[a].total_cmp(&screen[b]).then(a.cmp(&b)));
+        order.truncate(if role == Role::Reported { opts.mirrors } else { 0 });
+        let chosen: Vec<Vec<f64>> = order.iter().map(|&i| std::mem::take(&mut flips[i])).collect();
+        let done: Vec<crate::fit::FitResult> = chosen.par_iter().map(|u| polish(u)).collect::<Result<_>>()?;
+        let mut costs = ms.costs.clone();
+        costs.extend(done.iter().map(|m| m.cost));
+        let mut evaluations = ms.best.evaluations + done.iter().map(|m| m.evaluations).sum::<u64>();
+        let mut starts = ms.starts + done.len();
         let mut r = ms.best;
-        if coarse_record.len() < record.len() {
-            let full = local_search(&prob, &r.u, &opts.fit, &opts.lm)?;
+        let mut won = None;
+        for (m, start) in done.into_iter().zip(&chosen) {
+            if m.cost < r.cost && !opts.search.agrees(r.cost, m.cost) {
+                r = m;
+                won = Some(start.clone());
+            }
+        }
+        if let Some(start) = won {
+            // a mirror found a better optimum the search's starts missed:
+            // a second start in its basin (its start moved by 0.02 in u,
+            // alternately up and down) tests whether it is one
+            let jitter: Vec<f64> =
+                start.iter().enumerate().map(|(i, &x)| (x + if i % 2 == 0 { 0.02 } else { -0.02 }).clamp(0.0, 1.0)).collect();
+            let again = polish(&jitter)?;
+            evaluations += again.evaluations;
+            starts += 1;
+            costs.push(again.cost);
+            if again.cost < r.cost {
+                r = again;
+            }
+        }
+        r.evaluations = evaluations;
+        let agreeing = costs.iter().filter(|&&c| opts.search.agrees(c, r.cost)).count();
+        if role == Role::Reported && coarse_record.len() < record.len() {
+            let full = local_search(prob, &r.u, &opts.fit, &opts.lm)?;
             r = crate::fit::FitResult { evaluations: r.evaluations + full.evaluations, ..full };
         }
-        (space.shape_params(&space.coords(&r.u)), r.evaluations, r.converged, r.termination, ms.starts, ms.agreeing)
-    };
+        (space.shape_params(&space.coords(&r.u)), r.evaluations, r.converged, r.termination, starts, agreeing)
+    })
+}
+
+/// The element of one law that starts a richer law's search: the shape
+/// search on the thinned record only, without mirrors, final polish or
+/// intervals (none of which a warm start needs).
+fn warm_start(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
+    let prob = ForceProblem::new(model, record, opts.viscous);
+    let (shape, ..) = shape_search(&prob, record, model, opts, warm, Role::WarmStart)?;
+    let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
+        what: format!("identification of {model}"),
+        detail: "no admissible shape found".into(),
+    })?;
+    let lin = prob.linear_part(&z)?;
+    element_from_natural(model, prob.viscous(), &prob.natural(&shape, &lin.p))
+}
+
+/// Identify one law, its multi-start search starting from the shapes of
+/// `warm` that nest in it (others are ignored), then the box's start and
+/// the design.
+pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Identified> {
+    let prob = ForceProblem::new(model, record, opts.viscous);
+    let (shape, evaluations, converged, termination, starts, starts_agreeing) =
+        shape_search(&prob, record, model, opts, warm, Role::Reported)?;
     let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
         what: format!("identification of {model}"),
         detail: "no admissible shape found".into(),
@@ -381,16 +463,20 @@ pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, 
 /// fitted first for the purpose, as in [`identify`].
 pub fn identify_auto(record: &Record, models: &[ModelKind], opts: &IdentifyOptions) -> Result<(Vec<Identified>, usize)> {
     let mut out: Vec<Identified> = Vec::with_capacity(models.len());
-    let mut extra: Vec<Identified> = Vec::new();
+    // warm starts of nested laws not asked for
+    let mut extra: Vec<Element> = Vec::new();
+    let known = |out: &[Identified], extra: &[Element]| -> Vec<Element> {
+        out.iter().map(|id| id.element.clone()).chain(extra.iter().cloned()).collect()
+    };
     for &m in models {
         for &sub in nested_below(m) {
-            if !out.iter().chain(&extra).any(|id| id.model == sub) {
-                let warm: Vec<Element> = out.iter().chain(&extra).map(|id| id.element.clone()).collect();
-                extra.push(identify_from(record, sub, opts, &warm)?);
+            if !known(&out, &extra).iter().any(|e| e.kind() == sub) {
+                let warm = known(&out, &extra);
+                extra.push(warm_start(record, sub, opts, &warm)?);
             }
         }
         let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
-        warm.extend(out.iter().chain(&extra).filter(|id| id.model != m).map(|id| id.element.clone()));
+        warm.extend(known(&out, &extra).into_iter().filter(|e| e.kind() != m));
         out.push(identify_from(record, m, opts, &warm)?);
     }
     let best = (0..out.len())

@@ -169,6 +169,29 @@ impl ShapeSpace {
         self.bounds.iter().zip(u).map(|(b, &u)| b.from_unit(u)).collect()
     }
 
+    /// Points mirrored across the linear limit q = 0 (u → 1 − u on a
+    /// loading coordinate), from `u`: each loading coordinate alone, then
+    /// all of them together (when there are two or more). A saturating
+    /// phase and a hardening one are the two sides of q = 0, and a local
+    /// search started on the wrong side rarely crosses it: a law nested in
+    /// this one fits with its phases tied together, all on one side, while
+    /// the record may harden in one phase only.
+    pub fn mirrored(&self, u: &[f64]) -> Vec<Vec<f64>> {
+        let loading: Vec<usize> = (0..self.dim()).filter(|&i| self.bounds[i].name.starts_with('q')).collect();
+        let flip = |idx: &[usize]| {
+            let mut v = u.to_vec();
+            for &i in idx {
+                v[i] = 1.0 - v[i];
+            }
+            v
+        };
+        let mut out: Vec<Vec<f64>> = loading.iter().map(|&i| flip(&[i])).collect();
+        if loading.len() > 1 {
+            out.push(flip(&loading));
+        }
+        out
+    }
+
     /// The start in u.
     pub fn start(&self) -> Vec<f64> {
         self.bounds.iter().map(|b| b.to_unit(b.start)).collect()
@@ -419,6 +442,25 @@ mod tests {
             // both sweeps are integrated to 1e-10 relative
             assert!((f0 - f1).abs() < 1e-8 * f0.abs().max(1.0), "{i}: {f0} vs {f1}");
         }
+    }
+
+    #[test]
+    fn mirrored_points_flip_the_sign_of_loading_psi() {
+        // q ∈ [−1, 1] is symmetric about 0 in u, so u → 1 − u is q → −q
+        let s = ShapeSpace::new(ModelKind::Ww, 0.01);
+        let u = s.unit(&[1.2, 0.4, 0.3, 0.2]);
+        let m = s.mirrored(&u);
+        assert_eq!(m.len(), 3);
+        let q = |v: &[f64]| s.coords(v);
+        assert!((q(&m[0])[1] + 0.4).abs() < 1e-12 && (q(&m[0])[2] - 0.3).abs() < 1e-12);
+        assert!((q(&m[1])[2] + 0.3).abs() < 1e-12 && (q(&m[1])[1] - 0.4).abs() < 1e-12);
+        assert!((q(&m[2])[1] + 0.4).abs() < 1e-12 && (q(&m[2])[2] + 0.3).abs() < 1e-12);
+        // n and r are never mirrored
+        for v in &m {
+            assert!((q(v)[0] - 1.2).abs() < 1e-12 && (q(v)[3] - 0.2).abs() < 1e-12);
+        }
+        assert!(ShapeSpace::new(ModelKind::Bilinear, 0.01).mirrored(&[0.5]).is_empty());
+        assert_eq!(ShapeSpace::new(ModelKind::Bw, 0.01).mirrored(&[0.5, 0.6, 0.2]).len(), 1);
     }
 
     #[test]
