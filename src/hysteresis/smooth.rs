@@ -433,9 +433,8 @@ impl SmoothSweeper {
     fn piece(&mut self, psi: f64, away: bool, w0: f64, len: f64) -> (f64, f64, f64) {
         // above this ψ's saturation value the falling curve applies
         let upper = psi > 0.0 && self.a - psi * w0.powf(self.n) < 0.0;
-        if !upper && psi != 0.0 {
+        let read = if !upper && psi != 0.0 {
             let s = (self.a / psi.abs()).powf(1.0 / self.n);
-            let (ts, js) = (s / self.a, s * s / self.a);
             let (n, sign) = (self.n, psi.signum());
             let i = match self.universal.iter().position(|c| c.psi == sign) {
                 Some(i) => i,
@@ -447,44 +446,35 @@ impl SmoothSweeper {
                     self.universal.len() - 1
                 }
             };
-            let c = &mut self.universal[i];
-            if let Some(t0) = c.tau_of(w0 / s) {
-                let l = len / ts;
-                if away {
-                    if let (Some([_, j0]), Some([u1, j1])) = (c.at(t0), c.at(t0 + l)) {
-                        return (s * u1, js * (j1 - j0), len);
-                    }
-                } else if t0 <= l {
-                    if let Some([_, j0]) = c.at(t0) {
-                        return (0.0, js * j0, ts * t0);
-                    }
-                } else if let (Some([_, j0]), Some([u1, j1])) = (c.at(t0), c.at(t0 - l)) {
-                    return (s * u1, js * (j0 - j1), len);
-                }
-            }
-            return direct_piece(self.a, self.n, psi, away, w0, len, self.scale);
-        }
-        let c = self.curve(psi, upper);
-        if let Some(t0) = c.tau_of(w0) {
-            if upper {
-                if away {
-                    if let (Some([_, j0]), Some([w1, j1])) = (c.at(t0), c.at(t0 + len)) {
-                        return (w1, j1 - j0, len);
-                    }
-                }
-            } else if away {
-                if let (Some([_, j0]), Some([w1, j1])) = (c.at(t0), c.at(t0 + len)) {
-                    return (w1, j1 - j0, len);
-                }
-            } else if t0 <= len {
-                if let Some([_, j0]) = c.at(t0) {
-                    return (0.0, j0, t0);
-                }
-            } else if let (Some([_, j0]), Some([w1, j1])) = (c.at(t0), c.at(t0 - len)) {
-                return (w1, j0 - j1, len);
-            }
-        }
-        direct_piece(self.a, self.n, psi, away, w0, len, self.scale)
+            read_piece(&mut self.universal[i], false, away, w0, len, [s, s / self.a, s * s / self.a])
+        } else {
+            read_piece(self.curve(psi, upper), upper, away, w0, len, [1.0; 3])
+        };
+        read.unwrap_or_else(|| direct_piece(self.a, self.n, psi, away, w0, len, self.scale))
+    }
+}
+
+/// One piece read off master curve `c`, whose variable is w/s, whose time
+/// is τ/t_s and whose integral is J/j_s (`scales` = [s, t_s, j_s]; all 1
+/// for a curve of the law's own ψ); same contract as
+/// [`SmoothSweeper::piece`]. None when the curve cannot give it (an upper
+/// curve moving towards z = 0, or a curve that failed): the piece is then
+/// integrated directly.
+fn read_piece(c: &mut Curve, upper: bool, away: bool, w0: f64, len: f64, scales: [f64; 3]) -> Option<(f64, f64, f64)> {
+    let [s, ts, js] = scales;
+    let t0 = c.tau_of(w0 / s)?;
+    let l = len / ts;
+    if away {
+        let ([_, j0], [u1, j1]) = (c.at(t0)?, c.at(t0 + l)?);
+        Some((s * u1, js * (j1 - j0), len))
+    } else if upper {
+        None
+    } else if t0 <= l {
+        let [_, j0] = c.at(t0)?;
+        Some((0.0, js * j0, ts * t0))
+    } else {
+        let ([_, j0], [u1, j1]) = (c.at(t0)?, c.at(t0 - l)?);
+        Some((s * u1, js * (j0 - j1), len))
     }
 }
 

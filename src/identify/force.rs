@@ -41,10 +41,10 @@ use super::shape::{element_from_natural, natural_names, natural_of, shape_elemen
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
-use rayon::prelude::*;
 use crate::fit::{local_search, multistart, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem, Solver};
 use crate::hysteresis::trace::z_along;
 use crate::hysteresis::{Element, Hysteresis, ModelKind};
+use rayon::prelude::*;
 
 /// Samples of the thinned record on which the design is screened and each
 /// start is first polished.
@@ -234,6 +234,23 @@ impl<'a> ForceProblem<'a> {
         nonnegative_least_squares(&cols, &self.record.force)
     }
 
+    /// The natural parameters and the element at a fitted shape: z along
+    /// the record, then the linear part by least squares.
+    fn fitted_element(&self, shape: &[f64]) -> Result<(Vec<f64>, Element)> {
+        let model = self.model;
+        let z = self.z_for(shape).ok_or_else(|| Error::NoConvergence {
+            what: format!("identification of {model}"),
+            detail: "no admissible shape found".into(),
+        })?;
+        let lin = self.linear_part(&z)?;
+        let theta = self.natural(shape, &lin.p);
+        let element = element_from_natural(model, self.viscous(), &theta).map_err(|e| Error::NoConvergence {
+            what: format!("identification of {model}"),
+            detail: format!("the fitted parameters are inadmissible: {e}"),
+        })?;
+        Ok((theta, element))
+    }
+
     /// Natural parameters (see [`natural_names`]) from a shape and the
     /// linear coefficients p = (α k, (1 − α) k, b).
     fn natural(&self, shape: &[f64], p: &[f64]) -> Vec<f64> {
@@ -345,16 +362,15 @@ enum Role {
     WarmStart,
 }
 
-/// The shape search of one law on `prob` (the whole `record`): shape,
+/// The shape search of one law on `prob` (its whole record): shape,
 /// evaluations, converged, termination, starts, starts agreeing.
 fn shape_search(
     prob: &ForceProblem,
-    record: &Record,
-    model: ModelKind,
     opts: &IdentifyOptions,
     warm: &[Element],
     role: Role,
 ) -> Result<(Vec<f64>, u64, bool, String, usize, usize)> {
+    let (model, record) = (prob.model, prob.record);
     Ok(if prob.dim() == 0 {
         (vec![], 1, true, "linear least squares".to_string(), 1, 1)
     } else {
@@ -370,11 +386,12 @@ fn shape_search(
         let ms = multistart(&coarse, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
         // the best mirrored across q = 0 phase by phase: the best-screening
         // mirrors are polished too, and one that does better wins
-        let mut flips = space.mirrored(&ms.best.u);
+        let mirrors = if role == Role::Reported { opts.mirrors } else { 0 };
+        let mut flips = if mirrors > 0 { space.mirrored(&ms.best.u) } else { vec![] };
         let screen: Vec<f64> = flips.iter().map(|u| coarse.cost(u)).collect();
         let mut order: Vec<usize> = (0..flips.len()).collect();
         order.sort_by(|&a, &b| screen[a].total_cmp(&screen[b]).then(a.cmp(&b)));
-        order.truncate(if role == Role::Reported { opts.mirrors } else { 0 });
+        order.truncate(mirrors);
         let chosen: Vec<Vec<f64>> = order.iter().map(|&i| std::mem::take(&mut flips[i])).collect();
         let done: Vec<crate::fit::FitResult> = chosen.par_iter().map(|u| polish(u)).collect::<Result<_>>()?;
         let mut costs = ms.costs.clone();
@@ -418,13 +435,8 @@ fn shape_search(
 /// intervals (none of which a warm start needs).
 fn warm_start(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
     let prob = ForceProblem::new(model, record, opts.viscous);
-    let (shape, ..) = shape_search(&prob, record, model, opts, warm, Role::WarmStart)?;
-    let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
-        what: format!("identification of {model}"),
-        detail: "no admissible shape found".into(),
-    })?;
-    let lin = prob.linear_part(&z)?;
-    element_from_natural(model, prob.viscous(), &prob.natural(&shape, &lin.p))
+    let (shape, ..) = shape_search(&prob, opts, warm, Role::WarmStart)?;
+    Ok(prob.fitted_element(&shape)?.1)
 }
 
 /// Identify one law, its multi-start search starting from the shapes of
@@ -433,17 +445,8 @@ fn warm_start(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &
 pub fn identify_from(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Identified> {
     let prob = ForceProblem::new(model, record, opts.viscous);
     let (shape, evaluations, converged, termination, starts, starts_agreeing) =
-        shape_search(&prob, record, model, opts, warm, Role::Reported)?;
-    let z = prob.z_for(&shape).ok_or_else(|| Error::NoConvergence {
-        what: format!("identification of {model}"),
-        detail: "no admissible shape found".into(),
-    })?;
-    let lin = prob.linear_part(&z)?;
-    let theta = prob.natural(&shape, &lin.p);
-    let element = element_from_natural(model, prob.viscous(), &theta).map_err(|e| Error::NoConvergence {
-        what: format!("identification of {model}"),
-        detail: format!("the fitted parameters are inadmissible: {e}"),
-    })?;
+        shape_search(&prob, opts, warm, Role::Reported)?;
+    let (theta, element) = prob.fitted_element(&shape)?;
     let fitted = prob.force_for(&theta).ok_or_else(|| Error::NoConvergence {
         what: format!("identification of {model}"),
         detail: "the fitted model diverges along the record".into(),
