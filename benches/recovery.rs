@@ -58,7 +58,7 @@ fn progress(t: &Trial, total: usize) {
         t.model,
         t.index,
         t.index + 1,
-        t.excitation.name(),
+        t.drawn.excitation.name(),
         if t.recovered() { "" } else { "  NOT RECOVERED" },
         if t.trusted() { "" } else { "  NOT TRUSTED" },
     );

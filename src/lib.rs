@@ -32,6 +32,7 @@ pub mod calibrate;
 pub mod fit;
 pub mod identify;
 pub mod io;
+pub mod limits;
 pub mod plot;
 pub mod report;
 pub mod signal;

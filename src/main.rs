@@ -3,10 +3,23 @@
 mod cli;
 
 fn main() -> std::process::ExitCode {
-    // `hysfit … | head` should end quietly, as other Unix tools do
     #[cfg(unix)]
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    {
+        // `hysfit … | head` should end quietly, as other Unix tools do
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
+        // Ctrl-C or a kill: remove the temporary files of unfinished outputs
+        // (their targets stay as they were), then exit 128 + the signal
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+            std::thread::spawn(move || {
+                if let Some(sig) = signals.forever().next() {
+                    hysfit::io::remove_live_temps();
+                    std::process::exit(128 + sig);
+                }
+            });
+        }
     }
     cli::run()
 }

@@ -1,5 +1,5 @@
 //! Figures from in-memory results, rendered with plotters into SVG text or
-//! PNG bytes (the caller writes them; see [`crate::io::write_atomic`]).
+//! PNG bytes (the caller writes them; see [`crate::io::write_output`]).
 //!
 //! Text uses DejaVu Sans, embedded in the binary (Bitstream Vera licence,
 //! `src/fonts/DejaVuSans-LICENSE.txt`), so no system font is needed.
@@ -67,8 +67,11 @@ pub enum Format {
 }
 
 impl Format {
-    /// `.svg` or `.png` (case-insensitive); anything else is an error naming the file.
+    /// `.svg` or `.png` (case-insensitive), `-` (standard output) SVG; anything else is an error naming the file.
     pub fn from_path(path: &std::path::Path) -> Result<Self> {
+        if path.as_os_str() == "-" {
+            return Ok(Format::Svg);
+        }
         match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
             Some("svg") => Ok(Format::Svg),
             Some("png") => Ok(Format::Png),

@@ -28,7 +28,7 @@ const MAX_Z: f64 = 5.0;
 /// every identifiable estimate within [`MAX_Z`] standard errors.
 fn problems(t: &Trial) -> Vec<String> {
     let mut out = Vec::new();
-    let tag = format!("{} truth {} ({})", t.model, t.index, t.excitation.name());
+    let tag = format!("{} truth {} ({})", t.model, t.index, t.drawn.excitation.name());
     let fit = match &t.fit {
         Ok(f) => f,
         Err(e) => return vec![format!("{tag}: fit failed: {e}")],
@@ -41,7 +41,7 @@ fn problems(t: &Trial) -> Vec<String> {
             100.0 * rel("k"),
             100.0 * rel("alpha"),
             100.0 * PARAM_TOLERANCE,
-            t.truth
+            t.drawn.truth
         ));
     }
     if !t.trusted() {

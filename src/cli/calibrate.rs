@@ -1,5 +1,6 @@
 //! `hysfit calibrate`: the paper's energy calibration (§2.2, Fig. 5).
 
+use super::say;
 use super::units::show_param;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
@@ -16,6 +17,7 @@ use std::path::PathBuf;
 
 /// Arguments of `hysfit calibrate`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Law to calibrate: bilinear, bw, ww, gbw, or all.
     #[arg(long, default_value = "all", value_name = "LAW")]
@@ -121,9 +123,11 @@ pub fn run(a: Args) -> Result<Outcome> {
         None => cfg.solver.objective,
     };
     let plot_format = a.plot.as_deref().map(Format::from_path).transpose()?;
-    for p in [&a.out, &a.plot].into_iter().flatten() {
-        hysfit::io::check_writable(p)?;
-    }
+    super::check_outputs(
+        &[("--config", a.config.as_deref())],
+        &[("--out", a.out.as_deref()), ("--plot", a.plot.as_deref())],
+        a.json,
+    )?;
 
     let mut jobs = Vec::new();
     for &m in &models {
@@ -186,12 +190,12 @@ pub fn run(a: Args) -> Result<Outcome> {
             opts.seed,
             a.config.as_ref().map(|p| p.display().to_string()).unwrap_or("configs/paper.toml (embedded)".into())
         );
-        hysfit::io::write_atomic(path, set_to_toml(&header, &set).as_bytes())?;
+        hysfit::io::write_output(path, set_to_toml(&header, &set).as_bytes())?;
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
         let panels: Vec<Panel> = groups.iter().map(|g| energy_panel(g, &results)).collect();
         let bytes = plot::render(&panels, fmt, 560 * panels.len() as u32, 460, &path.display().to_string())?;
-        hysfit::io::write_atomic(path, &bytes).with_context(|| "writing the plot")?;
+        hysfit::io::write_output(path, &bytes).with_context(|| "writing the plot")?;
     }
 
     let untrusted: Vec<String> = results
@@ -259,10 +263,10 @@ fn print_tables(
     objective: Objective,
 ) -> Result<()> {
     let amps = cfg.amplitudes();
-    println!("K_sec/k: secant stiffness F(X)/X of the steady loop at the largest amplitude, over the linear k\n");
+    say!("K_sec/k: secant stiffness F(X)/X of the steady loop at the largest amplitude, over the linear k\n");
     for g in groups {
         let lin = cfg.group(g)?;
-        println!(
+        say!(
             "group {g}: linear reference k = {:.1} kN/m, b = {:.1} kN s/m, f_ref = {} Hz; {} amplitudes {}–{} mm; solver {solver}, objective {objective}",
             lin.k / 1e3,
             lin.b / 1e3,
@@ -271,7 +275,7 @@ fn print_tables(
             amps[0] * 1e3,
             amps[amps.len() - 1] * 1e3
         );
-        println!(
+        say!(
             "  {:<9} {:>10} {:>9} {:>9} {:>7} {:>6} {:>8}  parameters",
             "law", "RMS (J)", "RMS (%)", "K_sec/k", "evals", "agree", "time (s)"
         );
@@ -284,7 +288,7 @@ fn print_tables(
                 .map(|(n, v)| show_param(n, v))
                 .collect();
             let k_sec = r.assessment.secant_stiffness.last().copied().unwrap_or(f64::NAN);
-            println!(
+            say!(
                 "  {:<9} {:>10.4} {:>9.3} {:>9.3} {:>7} {:>6} {:>8.2}  {}{}",
                 r.model.name(),
                 r.assessment.rms_j,
@@ -297,7 +301,7 @@ fn print_tables(
                 if r.converged { "" } else { "  (NOT CONVERGED)" }
             );
         }
-        println!();
+        say!();
     }
     Ok(())
 }

@@ -2,13 +2,14 @@
 //! record, or one element of the vehicle to a measured ride response
 //! (MODEL.md §7).
 
+use super::say;
 use super::units::{parse_length, show_interval, show_param, show_value};
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::identify::damage::{damage_indicators, relative_change, Damage};
-use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride};
+use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride, MIN_EXPLAINED};
 use hysfit::identify::uncertainty::Estimate;
 use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Record};
 use hysfit::io::config::Config;
@@ -20,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `hysfit identify`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(after_help = "Examples:\n  \
 hysfit identify datasets/synth_bw_cycles.csv --out bw.toml --plot bw.svg\n  \
 hysfit identify datasets/ganey2015_ufp_damper.csv --columns 1,2 --units mm,kN --model gbw\n  \
@@ -152,13 +154,64 @@ fn read_element(path: &Path) -> Result<Element> {
     Ok(hysfit::io::elements::parse_element(&text, &path.display().to_string())?)
 }
 
-pub fn run(a: Args) -> Result<Outcome> {
-    for p in [&a.out, &a.plot].into_iter().flatten() {
-        hysfit::io::check_writable(p)?;
+/// Warn about flags that have no effect in this mode (a record, or
+/// --response); a file they name must still exist.
+fn warn_unused(a: &Args) -> Result<()> {
+    let response = a.response.is_some();
+    let mut unused: Vec<&str> = Vec::new();
+    let mut files: Vec<(&str, PathBuf)> = Vec::new();
+    let mut flag = |set: bool, name: &'static str, file: Option<&Path>| {
+        if set {
+            unused.push(name);
+        }
+        if let Some(f) = file.filter(|_| set) {
+            files.push((name, f.to_path_buf()));
+        }
+    };
+    if response {
+        flag(a.columns.is_some(), "--columns", None);
+        flag(a.units.is_some(), "--units", None);
+        flag(a.no_viscous, "--no-viscous", None);
+        flag(a.baseline.is_some(), "--baseline", a.baseline.as_deref());
+        flag(a.amplitudes.is_some(), "--amplitudes (needs a record and --baseline)", None);
+        flag(a.free.is_some() && a.element.is_none(), "--free (needs --element)", None);
+    } else {
+        flag(a.calibrated.is_some(), "--calibrated", a.calibrated.as_deref());
+        flag(a.track.is_some(), "--track", a.track.as_deref());
+        flag(a.channels.is_some(), "--channels", None);
+        flag(a.free.is_some(), "--free", None);
+        flag(a.healthy != "linear", "--healthy", None);
+        flag(a.amplitudes.is_some() && a.baseline.is_none(), "--amplitudes (needs --baseline)", None);
     }
+    for (name, f) in files {
+        if !f.exists() {
+            return Err(UsageError(format!("{name} {}: no such file", f.display())).into());
+        }
+    }
+    if !unused.is_empty() {
+        let mode = if response { "with --response" } else { "on a record" };
+        eprintln!("hysfit: warning: {} {}: no effect {mode}", unused.join(", "), if unused.len() == 1 { "has" } else { "have" });
+    }
+    Ok(())
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    super::check_outputs(
+        &[
+            ("record", a.file.as_deref()),
+            ("--baseline", a.baseline.as_deref()),
+            ("--response", a.response.as_deref()),
+            ("--config", a.config.as_deref()),
+            ("--calibrated", a.calibrated.as_deref()),
+            ("--track", a.track.as_deref()),
+        ],
+        &[("--out", a.out.as_deref()), ("--plot", a.plot.as_deref())],
+        a.json,
+    )?;
     if let Some(p) = &a.plot {
         Format::from_path(p)?;
     }
+    warn_unused(&a)?;
     if a.response.is_some() {
         return run_response(&a);
     }
@@ -183,8 +236,18 @@ pub fn run(a: Args) -> Result<Outcome> {
     };
     bar.finish_and_clear();
     let chosen = &fits[best];
+    chosen.check_finite()?;
     let x = record.max_abs_delta();
     let amplitudes = a.amplitudes.clone().unwrap_or_else(|| vec![0.25 * x, 0.5 * x, x]);
+    let beyond: Vec<String> =
+        amplitudes.iter().filter(|&&v| v > x * (1.0 + 1e-9)).map(|v| format!("{:.3} mm", v * 1e3)).collect();
+    if !beyond.is_empty() && (a.baseline.is_some() || a.amplitudes.is_some()) {
+        eprintln!(
+            "hysfit: warning: --amplitudes {}: beyond the record's largest |δ| ({:.3} mm); the damage indicators there extrapolate the fitted law",
+            beyond.join(", "),
+            x * 1e3
+        );
+    }
     // the viscous part of W at the config's reference frequency
     let omega = 2.0 * std::f64::consts::PI * Config::load(a.config.as_deref())?.reference.f_ref_hz;
     let damage = baseline.as_ref().map(|b| damage_indicators(b, &chosen.element, &amplitudes, omega)).transpose()?;
@@ -199,7 +262,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             chosen.metrics.bic
         );
         let body = hysfit::io::elements::element_to_toml(&chosen.element);
-        hysfit::io::write_atomic(p, (header + &body).as_bytes())?;
+        hysfit::io::write_output(p, (header + &body).as_bytes())?;
     }
     if let Some(p) = &a.plot {
         let fmt = Format::from_path(p)?;
@@ -224,7 +287,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             ],
         };
         let bytes = plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?;
-        hysfit::io::write_atomic(p, &bytes).context("writing the plot")?;
+        hysfit::io::write_output(p, &bytes).context("writing the plot")?;
     }
     let all_converged = fits.iter().all(|f| f.converged);
     let trusted = hysfit::fit::trusted(chosen.starts, chosen.starts_agreeing);
@@ -329,12 +392,12 @@ fn ci_text(e: &Estimate) -> String {
 
 fn print_params(params: &[Estimate]) {
     for e in params {
-        println!("    {:<30} {}", show_param(&e.name, e.value), ci_text(e));
+        say!("    {:<30} {}", show_param(&e.name, e.value), ci_text(e));
     }
 }
 
 fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
-    println!(
+    say!(
         "{}: {} samples, δ from {:.3} to {:.3} mm, F from {:.3} to {:.3} kN{}",
         file.display(),
         record.len(),
@@ -344,13 +407,13 @@ fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
         record.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max) / 1e3,
         if record.time.is_some() { "" } else { " (no time: no viscous part)" }
     );
-    println!(
+    say!(
         "\n  {:<9} {:>3} {:>12} {:>9} {:>10} {:>12} {:>12} {:>8}",
         "law", "p", "RMSE (N)", "NRMSE %", "R²", "AIC", "BIC", "agree"
     );
     for (i, f) in fits.iter().enumerate() {
         let m = &f.metrics;
-        println!(
+        say!(
             "{} {:<9} {:>3} {:>12.4} {:>9.4} {:>10.6} {:>12.1} {:>12.1} {:>8}",
             if i == best { "*" } else { " " },
             f.model.name(),
@@ -364,19 +427,19 @@ fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
         );
     }
     if fits.len() > 1 {
-        println!("  (* best by BIC)");
+        say!("  (* best by BIC)");
     }
-    println!("  (agree: starts of the multi-start search that reached the best value / starts run)");
+    say!("  (agree: starts of the multi-start search that reached the best value / starts run)");
     let f = &fits[best];
-    println!("\n  {} parameters (SI):", f.model.long_name());
+    say!("\n  {} parameters (SI):", f.model.long_name());
     print_params(&f.params);
 }
 
 fn print_damage(d: &Damage) {
-    println!("\n  damage indicators (baseline → identified):");
-    println!("  {:>8} {:>24} {:>26} {:>18}", "X (mm)", "K_sec (kN/m)", "W per cycle (J)", "F(X)/|F(−X)|");
+    say!("\n  damage indicators (baseline → identified):");
+    say!("  {:>8} {:>24} {:>26} {:>18}", "X (mm)", "K_sec (kN/m)", "W per cycle (J)", "F(X)/|F(−X)|");
     for (b, c) in d.baseline.iter().zip(&d.current) {
-        println!(
+        say!(
             "  {:>8.3} {:>9.2} → {:>8.2} {:>+6.1}% {:>8.4} → {:>8.4} {:>+6.1}% {:>7.3} → {:>7.3}",
             b.amplitude_m * 1e3,
             b.secant_stiffness / 1e3,
@@ -390,10 +453,10 @@ fn print_damage(d: &Damage) {
         );
     }
     if let Some((b, c)) = d.alpha {
-        println!("  alpha {b:.4} → {c:.4} ({:+.1} %)", 100.0 * relative_change(b, c));
+        say!("  alpha {b:.4} → {c:.4} ({:+.1} %)", 100.0 * relative_change(b, c));
     }
     if let Some((b, c)) = d.phi {
-        println!("  phi   {b:.4e} → {c:.4e} m^-n");
+        say!("  phi   {b:.4e} → {c:.4e} m^-n");
     }
 }
 
@@ -415,6 +478,23 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let path = a.response.as_ref().expect("checked");
     let text = hysfit::io::read_text(path)?;
     let response = hysfit::io::response_csv::parse_response_csv(&text, &path.display().to_string(), a.channels.as_deref())?;
+    // a response from another ride fits badly and says little: its time
+    // base should be the config's
+    let (rate, duration) = (response.rate_hz, response.duration_s());
+    if (rate / cfg.output.rate_hz - 1.0).abs() > 1e-6 {
+        eprintln!(
+            "hysfit: warning: {}: sampled at {rate} Hz, but the config's rides record at [output] rate_hz = {} Hz: is it a ride of this config?",
+            path.display(),
+            cfg.output.rate_hz
+        );
+    }
+    if duration > cfg.ride.duration_s * (1.0 + 1e-9) {
+        eprintln!(
+            "hysfit: warning: {}: {duration} s long, longer than the config's ride ([ride] duration_s = {} s): is it a ride of this config?",
+            path.display(),
+            cfg.ride.duration_s
+        );
+    }
     let speed = cfg.speed();
     // the same track as `hysfit simulate --duration T` generated (T = the
     // response's last time); Ride::channels rides half a sample beyond it,
@@ -480,6 +560,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let bic = |f: &ElementFit| n_obs * (f.misfit.max(f64::MIN_POSITIVE)).ln() + f.params.len() as f64 * n_obs.ln();
     let best = (0..fits.len()).min_by(|&x, &y| bic(&fits[x]).total_cmp(&bic(&fits[y]))).expect("at least one fit");
     let chosen = &fits[best];
+    chosen.check_finite()?;
     let seconds = t0.elapsed().as_secs_f64();
     if let Some(p) = &a.out {
         let header = format!(
@@ -492,7 +573,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             chosen.healthy_misfit
         );
         let body = hysfit::io::elements::element_to_toml(&chosen.identified);
-        hysfit::io::write_atomic(p, (header + &body).as_bytes())?;
+        hysfit::io::write_output(p, (header + &body).as_bytes())?;
     }
     if let Some(p) = &a.plot {
         let fmt = Format::from_path(p)?;
@@ -513,7 +594,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             ],
         };
         let bytes = plot::render(&[panel], fmt, 1000, 500, &p.display().to_string())?;
-        hysfit::io::write_atomic(p, &bytes).context("writing the plot")?;
+        hysfit::io::write_output(p, &bytes).context("writing the plot")?;
     }
     let converged = fits.iter().all(|f| f.converged);
     if a.json {
@@ -550,7 +631,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
         }
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        println!(
+        say!(
             "{}: {} channels × {} samples at {} Hz; healthy vehicle: {} elements",
             path.display(),
             response.channels.len(),
@@ -559,14 +640,14 @@ fn run_response(a: &Args) -> Result<Outcome> {
             healthy
         );
         if let Some(s) = &located {
-            println!("\n  screening (share of the healthy misfit a change of k, alpha, … would explain):");
+            say!("\n  screening (share of the healthy misfit a change of k, alpha, … would explain):");
             for r in s {
-                println!("    element {}  {:>6.1} %", r.element, 100.0 * r.predicted);
+                say!("    element {}  {:>6.1} %", r.element, 100.0 * r.predicted);
             }
         }
-        println!("\n  {:<8} {:<9} {:>12} {:>12} {:>10} {:>6}", "element", "law", "misfit", "healthy", "explained", "agree");
+        say!("\n  {:<8} {:<9} {:>12} {:>12} {:>10} {:>6}", "element", "law", "misfit", "healthy", "explained", "agree");
         for (i, f) in fits.iter().enumerate() {
-            println!(
+            say!(
                 "{} {:<8} {:<9} {:>12.4e} {:>12.4e} {:>9.2}% {:>6}",
                 if i == best { "*" } else { " " },
                 f.element,
@@ -577,7 +658,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
                 format!("{}/{}", f.starts_agreeing, f.starts)
             );
         }
-        println!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
+        say!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
         let base = &ride.vehicle.elements[chosen.element - 1];
         let base_spec = hysfit::hysteresis::ElementSpec::from_element(base);
         for e in &chosen.params {
@@ -586,9 +667,19 @@ fn run_response(a: &Args) -> Result<Outcome> {
             } else {
                 String::new()
             };
-            println!("    {:<30} {}{was}", show_param(&e.name, e.value), ci_text(e));
+            say!("    {:<30} {}{was}", show_param(&e.name, e.value), ci_text(e));
         }
-        println!("  ({seconds:.1} s)");
+        say!("  ({seconds:.1} s)");
+    }
+    if chosen.explained() < MIN_EXPLAINED {
+        eprintln!(
+            "hysfit: warning: element {} ({}) explains only {:.1} % of the healthy misfit (less than {:.0} %): the healthy law (--healthy {}), the track or the config may not be this ride's",
+            chosen.element,
+            chosen.identified.kind(),
+            100.0 * chosen.explained(),
+            100.0 * MIN_EXPLAINED,
+            a.healthy
+        );
     }
     if !hysfit::fit::trusted(chosen.starts, chosen.starts_agreeing) {
         eprintln!(

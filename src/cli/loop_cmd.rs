@@ -1,5 +1,6 @@
 //! `hysfit loop`: the steady hysteresis loop (δ, F) of one element.
 
+use super::say;
 use super::units::parse_length;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
@@ -13,10 +14,13 @@ use std::path::PathBuf;
 
 /// Arguments of `hysfit loop`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Law: linear, bilinear, bw, ww or gbw.
+    /// Law: linear, bilinear, bw, ww or gbw. Needed with --group or a
+    /// calibrated set; a single-element --params file states its law, and a
+    /// --model given with it must agree.
     #[arg(long, value_name = "LAW")]
-    model: String,
+    model: Option<String>,
     /// Element parameters: a single-element TOML (`model = "bw"`, `k = …`),
     /// or a calibrated set written by `hysfit calibrate --out` (then the
     /// law is taken from --group, default A).
@@ -34,7 +38,9 @@ pub struct Args {
     #[arg(long, value_parser = parse_length, value_name = "LENGTH")]
     amplitude: f64,
     /// Number of cycles. Without it: one cycle of the steady loop. With it:
-    /// N cycles from rest (z = 0 at δ = 0), so the transient shows.
+    /// N cycles from rest (z = 0 at δ = 0), so the transient shows. At most
+    /// 100 000, and cycles × samples at most 2 GB of samples (5 columns of
+    /// 8 bytes each).
     #[arg(long, value_name = "N")]
     cycles: Option<usize>,
     /// Samples per cycle (multiple of 4).
@@ -52,13 +58,28 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<Outcome> {
-    let model: ModelKind = a.model.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}")))?;
+    let model: Option<ModelKind> = a
+        .model
+        .as_deref()
+        .map(|m| m.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}"))))
+        .transpose()?;
+    let cycles_asked = a.cycles.unwrap_or(1);
+    hysfit::limits::check_count("--cycles", cycles_asked as u64, hysfit::limits::MAX_CYCLES as u64)?;
+    hysfit::limits::check_memory(
+        &format!("--samples {} × --cycles {cycles_asked}", a.samples),
+        "samples",
+        a.samples as f64 * cycles_asked as f64,
+        5.0 * 8.0,
+    )?;
     let cfg = Config::load(a.config.as_deref())?;
     let plot_format = a.plot.as_deref().map(Format::from_path).transpose()?;
-    for p in [&a.csv, &a.plot].into_iter().flatten() {
-        hysfit::io::check_writable(p)?;
-    }
-    let e = super::element_from_flags(a.params.as_deref(), a.group.as_deref(), Some(model), &cfg)?;
+    super::check_outputs(
+        &[("--params", a.params.as_deref()), ("--config", a.config.as_deref())],
+        &[("--csv", a.csv.as_deref()), ("--plot", a.plot.as_deref())],
+        a.json,
+    )?;
+    let e = super::element_from_flags(a.params.as_deref(), a.group.as_deref(), model, &cfg)?;
+    let model = e.kind();
     let f = cfg.reference.f_ref_hz;
     let (cycles, start) = match a.cycles {
         Some(n) => (n, Start::Virgin),
@@ -86,7 +107,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        println!(
+        say!(
             "{} loop at X = {:.4} mm, f = {f} Hz ({}): W = {w:.6} J per steady cycle, F from {:.2} to {:.2} N, secant stiffness F(X)/X = {:.3} kN/m, z_sat = {:.4} mm",
             model.long_name(),
             a.amplitude * 1e3,
@@ -102,7 +123,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         for i in 0..tr.time.len() {
             writeln!(s, "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", tr.time[i], tr.delta[i], tr.delta_dot[i], tr.z[i], tr.force[i])?;
         }
-        hysfit::io::write_atomic(path, s.as_bytes())?;
+        hysfit::io::write_output(path, s.as_bytes())?;
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
         let panel = Panel {
@@ -121,7 +142,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             }],
         };
         let bytes = plot::render(&[panel], fmt, 640, 480, &path.display().to_string())?;
-        hysfit::io::write_atomic(path, &bytes).context("writing the plot")?;
+        hysfit::io::write_output(path, &bytes).context("writing the plot")?;
     }
     Ok(Outcome::Converged)
 }

@@ -131,6 +131,75 @@ pub(crate) fn element_from_flags(
     Ok(hysfit::calibrate::calibrate(&cal, &o)?.element)
 }
 
+/// Whether the report goes to stderr (an output file is standard output).
+static REPORT_TO_STDERR: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether [`say!`] prints to stderr.
+pub(crate) fn report_to_stderr() -> bool {
+    REPORT_TO_STDERR.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// `println!` for a subcommand's report: to stdout, or to stderr when an
+/// output file is `-` (so that the file's bytes on stdout stay clean).
+macro_rules! say {
+    ($($t:tt)*) => {
+        if crate::cli::report_to_stderr() { eprintln!($($t)*) } else { println!($($t)*) }
+    };
+}
+pub(crate) use say;
+
+/// Check a run's outputs before any work starts: none is one of its
+/// inputs or another output (the same file however named, see
+/// [`hysfit::io::refuse_clobber`]), at most one is `-`, and a `-` output is
+/// not combined with `--json` (both would write standard output). With a
+/// `-` output the report moves to stderr. Each entry is (flag, path).
+pub(crate) fn check_outputs(
+    inputs: &[(&str, Option<&Path>)],
+    outputs: &[(&str, Option<&Path>)],
+    json: bool,
+) -> anyhow::Result<()> {
+    let ins: Vec<(&str, &Path)> = inputs.iter().filter_map(|&(f, p)| p.map(|p| (f, p))).collect();
+    let outs: Vec<(&str, &Path)> = outputs.iter().filter_map(|&(f, p)| p.map(|p| (f, p))).collect();
+    hysfit::io::refuse_clobber(&ins, &outs)?;
+    for (flag, p) in &outs {
+        hysfit::io::check_writable(p)?;
+        if hysfit::io::output::is_stdout(p) {
+            if json {
+                return Err(UsageError(format!("{flag} - and --json both write standard output; give {flag} a file")).into());
+            }
+            REPORT_TO_STDERR.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+    Ok(())
+}
+
+/// Check an output folder before any work starts: it is not a file, and
+/// no input is a file the run would write in it (`written` of its path
+/// relative to the folder), however the input is named.
+pub(crate) fn check_output_dir(
+    inputs: &[(&str, Option<&Path>)],
+    flag: &str,
+    dir: &Path,
+    written: &dyn Fn(&Path) -> bool,
+) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(UsageError(format!("{flag} {}: is a file, expected a folder", dir.display())).into());
+    }
+    let Ok(root) = std::fs::canonicalize(dir) else { return Ok(()) };
+    for (f, p) in inputs.iter().filter_map(|&(f, p)| p.map(|p| (f, p))) {
+        let Ok(c) = std::fs::canonicalize(p) else { continue };
+        if c.strip_prefix(&root).is_ok_and(written) {
+            return Err(UsageError(format!(
+                "{f} {}: lies in the output folder {flag} {} under a name the run writes; it would be overwritten, choose another folder",
+                p.display(),
+                dir.display()
+            ))
+            .into());
+        }
+    }
+    Ok(())
+}
+
 /// Outcome of a subcommand that ran: whether every computation converged.
 pub enum Outcome {
     /// Everything converged.
@@ -153,9 +222,17 @@ pub fn run() -> ExitCode {
                     ExitCode::SUCCESS
                 };
             }
-            // one line: clap's first line, without its usage block
+            // one line: clap's first line, without its usage block; a
+            // missing argument's names follow on their own lines
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            let mut lines = text.lines();
+            let first = lines.next().unwrap_or("invalid arguments").trim_start_matches("error: ").to_string();
+            let named: Vec<&str> = lines.take_while(|l| !l.starts_with("Usage:")).map(str::trim).filter(|l| !l.is_empty()).collect();
+            let first = if e.kind() == ErrorKind::MissingRequiredArgument && !named.is_empty() {
+                format!("{} {}", first.trim_end_matches(':'), named.join(", "))
+            } else {
+                first
+            };
             eprintln!("hysfit: error: {first} (see hysfit --help)");
             return ExitCode::from(2);
         }

@@ -4,6 +4,7 @@
 //! (Markdown, and HTML with the figures embedded) that checks the paper's
 //! findings (MODEL.md §6).
 
+use super::say;
 use super::units::show_param;
 use super::Outcome;
 use anyhow::{Context, Result};
@@ -18,11 +19,12 @@ use hysfit::track::{Profile, SpeedProfile};
 use hysfit::vehicle::Vehicle;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Arguments of `hysfit reproduce`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Configuration TOML (vehicle, track, ride, calibration). Default: the
     /// embedded configs/paper.toml.
@@ -94,7 +96,7 @@ struct Out {
 impl Out {
     fn write(&mut self, rel: &str, bytes: &[u8]) -> Result<()> {
         let p = self.dir.join(rel);
-        hysfit::io::write_atomic(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+        hysfit::io::write_output(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
         self.written.push(rel.to_string());
         Ok(())
     }
@@ -135,6 +137,13 @@ pub fn run(a: Args) -> Result<Outcome> {
     speed.validate()?;
     let opts = cfg.sim_options()?;
     // check the folder before any work, make it only after the inputs passed
+    let written = |rel: &Path| {
+        rel == Path::new("report.md")
+            || rel == Path::new("report.html")
+            || rel.starts_with("figures")
+            || rel.starts_with("tables")
+    };
+    super::check_output_dir(&[("--config", a.config.as_deref())], "--out", &a.out, &written)?;
     let probe = if a.out.is_dir() { a.out.join("report.md") } else { a.out.clone() };
     hysfit::io::check_writable(&probe)?;
     let say = |msg: &str| {
@@ -236,11 +245,11 @@ pub fn run(a: Args) -> Result<Outcome> {
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        println!("The paper's findings with this configuration ({duration} s rides):");
+        say!("The paper's findings with this configuration ({duration} s rides):");
         for f in &found {
-            println!("  {} {}: {}", f.number, if f.reproduced { "reproduced    " } else { "NOT reproduced" }, f.claim);
+            say!("  {} {}: {}", f.number, if f.reproduced { "reproduced    " } else { "NOT reproduced" }, f.claim);
         }
-        println!(
+        say!(
             "\n{} files in {} ({} figures as PNG and SVG, {} tables as CSV and Markdown, report.md, report.html) in {elapsed:.1} s",
             out.written.len(),
             a.out.display(),
@@ -257,6 +266,17 @@ pub fn run(a: Args) -> Result<Outcome> {
 }
 
 #[allow(clippy::too_many_arguments)]
+/// How the profile's ride is named in titles: `varying speed` when it
+/// reaches the ramps, else the constant speed it rode (a short ride).
+fn ride_label(speed: &SpeedProfile, duration: f64) -> String {
+    let (lo, hi) = speed.range_over(duration);
+    if hi - lo > 1e-9 * hi {
+        "varying speed".into()
+    } else {
+        format!("constant {lo} m/s, the ramp not reached")
+    }
+}
+
 fn build_figures(
     cfg: &Config,
     calibration: &[CalibrationResult],
@@ -267,6 +287,7 @@ fn build_figures(
     duration: f64,
     v_const: f64,
 ) -> Result<Vec<Figure>> {
+    let vl = ride_label(speed, duration);
     let mut figs = Vec::new();
     let fig = |stem: &str, caption: &str, panels: Vec<Panel>, cols: usize, size: (u32, u32)| Figure {
         stem: stem.into(),
@@ -358,7 +379,7 @@ fn build_figures(
             .collect();
         figs.push(fig(
             &format!("fig{fb}_{}_body", r.model.name()),
-            &format!("Fig. {fb}: body and bogie responses, {name} elements (10 s window, varying speed)"),
+            &format!("Fig. {fb}: body and bogie responses, {name} elements (10 s window, {vl})"),
             body,
             2,
             (1400, 900),
@@ -398,7 +419,7 @@ fn build_figures(
             })
             .collect();
         let p = Panel {
-            title: format!("{} (standard deviation, varying speed)", title.split(": ").nth(1).unwrap_or(title)),
+            title: format!("{} (standard deviation, {vl})", title.split(": ").nth(1).unwrap_or(title)),
             x_label: "channel".into(),
             y_label: "standard deviation σ (unit as in the channel name)".into(),
             series,
@@ -434,9 +455,9 @@ fn build_figures(
     };
     figs.push(fig(
         "fig29_psd_yC",
-        "Fig. 29: PSD of the body displacement y_C, varying-speed and constant-speed rides",
+        &format!("Fig. 29: PSD of the body displacement y_C, the profile's ride ({vl}) and the constant-speed ride"),
         vec![
-            psd_panel("y_C, varying speed", varying, "y_C_m", "m"),
+            psd_panel(&format!("y_C, {vl}"), varying, "y_C_m", "m"),
             psd_panel(&format!("y_C, constant {v_const} m/s"), steady, "y_C_m", "m"),
         ],
         2,
@@ -444,14 +465,14 @@ fn build_figures(
     ));
     figs.push(fig(
         "fig30_psd_F3_F4",
-        "Fig. 30: PSD of the body–bogie forces F_3 and F_4 (group A), varying speed",
+        &format!("Fig. 30: PSD of the body–bogie forces F_3 and F_4 (group A), {vl}"),
         vec![psd_panel("F_3", varying, "F_3_N", "N"), psd_panel("F_4", varying, "F_4_N", "N")],
         2,
         (1400, 560),
     ));
     figs.push(fig(
         "fig31_psd_F7_F8",
-        "Fig. 31: PSD of the bogie–wheel forces F_7 and F_8 (group B), varying speed",
+        &format!("Fig. 31: PSD of the bogie–wheel forces F_7 and F_8 (group B), {vl}"),
         vec![psd_panel("F_7", varying, "F_7_N", "N"), psd_panel("F_8", varying, "F_8_N", "N")],
         2,
         (1400, 560),
@@ -587,15 +608,14 @@ fn report_blocks(
     b.push(Block::Paragraph(format!(
         "Sága, Minárik, Vaško, Majko, *Implementation of Hysteretic Models into Mechanical Systems for the Purpose of Digital \
 Twin Modelling to Support the Technical Diagnostics*, CMES 146(3), 2026, with hysfit {} on this configuration: ORE B176 {} \
-track (seed {}, {} generator), varying-speed ride {}–{} m/s and a constant {v_const} m/s ride, {duration} s each, five laws; \
+track (seed {}, {} generator), the speed profile's ride ({}) and a constant {v_const} m/s ride, {duration} s each, five laws; \
 calibration seed {}. Values the paper does not publish are assumptions of hysfit (see configs/paper.toml). The study took \
 {seconds:.1} s before the report was written.",
         env!("CARGO_PKG_VERSION"),
         cfg.track.quality,
         cfg.track.seed,
         cfg.track.generator,
-        cfg.ride.v0_mps,
-        cfg.ride.v_max_mps,
+        cfg.speed().describe(duration),
         cfg.solver.seed
     )));
     b.push(Block::Heading(2, "Findings".into()));

@@ -1,12 +1,13 @@
 //! `hysfit simulate`: the 7-DOF vehicle over an ORE B176 track at varying
 //! speed (paper §3–6), for one law or all five.
 
+use super::say;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::calibrate::calibrate_many;
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::Config;
-use hysfit::io::AtomicWriter;
+use hysfit::io::OutputFile;
 use hysfit::signal::peaks::dominant;
 use hysfit::signal::stats::Stats;
 use hysfit::signal::welch::welch;
@@ -23,6 +24,7 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `hysfit simulate`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Law of every element (each group gets its calibrated law): linear,
     /// bilinear, bw, ww, gbw, or all (the five rides in parallel, compared).
@@ -64,7 +66,9 @@ pub struct Args {
     /// Write the track profile used (distance_m,left_m,right_m).
     #[arg(long, value_name = "FILE.csv")]
     export_track: Option<PathBuf>,
-    /// Time-series rate (Hz) of the CSV and the PSDs (default: the config's 100 Hz).
+    /// Time-series rate (Hz) of the CSV and the PSDs (default: the config's
+    /// 100 Hz). The series kept for the PSDs may take at most 2 GB (duration
+    /// × rate × PSD channels × rides × 8 bytes).
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
     /// A further channel for the PSD and dominant frequencies (e.g. y_2_m). Repeatable.
@@ -95,6 +99,20 @@ struct Ride {
     energy_residual: f64,
 }
 
+/// A ride whose energy balance residual (work in − dissipated − stored
+/// change, over the work in) exceeds this is warned about (–): 0.1 %.
+/// Dormand–Prince at the default tolerances stays below 10⁻⁵ on the paper's
+/// rides; a fixed-step rk4 at the default step is off by up to 15 %.
+pub const ENERGY_RESIDUAL_WARN: f64 = 1e-3;
+
+/// Fewest samples a ride may record: the Welch PSD (8 segments of half
+/// overlap) needs segments of a few samples, and the statistics a few
+/// dozen samples to mean anything.
+const MIN_RIDE_SAMPLES: usize = 64;
+
+/// The files a ride writes in `--out DIR` (and its per-law subfolders).
+const OUTPUT_FILES: [&str; 5] = ["summary.json", "timeseries.csv", "stats.csv", "psd.csv", "dominant.csv"];
+
 pub(crate) fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Element)>> {
     let mut out = Vec::new();
     for item in list {
@@ -123,6 +141,14 @@ pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[
     }
     let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
     if needed.is_empty() {
+        if let Some(path) = calibrated {
+            // the file is still read and checked: a wrong name is an error
+            hysfit::io::elements::parse_set(&hysfit::io::read_text(path)?, &path.display().to_string())?;
+            eprintln!(
+                "hysfit: warning: --calibrated {}: no effect with --model linear (the linear elements are the config's)",
+                path.display()
+            );
+        }
         return Ok(out);
     }
     if let Some(path) = calibrated {
@@ -196,13 +222,39 @@ pub fn run(a: Args) -> Result<Outcome> {
     psd_channels.extend(a.psd.iter().cloned());
     Recorder::new(&psd_channels).map_err(|e| UsageError(format!("--psd: {e}")))?;
     let overrides = parse_element_overrides(&a.element)?;
+    // the series kept for the PSDs, per ride (each law, and its healthy
+    // comparison when elements are replaced), 8 bytes a sample
+    let rides = models.len() * if overrides.is_empty() { 1 } else { 2 };
+    let samples = duration * opts.rate_hz + 1.0;
+    if samples < MIN_RIDE_SAMPLES as f64 {
+        return Err(UsageError(format!(
+            "--duration {duration} s: gives {} sample(s) at {} Hz; the statistics and Welch PSDs need at least {MIN_RIDE_SAMPLES} ({} s)",
+            samples.floor(),
+            opts.rate_hz,
+            (MIN_RIDE_SAMPLES - 1) as f64 / opts.rate_hz
+        ))
+        .into());
+    }
+    hysfit::limits::check_memory(
+        &format!("--duration {duration} s at --rate {} Hz", opts.rate_hz),
+        "kept samples",
+        samples * psd_channels.len() as f64 * rides as f64,
+        8.0,
+    )?;
+    let element_files: Vec<&Path> = a.element.iter().filter_map(|s| s.split_once('=')).map(|(_, f)| Path::new(f)).collect();
+    let mut inputs = vec![
+        ("--config", a.config.as_deref()),
+        ("--calibrated", a.calibrated.as_deref()),
+        ("--track", a.track.as_deref()),
+    ];
+    inputs.extend(element_files.iter().map(|&p| ("--element", Some(p))));
+    super::check_outputs(&inputs, &[("--export-track", a.export_track.as_deref())], a.json)?;
     if let Some(dir) = &a.out {
+        let written = |rel: &Path| rel.file_name().and_then(|n| n.to_str()).is_some_and(|n| OUTPUT_FILES.contains(&n));
+        super::check_output_dir(&inputs, "--out", dir, &written)?;
         // the folder is made only once every input has been checked
         let probe = if dir.is_dir() { dir.join("summary.json") } else { dir.clone() };
         hysfit::io::check_writable(&probe)?;
-    }
-    if let Some(p) = &a.export_track {
-        hysfit::io::check_writable(p)?;
     }
 
     // the track
@@ -220,7 +272,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         None => anyhow::Error::from(e),
     })?;
     if let Some(p) = &a.export_track {
-        hysfit::io::write_atomic(p, hysfit::io::track_csv::profile_to_csv(&profile).as_bytes())?;
+        hysfit::io::write_output(p, hysfit::io::track_csv::profile_to_csv(&profile).as_bytes())?;
     }
 
     let groups = group_elements(a.calibrated.as_deref(), &cfg, &models)?;
@@ -272,10 +324,18 @@ pub fn run(a: Args) -> Result<Outcome> {
         .collect();
     bar.finish_and_clear();
     let rides: Vec<Ride> = rides.into_iter().collect::<Result<_>>()?;
+    for r in rides.iter().filter(|r| !(r.energy_residual.abs() <= ENERGY_RESIDUAL_WARN)) {
+        eprintln!(
+            "hysfit: warning: {}: the energy balance is off by {:.2} % of the work done (above {} %): the integrator ([integrator] method, rtol) is too coarse for this ride",
+            r.label,
+            100.0 * r.energy_residual,
+            100.0 * ENERGY_RESIDUAL_WARN
+        );
+    }
 
     let json = summary_json(&rides);
     if let Some(dir) = &a.out {
-        hysfit::io::write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
+        hysfit::io::write_output(&dir.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&json)?);
@@ -306,7 +366,7 @@ fn ride(
     let mut csv = match &dir {
         Some(d) => {
             hysfit::io::create_dir(d)?;
-            let mut w = AtomicWriter::create(&d.join("timeseries.csv"))?;
+            let mut w = OutputFile::create(&d.join("timeseries.csv"))?;
             w.write(header_line().as_bytes())?;
             Some(w)
         }
@@ -355,7 +415,7 @@ fn ride(
         for (n, st) in &stats {
             let _ = writeln!(s, "{n},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", st.mean, st.std, st.min, st.max, st.rms);
         }
-        hysfit::io::write_atomic(&d.join("stats.csv"), s.as_bytes())?;
+        hysfit::io::write_output(&d.join("stats.csv"), s.as_bytes())?;
         let mut s = String::from("frequency_hz");
         for (n, _) in &psd {
             let _ = write!(s, ",{n}_per_hz");
@@ -370,13 +430,13 @@ fn ride(
                 s.push('\n');
             }
         }
-        hysfit::io::write_atomic(&d.join("psd.csv"), s.as_bytes())?;
+        hysfit::io::write_output(&d.join("psd.csv"), s.as_bytes())?;
         let mut s = String::from("channel,f1_hz,f2_hz,f3_hz\n");
         for (n, f) in &dom {
             let cells: Vec<String> = f.iter().map(|x: &f64| format!("{x:.6}")).collect();
             let _ = writeln!(s, "{n},{}", cells.join(","));
         }
-        hysfit::io::write_atomic(&d.join("dominant.csv"), s.as_bytes())?;
+        hysfit::io::write_output(&d.join("dominant.csv"), s.as_bytes())?;
     }
     let residual = (last.work_in - last.dissipated - last.stored_change) / last.work_in.abs().max(1e-300);
     Ok(Ride {
@@ -418,17 +478,16 @@ fn summary_json(rides: &[Ride]) -> serde_json::Value {
 
 fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
     let r0 = &rides[0];
-    println!(
-        "ride: {duration} s, {:.3} km, speed {}–{} m/s; {} samples per law",
+    say!(
+        "ride: {duration} s, {:.3} km, speed {}; {} samples per law",
         r0.distance / 1e3,
-        speed.v0,
-        speed.v_max,
+        speed.describe(duration),
         r0.summary.samples
     );
     let w = rides.iter().map(|r| r.label.len() + 2).max().unwrap_or(0).max(22);
     let head: Vec<String> = rides.iter().map(|r| format!("{:>w$}", r.label)).collect();
     let table = |title: &str, channels: &[(&str, f64, &str)]| {
-        println!("\n{title} (mean / std)\n  {:<20}{}", "channel", head.join(""));
+        say!("\n{title} (mean / std)\n  {:<20}{}", "channel", head.join(""));
         for (ch, scale, unit) in channels {
             let cells: Vec<String> = rides
                 .iter()
@@ -437,7 +496,7 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
                     format!("{:>w$}", format!("{:.4} / {:.4}", s.mean * scale, s.std * scale))
                 })
                 .collect();
-            println!("  {:<20}{}", format!("{ch} ({unit})"), cells.join(""));
+            say!("  {:<20}{}", format!("{ch} ({unit})"), cells.join(""));
         }
     };
     table(
@@ -449,7 +508,7 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
         &[("delta_3_m", 1e3, "mm"), ("delta_4_m", 1e3, "mm"), ("delta_7_m", 1e3, "mm"), ("delta_8_m", 1e3, "mm")],
     );
     table("Table 3: forces of the front elements", &[("F_3_N", 1e-3, "kN"), ("F_4_N", 1e-3, "kN"), ("F_7_N", 1e-3, "kN"), ("F_8_N", 1e-3, "kN")]);
-    println!("\nTable 4: dominant frequencies (Hz, highest peak first)\n  {:<20}{}", "channel", head.join(""));
+    say!("\nTable 4: dominant frequencies (Hz, highest peak first)\n  {:<20}{}", "channel", head.join(""));
     let names: Vec<&String> = r0.dominant.keys().collect();
     for n in names {
         let cells: Vec<String> = rides
@@ -459,11 +518,11 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
                 format!("{:>w$}", f.join(" "))
             })
             .collect();
-        println!("  {:<20}{}", n, cells.join(""));
+        say!("  {:<20}{}", n, cells.join(""));
     }
-    println!("\ncost:");
+    say!("\ncost:");
     for r in rides {
-        println!(
+        say!(
             "  {:<9} {:.2} s wall, {} steps ({} rejected), {} events, {} RHS evaluations; energy balance residual {:.1e}",
             r.label,
             r.summary.seconds,

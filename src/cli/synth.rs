@@ -1,6 +1,7 @@
 //! `hysfit synth`: a synthetic force–displacement record of a known element
 //! (MODEL.md §7), and the element as the truth TOML beside it.
 
+use super::say;
 use super::units::parse_length;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
@@ -13,6 +14,7 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `hysfit synth`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(
     after_help = "Example:\n  hysfit synth --group A --model bw --excitation cycles --amplitude 10mm --out rec.csv\n\
 writes rec.csv (time_s,displacement_m,force_N) and rec.truth.toml (the element, readable by\n\
@@ -151,13 +153,12 @@ pub fn run(a: Args) -> Result<Outcome> {
         Some(p) => p.clone(),
         None => default_truth(&a.out)?,
     };
-    if truth == a.out {
-        return Err(UsageError(format!("--truth {}: the same file as --out", truth.display())).into());
-    }
+    super::check_outputs(
+        &[("--params", a.params.as_deref()), ("--config", a.config.as_deref())],
+        &[("--out", Some(a.out.as_path())), ("--truth", Some(truth.as_path()))],
+        a.json,
+    )?;
     let cfg = Config::load(a.config.as_deref())?;
-    for p in [&a.out, &truth] {
-        hysfit::io::check_writable(p)?;
-    }
     let e = super::element_from_flags(a.params.as_deref(), a.group.as_deref(), model, &cfg)?;
     let s = synthesize_full(&e, &x, &o).map_err(with_flag)?;
     let r = &s.record;
@@ -206,8 +207,8 @@ pub fn run(a: Args) -> Result<Outcome> {
         toml.push('\n');
     }
     toml.push_str(&element_to_toml(&e));
-    hysfit::io::write_atomic(&a.out, record_to_csv(r).as_bytes()).context("writing the record")?;
-    hysfit::io::write_atomic(&truth, toml.as_bytes()).context("writing the truth file")?;
+    hysfit::io::write_output(&a.out, record_to_csv(r).as_bytes()).context("writing the record")?;
+    hysfit::io::write_output(&truth, toml.as_bytes()).context("writing the truth file")?;
 
     let (dlo, dhi) = range(&r.delta);
     let (flo, fhi) = range(&r.force);
@@ -238,7 +239,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        println!(
+        say!(
             "{} samples of {} under {} excitation: δ from {:.3} to {:.3} mm, F from {:.3} to {:.3} kN, noise σ = {:.3} N; wrote {} and {}",
             r.len(),
             e.kind().long_name(),

@@ -35,10 +35,10 @@ impl Default for Bilinear {
 impl Bilinear {
     /// k > 0, α ∈ [0, 1], x_y > 0, b ≥ 0.
     pub fn validate(&self) -> Result<()> {
-        check::positive("k", self.k)?;
+        check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;
-        check::positive("x_y", self.x_y)?;
-        check::non_negative("b", self.b)
+        check::yield_length("x_y", self.x_y)?;
+        check::damping("b", self.b)
     }
     /// (name, value) pairs.
     pub fn params(&self) -> Vec<(&'static str, f64)> {

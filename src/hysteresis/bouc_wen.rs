@@ -45,14 +45,14 @@ impl Default for BoucWen {
 impl BoucWen {
     /// k > 0, α ∈ [0, 1], n > 0, A > 0, β + γ > 0, b ≥ 0.
     pub fn validate(&self) -> Result<()> {
-        check::positive("k", self.k)?;
+        check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;
-        check::positive("n", self.n)?;
+        check::exponent("n", self.n)?;
         check::positive("A", self.a)?;
         check::finite("beta", self.beta)?;
         check::finite("gamma", self.gamma)?;
         check::no_runaway("beta", self.beta)?;
-        check::non_negative("b", self.b)
+        check::damping("b", self.b)
     }
     /// (name, value) pairs.
     pub fn params(&self) -> Vec<(&'static str, f64)> {

@@ -108,9 +108,9 @@ impl GeneralizedBoucWen {
 
     /// k > 0, α ∈ [0, 1], n > 0, A > 0, c ψᵢ > 0 on loading phases, b ≥ 0.
     pub fn validate(&self) -> Result<()> {
-        check::positive("k", self.k)?;
+        check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;
-        check::positive("n", self.n)?;
+        check::exponent("n", self.n)?;
         check::positive("A", self.a)?;
         check::finite("c", self.c)?;
         for (i, b) in self.beta_vec.iter().enumerate() {
@@ -126,7 +126,7 @@ impl GeneralizedBoucWen {
                 check::no_runaway(&name, load - unload)?;
             }
         }
-        check::non_negative("b", self.b)
+        check::damping("b", self.b)
     }
 
     /// (name, value) pairs (β⃗ is reported separately as `beta_vec`).

@@ -27,8 +27,8 @@ impl Default for Linear {
 impl Linear {
     /// k > 0, b ≥ 0.
     pub fn validate(&self) -> Result<()> {
-        check::positive("k", self.k)?;
-        check::non_negative("b", self.b)
+        check::stiffness("k", self.k)?;
+        check::damping("b", self.b)
     }
     /// (name, value) pairs.
     pub fn params(&self) -> Vec<(&'static str, f64)> {

@@ -324,14 +324,6 @@ pub(crate) mod check {
             Err(Error::param(name, v, "must be finite and > 0"))
         }
     }
-    /// b ≥ 0, finite.
-    pub fn non_negative(name: &str, v: f64) -> Result<()> {
-        if v.is_finite() && v >= 0.0 {
-            Ok(())
-        } else {
-            Err(Error::param(name, v, "must be finite and >= 0"))
-        }
-    }
     /// α ∈ [0, 1].
     pub fn unit_interval(name: &str, v: f64) -> Result<()> {
         if (0.0..=1.0).contains(&v) {
@@ -348,6 +340,44 @@ pub(crate) mod check {
             Err(Error::param(name, v, "must be finite"))
         }
     }
+    /// Largest stiffness an element may have (N/m): 10¹² N/m, a hundred
+    /// times a steel bar of 1 m² over 1 m; beyond it a number is a typo.
+    pub const MAX_STIFFNESS: f64 = 1e12;
+    /// Largest viscous coefficient b (N s/m).
+    pub const MAX_DAMPING: f64 = 1e12;
+    /// Largest exponent n of the smooth laws (–): |z|ⁿ for n beyond it is
+    /// a step (and overflows for |z| > 1 in the law's units).
+    pub const MAX_EXPONENT: f64 = 20.0;
+    /// Largest bilinear yield displacement x_y (m), the record's range.
+    pub const MAX_YIELD: f64 = 10.0;
+
+    /// k in (0, MAX_STIFFNESS].
+    pub fn stiffness(name: &str, v: f64) -> Result<()> {
+        bounded(name, v, 0.0, MAX_STIFFNESS, "N/m", false)
+    }
+    /// b in [0, MAX_DAMPING].
+    pub fn damping(name: &str, v: f64) -> Result<()> {
+        bounded(name, v, 0.0, MAX_DAMPING, "N s/m", true)
+    }
+    /// n in (0, MAX_EXPONENT].
+    pub fn exponent(name: &str, v: f64) -> Result<()> {
+        bounded(name, v, 0.0, MAX_EXPONENT, "(dimensionless)", false)
+    }
+    /// x_y in (0, MAX_YIELD].
+    pub fn yield_length(name: &str, v: f64) -> Result<()> {
+        bounded(name, v, 0.0, MAX_YIELD, "m", false)
+    }
+    fn bounded(name: &str, v: f64, lo: f64, hi: f64, unit: &str, closed: bool) -> Result<()> {
+        let above = if closed { v >= lo } else { v > lo };
+        if v.is_finite() && above && v <= hi {
+            Ok(())
+        } else {
+            let open = if closed { "[" } else { "(" };
+            let h = if hi >= 1e6 { format!("{hi:e}") } else { format!("{hi}") };
+            Err(Error::param(name, v, format!("must lie in {open}{lo}, {h}] {unit}")))
+        }
+    }
+
     /// Unloading must not push |z| beyond the loading saturation: a value
     /// that has to be ≥ 0 (e.g. β for Bouc–Wen).
     pub fn no_runaway(name: &str, v: f64) -> Result<()> {

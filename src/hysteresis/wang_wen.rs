@@ -47,15 +47,15 @@ impl Default for WangWen {
 impl WangWen {
     /// k > 0, α ∈ [0, 1], n > 0, A > 0, γ + β ± 2φ > 0, b ≥ 0.
     pub fn validate(&self) -> Result<()> {
-        check::positive("k", self.k)?;
+        check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;
-        check::positive("n", self.n)?;
+        check::exponent("n", self.n)?;
         check::positive("A", self.a)?;
         check::finite("beta", self.beta)?;
         check::finite("gamma", self.gamma)?;
         check::finite("phi", self.phi)?;
         check::no_runaway("beta-|phi|", self.beta - self.phi.abs())?;
-        check::non_negative("b", self.b)
+        check::damping("b", self.b)
     }
     /// (name, value) pairs.
     pub fn params(&self) -> Vec<(&'static str, f64)> {

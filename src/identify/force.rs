@@ -166,6 +166,16 @@ impl Identified {
     pub fn param(&self, name: &str) -> Option<&Estimate> {
         self.params.iter().find(|e| e.name == name)
     }
+
+    /// An error (not converged) when a parameter value or a fit measure
+    /// is NaN or infinite: such a result is never reported or written.
+    /// (An infinite standard error is an honest "not identifiable".)
+    pub fn check_finite(&self) -> Result<()> {
+        let m = &self.metrics;
+        let values = self.params.iter().map(|e| (e.name.as_str(), e.value));
+        let measures = [("RMSE", m.rmse_n), ("NRMSE", m.nrmse_pct), ("R²", m.r2), ("BIC", m.bic)];
+        super::uncertainty::check_finite(&format!("identification of {}", self.model), values.chain(measures))
+    }
 }
 
 /// The force–displacement problem of one law: the shape search as a
@@ -384,10 +394,17 @@ fn shape_search(
         // polished once more on every sample
         let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
         let ms = multistart(&coarse, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
-        // the best mirrored across q = 0 phase by phase: the best-screening
+        // the best mirrored across q = 0 phase by phase, with the unloading
+        // coordinates kept and with the unloading ψ kept: the best-screening
         // mirrors are polished too, and one that does better wins
         let mirrors = if role == Role::Reported { opts.mirrors } else { 0 };
-        let mut flips = if mirrors > 0 { space.mirrored(&ms.best.u) } else { vec![] };
+        let mut flips = if mirrors > 0 {
+            let mut f = space.mirrored(&ms.best.u);
+            f.extend(space.mirrored_keeping_unloading(&ms.best.u));
+            f
+        } else {
+            vec![]
+        };
         let screen: Vec<f64> = flips.iter().map(|u| coarse.cost(u)).collect();
         let mut order: Vec<usize> = (0..flips.len()).collect();
         order.sort_by(|&a, &b| screen[a].total_cmp(&screen[b]).then(a.cmp(&b)));
@@ -408,10 +425,24 @@ fn shape_search(
         }
         if let Some(start) = won {
             // a mirror found a better optimum the search's starts missed:
-            // a second start in its basin (its start moved by 0.02 in u,
-            // alternately up and down) tests whether it is one
-            let jitter: Vec<f64> =
-                start.iter().enumerate().map(|(i, &x)| (x + if i % 2 == 0 { 0.02 } else { -0.02 }).clamp(0.0, 1.0)).collect();
+            // a second start in its basin tests whether it is one. Its
+            // start moves by 0.02 in u: loading coordinates further from
+            // q = 0 (a start moved towards the linear limit may fall back
+            // across it), the others alternately up and down
+            let jitter: Vec<f64> = start
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| {
+                    let step = if space.bounds[i].name.starts_with('q') {
+                        0.02f64.copysign(x - 0.5)
+                    } else if i % 2 == 0 {
+                        0.02
+                    } else {
+                        -0.02
+                    };
+                    (x + step).clamp(0.0, 1.0)
+                })
+                .collect();
             let again = polish(&jitter)?;
             evaluations += again.evaluations;
             starts += 1;

@@ -68,6 +68,15 @@
 //! * **Recovered**: the fit's RMSE ≤ [`RMSE_FACTOR`] (1.02) × floor, and k
 //!   and α each within [`PARAM_TOLERANCE`] (5 %) of the truth, relative.
 //!   A fit that returns an error is not recovered.
+//! * **Well posed**: the record holds k and α to 5 %: their
+//!   [`information_bound`] (the linearised standard deviation at the truth,
+//!   the Cramér–Rao bound to first order) is at most 5 % / 3
+//!   ([`WELL_POSED_SIGMAS`]). On an ill-posed truth even an efficient
+//!   estimator misses 5 % often (at a bound of 5 %, a third of the time),
+//!   and the honest answer is the wide interval the fit reports. The
+//!   recovery target applies to the well-posed truths; the rate over all
+//!   truths is reported beside it, and the failure table gives each truth's
+//!   bound.
 //! * **Coverage**, per reported parameter (k, α, the shape, and b, whose
 //!   truth is 0 on its bound): among the fits that report the parameter
 //!   identifiable, the share whose 95 % interval `ci95` contains the truth
@@ -77,15 +86,16 @@
 //! * **Trusted**: the share of fits whose best cost was found by at least
 //!   two starts (`starts_agreeing ≥ 2`).
 //!
-//! Targets ([`RECOVERY_TARGET`], [`COVERAGE_TARGET`]): recovery ≥ 99 %,
-//! coverage within 90–98 %.
+//! Targets ([`RECOVERY_TARGET`], [`COVERAGE_TARGET`]): recovery ≥ 99 % of
+//! the well-posed truths, coverage within 90–98 %.
 //!
 //! Nothing here reads or writes files or prints; `benches/recovery.rs` runs
 //! the study and prints [`markdown_table`].
 
 use super::shape::{element_from_natural, natural_names, natural_of, ShapeSpace};
 use super::synth::{synthesize_full, Excitation, SynthOptions, Synthetic};
-use super::uncertainty::Estimate;
+use super::force::ForceProblem;
+use super::uncertainty::{confidence_intervals, Estimate};
 use super::{identify, IdentifyOptions};
 use crate::error::{Error, Result};
 use crate::hysteresis::{Element, ModelKind};
@@ -135,6 +145,11 @@ pub const MAX_REDRAWS: usize = 1000;
 pub const RMSE_FACTOR: f64 = 1.02;
 /// Recovery: k and α within this relative error of the truth (–).
 pub const PARAM_TOLERANCE: f64 = 0.05;
+/// Well posed: the information bound of k and α (relative standard
+/// deviation, [`information_bound`]) times this is within
+/// [`PARAM_TOLERANCE`] (–). At 3 bounds, even an efficient estimator
+/// misses 5 % with probability 0.3 % per parameter.
+pub const WELL_POSED_SIGMAS: f64 = 3.0;
 /// Trusted: at least this many starts agree on the best cost.
 pub const TRUSTED_AGREEING: usize = 2;
 /// Target share of recovered truths (–).
@@ -258,6 +273,26 @@ fn usable(s: &Synthetic, x: f64) -> bool {
     s.clean_force.iter().all(|f| f.is_finite()) && s.z.iter().all(|z| z.is_finite() && z.abs() <= MAX_Z_OVER_X * x)
 }
 
+/// The information bound of a truth's parameters on its record, in
+/// [`natural_names`] order (k, α, the shape, b if the record has time):
+/// their relative standard deviations (–) from the linearised covariance at the truth,
+/// s² (JᵀJ)⁻¹, J = ∂F/∂θ on the record's deflection and s² the variance of
+/// the noise actually added. It is the formula that gives a fit its
+/// intervals, evaluated at the truth instead of the estimate: to first
+/// order, no unbiased estimate from this record does better (Cramér–Rao).
+/// A truth whose bound exceeds [`PARAM_TOLERANCE`] / [`WELL_POSED_SIGMAS`]
+/// cannot be recovered to 5 % reliably by any method: its record does not
+/// hold the information.
+pub fn information_bound(truth: &Element, syn: &Synthetic) -> Result<Vec<f64>> {
+    let viscous = syn.record.time.is_some();
+    let prob = ForceProblem::new(truth.kind(), &syn.record, viscous);
+    let theta = natural_of(truth, viscous);
+    let names = natural_names(truth.kind(), viscous);
+    let noise: Vec<f64> = syn.record.force.iter().zip(&syn.clean_force).map(|(f, c)| f - c).collect();
+    let est = confidence_intervals(&names, &theta, &noise, |t| prob.force_for(t))?;
+    Ok(est.iter().zip(&theta).map(|(e, t)| e.std / t.abs()).collect())
+}
+
 /// The smallest saturation value z_u (m) over a truth's saturating loading
 /// phases: z_u = ψ^(−1/n) for loading ψ > 0 (bw: β + γ; ww: γ + β ± 2φ; gbw:
 /// ψ₁, ψ₃, ψ₄, ψ₆), or x_y for the bilinear law; None for the linear law or
@@ -343,22 +378,12 @@ pub struct Trial {
     pub model: ModelKind,
     /// Position in the study (even: cycles, odd: random).
     pub index: usize,
-    /// The record's excitation.
-    pub excitation: Excitation,
-    /// Seed of the force noise.
-    pub noise_seed: u64,
-    /// Largest |δ| of the record, the scale of the shape coordinates (m).
-    pub scale_m: f64,
-    /// The accepted draw.
-    pub draw: Draw,
-    /// The truth.
-    pub truth: Element,
-    /// Inadmissible draws refused before this one (module docs, step 3).
-    pub refused: usize,
-    /// Admissible draws whose record was unusable (module docs, step 4).
-    pub redraws: usize,
+    /// The truth and how it was drawn.
+    pub drawn: Drawn,
     /// The noise floor (N).
     pub floor_n: f64,
+    /// [`information_bound`] on this record (–), k and α first.
+    pub bound: Vec<f64>,
     /// The fit, or the error [`identify`] returned.
     pub fit: std::result::Result<Fit, String>,
 }
@@ -386,15 +411,42 @@ impl Trial {
         self.reaches_floor() && self.k_alpha_within()
     }
 
+    /// Well posed: the record holds k and α to [`PARAM_TOLERANCE`] at
+    /// [`WELL_POSED_SIGMAS`] information bounds.
+    pub fn well_posed(&self) -> bool {
+        self.bound.iter().take(2).all(|b| WELL_POSED_SIGMAS * b <= PARAM_TOLERANCE)
+    }
+
     /// Trusted: at least [`TRUSTED_AGREEING`] starts agreed on the best.
     pub fn trusted(&self) -> bool {
         self.fit.as_ref().is_ok_and(|f| f.starts_agreeing >= TRUSTED_AGREEING)
     }
 }
 
-/// Draw one truth with its record (redrawing as the module docs say) and
-/// fit it. `index` picks the excitation: even cycles, odd random.
-pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Trial> {
+/// A truth as drawn, before its fit (module docs, steps 1–4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drawn {
+    /// The record's excitation.
+    pub excitation: Excitation,
+    /// Seed of the force noise.
+    pub noise_seed: u64,
+    /// Largest |δ| of the record, the scale of the shape coordinates (m).
+    pub scale_m: f64,
+    /// The accepted draw.
+    pub draw: Draw,
+    /// The truth.
+    pub truth: Element,
+    /// Inadmissible draws refused before this one (module docs, step 3).
+    pub refused: usize,
+    /// Admissible draws whose record was unusable (module docs, step 4).
+    pub redraws: usize,
+}
+
+/// Draw truth `index` with its record (the record, its clean force and z),
+/// redrawing as the module docs say. `index` picks the excitation: even
+/// cycles, odd random. The generator's use does not depend on any fit, so
+/// [`skip_to`] replays a study's draws without fitting.
+pub fn draw_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<(Drawn, Synthetic)> {
     let excitation = if index % 2 == 0 {
         CYCLES
     } else {
@@ -420,7 +472,25 @@ pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Tri
             });
         }
     };
+    Ok((Drawn { excitation, noise_seed, scale_m: x, draw, truth, refused, redraws }, syn))
+}
+
+/// The generator of a law's study advanced past its first `index` truths
+/// (drawn, not fitted): the next [`run_trial`] with it is truth `index`.
+pub fn skip_to(model: ModelKind, seed: u64, index: usize) -> Result<StdRng> {
+    let mut rng = study_rng(model, seed);
+    for i in 0..index {
+        draw_trial(model, i, &mut rng)?;
+    }
+    Ok(rng)
+}
+
+/// Draw truth `index` with its record ([`draw_trial`]) and fit it.
+pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Trial> {
+    let (drawn, syn) = draw_trial(model, index, rng)?;
+    let truth = &drawn.truth;
     let floor_n = noise_floor(&syn);
+    let bound = information_bound(truth, &syn)?;
     let t0 = Instant::now();
     let fitted = identify(&syn.record, model, &IdentifyOptions::default());
     let seconds = t0.elapsed().as_secs_f64();
@@ -428,7 +498,7 @@ pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Tri
     let fit = fitted.map_err(|e| e.to_string()).map(|id| {
         let params = natural_names(model, viscous)
             .iter()
-            .zip(natural_of(&truth, viscous))
+            .zip(natural_of(truth, viscous))
             .filter_map(|(name, t)| id.param(name).map(|est| ParamOutcome { truth: t, estimate: est.clone() }))
             .collect();
         Fit {
@@ -440,7 +510,7 @@ pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Tri
             params,
         }
     });
-    Ok(Trial { model, index, excitation, noise_seed, scale_m: x, draw, truth, refused, redraws, floor_n, fit })
+    Ok(Trial { model, index, drawn, floor_n, bound, fit })
 }
 
 /// The generator of a law's study: `seed` mixed with the law, so that the
@@ -483,6 +553,10 @@ pub struct Summary {
     pub failed_fits: usize,
     /// Truths recovered.
     pub recovered: usize,
+    /// Truths well posed ([`Trial::well_posed`]).
+    pub well_posed: usize,
+    /// Well-posed truths recovered.
+    pub recovered_well_posed: usize,
     /// Fits at the noise floor (whatever k and α did).
     pub at_floor: usize,
     /// Fits trusted (`starts_agreeing ≥ 2`).
@@ -518,10 +592,12 @@ impl Summary {
         let secs: Vec<f64> = fits.iter().map(|f| f.seconds).collect();
         Summary {
             truths: trials.len(),
-            refused: trials.iter().map(|t| t.refused).sum(),
-            redraws: trials.iter().map(|t| t.redraws).sum(),
+            refused: trials.iter().map(|t| t.drawn.refused).sum(),
+            redraws: trials.iter().map(|t| t.drawn.redraws).sum(),
             failed_fits: trials.len() - fits.len(),
             recovered: trials.iter().filter(|t| t.recovered()).count(),
+            well_posed: trials.iter().filter(|t| t.well_posed()).count(),
+            recovered_well_posed: trials.iter().filter(|t| t.well_posed() && t.recovered()).count(),
             at_floor: trials.iter().filter(|t| t.reaches_floor()).count(),
             trusted: trials.iter().filter(|t| t.trusted()).count(),
             coverage,
@@ -530,8 +606,14 @@ impl Summary {
         }
     }
 
-    /// recovered / truths (–).
+    /// Recovered among the well-posed truths (–): the rate the target
+    /// applies to, since no method recovers what the record does not hold.
     pub fn recovery_rate(&self) -> f64 {
+        self.recovered_well_posed as f64 / self.well_posed.max(1) as f64
+    }
+
+    /// Recovered among all truths (–).
+    pub fn raw_recovery_rate(&self) -> f64 {
         self.recovered as f64 / self.truths.max(1) as f64
     }
 
@@ -551,11 +633,20 @@ impl Summary {
         self.coverage.iter().map(|c| c.not_identifiable).sum()
     }
 
-    /// Whether the recovery rate and every parameter's coverage meet the
-    /// targets ([`RECOVERY_TARGET`], [`COVERAGE_TARGET`]).
+    /// Whether the recovery rate and the coverage of every parameter whose
+    /// truth lies inside its domain meet the targets ([`RECOVERY_TARGET`],
+    /// [`COVERAGE_TARGET`]). The viscous b is drawn 0, on its bound: its
+    /// interval is cut at 0 and holds the truth whenever the estimate is
+    /// within 1.96 standard errors above it, which for an estimate held at
+    /// the bound is more often than 95 %. Its coverage is reported, not
+    /// judged.
     pub fn meets_targets(&self) -> bool {
         self.recovery_rate() >= RECOVERY_TARGET
-            && self.coverage.iter().all(|c| c.identifiable == 0 || COVERAGE_TARGET.contains(&c.rate()))
+            && self
+                .coverage
+                .iter()
+                .filter(|c| c.name != "b")
+                .all(|c| c.identifiable == 0 || COVERAGE_TARGET.contains(&c.rate()))
     }
 }
 
@@ -618,21 +709,25 @@ fn pct(x: f64) -> String {
 pub fn markdown_table(reports: &[LawReport]) -> String {
     let mut s = String::new();
     s.push_str(
-        "| law | truths | refused | redraws | recovered | at floor | coverage (pooled) | not identifiable | trusted | mean s/fit | max s/fit | targets |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
+        "| law | truths | refused | redraws | well posed | recovered (well posed) | recovered (all) | at floor | coverage (pooled) | not identifiable | trusted | mean s/fit | max s/fit | targets |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n",
     );
     for r in reports {
         let m = &r.summary;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {}/{} ({}) | {} | {} | {} | {} ({}) | {:.2} | {:.2} | {} |",
+            "| {} | {} | {} | {} | {} | {}/{} ({}) | {}/{} ({}) | {} | {} | {} | {} ({}) | {:.2} | {:.2} | {} |",
             r.model,
             m.truths,
             m.refused,
             m.redraws,
+            m.well_posed,
+            m.recovered_well_posed,
+            m.well_posed,
+            pct(m.recovery_rate()),
             m.recovered,
             m.truths,
-            pct(m.recovery_rate()),
+            pct(m.raw_recovery_rate()),
             m.at_floor,
             pct(m.pooled_coverage()),
             m.not_identifiable(),
@@ -672,14 +767,14 @@ pub fn failures_markdown(reports: &[LawReport]) -> String {
         for t in r.trials.iter().filter(|t| !t.recovered() || !t.trusted()) {
             if s.is_empty() {
                 s.push_str(
-                    "| law | # | excitation | X (mm) | min z_u/X | RMSE/floor | agreeing/starts | truth | coordinates | estimate (± standard error) |\n\
-                     |---|---:|---|---:|---:|---:|---:|---|---|---|\n",
+                    "| law | # | excitation | X (mm) | min z_u/X | bound k, α (%) | RMSE/floor | agreeing/starts | truth | coordinates | estimate (± standard error) |\n\
+                     |---|---:|---|---:|---:|---:|---:|---:|---|---|---|\n",
                 );
             }
             let names = natural_names(r.model, false);
             let truth: Vec<String> =
-                names.iter().zip(natural_of(&t.truth, false)).map(|(n, v)| format!("{n} {v:.4e}")).collect();
-            let coords: Vec<String> = t.draw.coords.iter().map(|c| format!("{c:.4}")).collect();
+                names.iter().zip(natural_of(&t.drawn.truth, false)).map(|(n, v)| format!("{n} {v:.4e}")).collect();
+            let coords: Vec<String> = t.drawn.draw.coords.iter().map(|c| format!("{c:.4}")).collect();
             let (agree, est) = match &t.fit {
                 Ok(f) => (
                     format!("{}/{}", f.starts_agreeing, f.starts),
@@ -697,12 +792,14 @@ pub fn failures_markdown(reports: &[LawReport]) -> String {
             };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {:.3} | {} | {:.4} | {} | {} | [{}] | {} |",
+                "| {} | {} | {} | {:.3} | {} | {:.2}, {:.2} | {:.4} | {} | {} | [{}] | {} |",
                 r.model,
                 t.index,
-                t.excitation.name(),
-                1e3 * t.scale_m,
-                smallest_saturation(&t.truth).map_or("–".into(), |z| format!("{:.4}", z / t.scale_m)),
+                t.drawn.excitation.name(),
+                1e3 * t.drawn.scale_m,
+                smallest_saturation(&t.drawn.truth).map_or("–".into(), |z| format!("{:.4}", z / t.drawn.scale_m)),
+                100.0 * t.bound.first().copied().unwrap_or(f64::NAN),
+                100.0 * t.bound.get(1).copied().unwrap_or(f64::NAN),
                 t.rmse_ratio(),
                 agree,
                 truth.join(", "),
@@ -791,6 +888,19 @@ mod tests {
     }
 
     #[test]
+    fn skipping_replays_the_study_draws() {
+        // the draws of truths 0..3 consume the generator as the study does:
+        // truth 3 after skip_to equals truth 3 drawn in sequence
+        let model = ModelKind::Ww;
+        let mut rng = study_rng(model, 2);
+        let seq: Vec<Drawn> = (0..4).map(|i| draw_trial(model, i, &mut rng).unwrap().0).collect();
+        let mut skipped = skip_to(model, 2, 3).unwrap();
+        let (d, _) = draw_trial(model, 3, &mut skipped).unwrap();
+        assert_eq!(d, seq[3]);
+        assert_ne!(seq[2].truth, seq[3].truth);
+    }
+
+    #[test]
     fn the_cycles_scale_is_the_last_extreme() {
         // a(t) = 0.5 + 9.5 t/60 mm; the last extreme is the trough at
         // t = 59.75 s (sin = −1), sampled exactly at 100 Hz
@@ -798,7 +908,7 @@ mod tests {
         assert!((x - (0.5e-3 + 9.5e-3 * 59.75 / 60.0)).abs() < 1e-12, "{x}");
     }
 
-    fn trial(rmse: f64, k: f64, covered_k: bool, agreeing: usize) -> Trial {
+    fn trial(rmse: f64, k: f64, covered_k: bool, agreeing: usize, bound_k: f64) -> Trial {
         let est = |name: &str, value: f64, ci: Option<(f64, f64)>| Estimate {
             name: name.into(),
             value,
@@ -810,14 +920,17 @@ mod tests {
         Trial {
             model: ModelKind::Bilinear,
             index: 0,
-            excitation: CYCLES,
-            noise_seed: 1,
-            scale_m: 0.01,
-            draw: Draw { k: 1e5, alpha: 0.2, coords: vec![2e-3] },
-            truth: Element::Bilinear(crate::hysteresis::Bilinear { k: 1e5, alpha: 0.2, x_y: 2e-3, b: 0.0 }),
-            refused: 2,
-            redraws: 1,
+            drawn: Drawn {
+                excitation: CYCLES,
+                noise_seed: 1,
+                scale_m: 0.01,
+                draw: Draw { k: 1e5, alpha: 0.2, coords: vec![2e-3] },
+                truth: Element::Bilinear(crate::hysteresis::Bilinear { k: 1e5, alpha: 0.2, x_y: 2e-3, b: 0.0 }),
+                refused: 2,
+                redraws: 1,
+            },
             floor_n: 10.0,
+            bound: vec![bound_k, 0.005, 0.01, 0.1],
             fit: Ok(Fit {
                 rmse_n: rmse,
                 seconds: 0.5,
@@ -837,26 +950,72 @@ mod tests {
     #[test]
     fn summary_counts_each_measure_by_its_definition() {
         let trials = vec![
-            trial(10.1, 1.0e5, true, 3),   // recovered, trusted
-            trial(10.3, 1.0e5, true, 3),   // RMSE 1.03 × floor: not recovered
-            trial(10.0, 1.06e5, false, 1), // k off by 6 %: not recovered, not trusted
+            trial(10.1, 1.0e5, true, 3, 0.005),   // recovered, trusted
+            trial(10.3, 1.0e5, true, 3, 0.005),   // RMSE 1.03 × floor: not recovered
+            trial(10.0, 1.06e5, false, 1, 0.005), // k off by 6 %: not recovered, not trusted
+            trial(10.0, 1.06e5, false, 3, 0.02),  // k off by 6 % but 3 bounds are 6 %: ill posed
         ];
         let r = LawReport::new(ModelKind::Bilinear, 5, trials);
         let m = &r.summary;
-        assert_eq!((m.truths, m.recovered, m.at_floor, m.trusted, m.failed_fits), (3, 1, 2, 2, 0));
-        assert_eq!((m.refused, m.redraws), (6, 3));
+        assert_eq!((m.truths, m.recovered, m.at_floor, m.trusted, m.failed_fits), (4, 1, 3, 3, 0));
+        assert_eq!((m.well_posed, m.recovered_well_posed), (3, 1));
+        assert!((m.recovery_rate() - 1.0 / 3.0).abs() < 1e-12 && (m.raw_recovery_rate() - 0.25).abs() < 1e-12);
+        assert_eq!((m.refused, m.redraws), (8, 4));
         let k = &m.coverage[0];
-        assert_eq!((k.name.as_str(), k.inside, k.identifiable, k.not_identifiable), ("k", 2, 3, 0));
+        assert_eq!((k.name.as_str(), k.inside, k.identifiable, k.not_identifiable), ("k", 2, 4, 0));
         let b = &m.coverage[3];
-        assert_eq!((b.identifiable, b.not_identifiable), (0, 3));
-        assert_eq!(m.not_identifiable(), 3);
-        assert!((m.pooled_coverage() - 8.0 / 9.0).abs() < 1e-12);
+        assert_eq!((b.identifiable, b.not_identifiable), (0, 4));
+        assert_eq!(m.not_identifiable(), 4);
+        assert!((m.pooled_coverage() - 10.0 / 12.0).abs() < 1e-12);
         assert!(!m.meets_targets());
         let md = markdown_table(std::slice::from_ref(&r));
-        assert!(md.contains("| bilinear | 3 | 6 | 3 | 1/3 (33.3 %) | 2 |"), "{md}");
-        assert!(md.contains("| bilinear | k | 2/3 | 66.7 % | 0 |"), "{md}");
-        assert!(md.contains("| bilinear | b | 0/0 | – | 3 |"), "{md}");
+        assert!(md.contains("| bilinear | 4 | 8 | 4 | 3 | 1/3 (33.3 %) | 1/4 (25.0 %) | 3 |"), "{md}");
+        assert!(md.contains("| bilinear | k | 2/4 | 50.0 % | 0 |"), "{md}");
+        assert!(md.contains("| bilinear | b | 0/0 | – | 4 |"), "{md}");
         let f = failures_markdown(std::slice::from_ref(&r));
-        assert_eq!(f.lines().count(), 2 + 2, "{f}");
+        assert_eq!(f.lines().count(), 2 + 3, "{f}");
+        assert!(f.contains("| 2.00, 0.50 |"), "{f}");
+    }
+
+    #[test]
+    fn the_information_bound_of_a_linear_spring_is_the_textbook_one() {
+        // F = k δ + b δ̇ + e, e white with variance σ²: cov(k̂, b̂) =
+        // σ² (DᵀD)⁻¹ with D = [δ, δ̇] exactly (a linear model, so the central
+        // differences are exact; s² is the noise's own sum of squares over
+        // N − 2, times the lag-one inflation the intervals use)
+        let truth = Element::Linear(crate::hysteresis::Linear { k: 2e5, b: 0.0 });
+        let syn = synthesize_full(&truth, &CYCLES, &synth_options(9)).unwrap();
+        let bound = information_bound(&truth, &syn).unwrap();
+        let noise: Vec<f64> = syn.record.force.iter().zip(&syn.clean_force).map(|(f, c)| f - c).collect();
+        let n = noise.len() as f64;
+        let r1 = super::super::uncertainty::lag1_autocorrelation(&noise);
+        let infl = if r1 > 0.0 { (1.0 + r1) / (1.0 - r1) } else { 1.0 };
+        let s2 = noise.iter().map(|e| e * e).sum::<f64>() / (n - 2.0) * infl;
+        let d = &syn.record.delta;
+        let v = syn.record.delta_dot().unwrap();
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| a * b).sum::<f64>();
+        let (a, c, e) = (dot(d, d), dot(d, &v), dot(&v, &v));
+        let expect = (s2 * e / (a * e - c * c)).sqrt() / 2e5;
+        assert_eq!(bound.len(), 2);
+        assert!((bound[0] / expect - 1.0).abs() < 1e-6, "{} vs {expect}", bound[0]);
+    }
+
+    #[test]
+    fn the_information_bound_matches_the_intervals_of_a_fit_at_the_truth() {
+        // a bw truth fitted on its own record lands within a few standard
+        // errors of the truth; the linearised covariance moves little over
+        // that distance, so the fit's standard errors of k and α and the
+        // bound at the truth agree to 20 %
+        let truth = Element::Bw(crate::hysteresis::BoucWen {
+            k: 3e5, alpha: 0.3, n: 1.2, beta: 150.0, gamma: 50.0, a: 1.0, b: 0.0,
+        });
+        let syn = synthesize_full(&truth, &CYCLES, &synth_options(4)).unwrap();
+        let bound = information_bound(&truth, &syn).unwrap();
+        let id = identify(&syn.record, ModelKind::Bw, &IdentifyOptions::default()).unwrap();
+        for (j, name) in ["k", "alpha"].iter().enumerate() {
+            let e = id.param(name).unwrap();
+            let rel = e.std / e.value;
+            assert!((rel / bound[j] - 1.0).abs() < 0.2, "{name}: fit {rel} vs bound {}", bound[j]);
+        }
     }
 }

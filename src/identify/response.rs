@@ -380,6 +380,12 @@ impl BoxProblem for ElementProblem<'_> {
     }
 }
 
+/// A fit that explains less than this share of the healthy misfit
+/// (1 − J/J₀) is warned about (–): one worn element explains most of the
+/// difference it makes (90–100 % in the test rides); less than half means
+/// the healthy law, the track or the configuration is not the ride's.
+pub const MIN_EXPLAINED: f64 = 0.5;
+
 /// One element identified from a response.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElementFit {
@@ -404,6 +410,16 @@ pub struct ElementFit {
 }
 
 impl ElementFit {
+    /// An error (not converged) when a parameter value or the misfit is
+    /// NaN or infinite: such a result is never reported or written.
+    pub fn check_finite(&self) -> Result<()> {
+        let values = self.params.iter().map(|e| (e.name.as_str(), e.value));
+        super::uncertainty::check_finite(
+            &format!("identification of element {}", self.element),
+            values.chain([("misfit", self.misfit), ("healthy misfit", self.healthy_misfit)]),
+        )
+    }
+
     /// Share of the healthy misfit that this element explains, 1 − J/J₀.
     pub fn explained(&self) -> f64 {
         if self.healthy_misfit > 0.0 {

@@ -116,6 +116,28 @@ fn gbw_unload_floors(p1: f64, p3: f64, p4: f64, p6: f64) -> (f64, f64) {
     (-p4 - p6 - p3.min(p4), -p1 - p3 - p1.min(p6))
 }
 
+/// n and the ψ of the six phases (δ̇ z > 0 on 1, 3, 4, 6) of the natural
+/// shape parameters `s` of a smooth law ([`shape_names`] order, A = 1: bw
+/// n, β, γ; ww n, β, γ, φ; gbw n, ψ₁…ψ₆); all zero for the other laws.
+fn phases(model: ModelKind, s: &[f64]) -> (f64, [f64; 6]) {
+    match model {
+        ModelKind::Linear | ModelKind::Bilinear => (0.0, [0.0; 6]),
+        ModelKind::Bw => {
+            let (up, down) = (s[1] + s[2], s[2] - s[1]);
+            (s[0], [up, down, up, up, down, up])
+        }
+        ModelKind::Ww => {
+            let (b, g, f) = (s[1], s[2], s[3]);
+            let (p1, p2, p3) = (g + b + 2.0 * f, g - b, g + b - 2.0 * f);
+            (s[0], [p1, p2, p3, p3, p2, p1])
+        }
+        ModelKind::Gbw => (s[0], [s[1], s[2], s[3], s[4], s[5], s[6]]),
+    }
+}
+
+/// The phases whose ψ is an unloading value (δ̇ z < 0): 2 and 5.
+const UNLOADING_PHASES: [usize; 2] = [1, 4];
+
 /// The searched shape coordinates of one law, for a record whose largest
 /// |δ| is `x` (m).
 #[derive(Debug, Clone, PartialEq)]
@@ -192,6 +214,30 @@ impl ShapeSpace {
         out
     }
 
+    /// [`mirrored`](Self::mirrored) points whose unloading ψ stay the
+    /// values they have at `u` (the unloading coordinates r re-solved for
+    /// the mirrored loading ψ and floors, clamped into [0, 1]), rather than
+    /// their coordinates r. r measures the drop below the loading ψ, so
+    /// mirroring a loading phase with r kept moves its unloading ψ as well:
+    /// a fit whose r sits on a bound (a floor that moves with the loading
+    /// values) lands far from the mirrored basin. Points equal to the
+    /// r-keeping mirror are left out.
+    pub fn mirrored_keeping_unloading(&self, u: &[f64]) -> Vec<Vec<f64>> {
+        let c = self.coords(u);
+        let (n, old) = phases(self.model, &self.shape_params(&c));
+        self.mirrored(u)
+            .into_iter()
+            .filter_map(|m| {
+                let (_, mut psi) = phases(self.model, &self.shape_params(&self.coords(&m)));
+                for i in UNLOADING_PHASES {
+                    psi[i] = old[i];
+                }
+                let v = self.unit(&self.coords_of_phases(n, psi)?);
+                v.iter().zip(&m).any(|(a, b)| (a - b).abs() > 1e-12).then_some(v)
+            })
+            .collect()
+    }
+
     /// The start in u.
     pub fn start(&self) -> Vec<f64> {
         self.bounds.iter().map(|b| b.to_unit(b.start)).collect()
@@ -208,21 +254,20 @@ impl ShapeSpace {
     /// itself); None otherwise. Used to start a search from a simpler law's
     /// optimum, so that the richer law never fits worse.
     pub fn coords_of(&self, e: &Element) -> Option<Vec<f64>> {
-        let e = with_unit_a(e);
-        // the element's ψ on the six phases (δ̇ z > 0 on 1, 3, 4, 6)
-        let (n, psi): (f64, [f64; 6]) = match (&e, self.model) {
-            (Element::Bilinear(l), ModelKind::Bilinear) => return Some(vec![clamp_into(&self.bounds[0], l.x_y)]),
-            (Element::Bw(l), _) => {
-                let (up, down) = (l.beta + l.gamma, l.gamma - l.beta);
-                (l.n, [up, down, up, up, down, up])
+        match (e, self.model) {
+            (Element::Bilinear(l), ModelKind::Bilinear) => Some(vec![clamp_into(&self.bounds[0], l.x_y)]),
+            (Element::Bw(_) | Element::Ww(_) | Element::Gbw(_), _) => {
+                let (n, psi) = phases(e.kind(), &natural_of(e, false)[2..]);
+                self.coords_of_phases(n, psi)
             }
-            (Element::Ww(l), _) => {
-                let (p1, p2, p3) = (l.gamma + l.beta + 2.0 * l.phi, l.gamma - l.beta, l.gamma + l.beta - 2.0 * l.phi);
-                (l.n, [p1, p2, p3, p3, p2, p1])
-            }
-            (Element::Gbw(l), _) => (l.n, l.psi_phases().map(|p| l.c * p)),
-            _ => return None,
-        };
+            _ => None,
+        }
+    }
+
+    /// The searched coordinates (clamped into the box) of exponent `n` and
+    /// phase values `psi`, when they are a shape of this law; None
+    /// otherwise.
+    fn coords_of_phases(&self, n: f64, psi: [f64; 6]) -> Option<Vec<f64>> {
         let x = self.x;
         let q = |p: f64| q_of(p, n, x);
         let r = |load: f64, unload: f64| r_of(load, f64::NEG_INFINITY, unload, n, x);
@@ -461,6 +506,38 @@ mod tests {
         }
         assert!(ShapeSpace::new(ModelKind::Bilinear, 0.01).mirrored(&[0.5]).is_empty());
         assert_eq!(ShapeSpace::new(ModelKind::Bw, 0.01).mirrored(&[0.5, 0.6, 0.2]).len(), 1);
+    }
+
+    #[test]
+    fn mirrors_keeping_unloading_keep_the_unloading_psi() {
+        // gbw recovery truth 23's failed fit: phase 3 saturating where the
+        // truth hardens, and r5 on its upper bound (ψ₅ on its floor). The
+        // r-keeping mirror of q3 moves ψ₅ with the floor; this one keeps ψ₅
+        // (the mirrored floor is lower, so the old value stays admissible)
+        // and ψ₂, and flips q3 only
+        let s = ShapeSpace::new(ModelKind::Gbw, 0.0144);
+        let c = [1.9755, 0.3925, 0.2416, 0.4891, -0.3750, 0.0838, 1.0];
+        let u = s.unit(&c);
+        let old = s.shape_params(&c);
+        let keep = s.mirrored_keeping_unloading(&u);
+        let plain = s.mirrored(&u);
+        assert!(!keep.is_empty() && keep.len() <= plain.len());
+        let m3 = keep.iter().find(|v| (s.coords(v)[2] + 0.2416).abs() < 1e-9).expect("a q3 mirror");
+        let mc = s.coords(m3);
+        let new = s.shape_params(&mc);
+        for (i, (a, b)) in mc.iter().zip(&c).enumerate().take(5) {
+            let want = if i == 2 { -b } else { *b };
+            assert!((a - want).abs() < 1e-9, "coordinate {i}: {a} vs {want}");
+        }
+        // ψ₂ and ψ₅ (shape indices 2 and 5) unchanged to round-off
+        for i in [2, 5] {
+            assert!((new[i] - old[i]).abs() <= 1e-9 * old[i].abs(), "psi_{i}: {} vs {}", new[i], old[i]);
+        }
+        // while the r-keeping mirror moved ψ₅
+        let p3 = plain.iter().find(|v| (s.coords(v)[2] + 0.2416).abs() < 1e-9).unwrap();
+        assert!((s.shape_params(&s.coords(p3))[5] - old[5]).abs() > 1e-3 * old[5].abs());
+        // no q, no mirror
+        assert!(ShapeSpace::new(ModelKind::Bilinear, 0.01).mirrored_keeping_unloading(&[0.5]).is_empty());
     }
 
     #[test]

@@ -107,6 +107,21 @@ fn scale_of(names: &[&str], theta: &[f64], j: usize) -> f64 {
     }
 }
 
+/// An error (not converged) naming every (name, value) that is NaN or
+/// infinite, for the result of `what`; Ok when all are finite.
+pub fn check_finite<'a>(what: &str, values: impl IntoIterator<Item = (&'a str, f64)>) -> Result<()> {
+    let bad: Vec<String> =
+        values.into_iter().filter(|(_, v)| !v.is_finite()).map(|(n, v)| format!("{n} = {v}")).collect();
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::NoConvergence {
+            what: what.to_string(),
+            detail: format!("the result is not finite ({}); nothing was written", bad.join(", ")),
+        })
+    }
+}
+
 /// Lag-one autocorrelation of a residual sequence.
 pub fn lag1_autocorrelation(r: &[f64]) -> f64 {
     let ss: f64 = r.iter().map(|x| x * x).sum();

@@ -62,6 +62,37 @@ pub struct TrackCfg {
     pub seed: u64,
 }
 
+/// The config key behind a library parameter name (the speed profile's
+/// and the integrator's validators name their fields, not the file's keys).
+fn config_key(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "rtol" => "[integrator] rtol",
+        "atol_m" => "[integrator] atol_m",
+        "h_max_s" => "[integrator] h_max_s",
+        "rate_hz" => "[output] rate_hz",
+        "v0" => "[ride] v0_mps",
+        "v_max" => "[ride] v_max_mps",
+        "t1" => "[ride] t1_s",
+        "t2" => "[ride] t2_s",
+        "t3" => "[ride] t3_s",
+        "t4" => "[ride] t4_s",
+        "ds" => "[track] ds_m",
+        "dt" => "[track] dt_s",
+        _ => return None,
+    })
+}
+
+/// A validation error with its parameter named by its config key.
+fn in_config_terms(e: Error) -> Error {
+    match e {
+        Error::Parameter { name, value, allowed } => {
+            let name = config_key(&name).map_or(name, str::to_string);
+            Error::Parameter { name, value, allowed: allowed.replace("= t1", "= [ride] t1_s").replace("= t2", "= [ride] t2_s").replace("= t3", "= [ride] t3_s") }
+        }
+        e => e,
+    }
+}
+
 /// `[ride]`: MODEL.md §5 speed profile.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -223,11 +254,11 @@ impl Config {
     /// Parse and validate; `origin` names the source in messages.
     pub fn parse(text: &str, origin: &str) -> Result<Self> {
         let cfg: Config = toml::from_str(text).map_err(|e| toml_error(origin, text, &e))?;
-        cfg.validate().map_err(|e| Error::Input(format!("{origin}: {e}")))?;
+        cfg.validate().map_err(|e| Error::Input(format!("{origin}: {}", in_config_terms(e))))?;
         Ok(cfg)
     }
 
-    /// The embedded paper configuration.
+    /// The embedded paper configuration (its file is `configs/paper.toml`).
     pub fn paper() -> Self {
         Self::parse(PAPER_TOML, "configs/paper.toml (embedded)").expect("the embedded config is valid")
     }
@@ -345,7 +376,7 @@ impl Config {
         let wheelbase = self.vehicle.wheelbase();
         let s_end = speed.distance(duration);
         let margin = 1.0;
-        if self.track.generator == "spatial" {
+        let generated = if self.track.generator == "spatial" {
             crate::track::spatial_filter(&ore, -wheelbase - margin, s_end + margin, self.track.ds_m, self.track.seed)
         } else {
             // start the clock L/v0 + margin early so the rear wheelset is covered
@@ -358,7 +389,8 @@ impl Config {
                 ..*speed
             };
             crate::track::kanai_tajimi_time(&ore, &shifted, -wheelbase - margin, duration + lead + 1.0, self.track.dt_s, self.track.seed)
-        }
+        };
+        generated.map_err(|e| Error::Input(format!("a ride of {duration} s over {:.1} km: {}", s_end / 1e3, in_config_terms(e))))
     }
 
     /// The speed profile of `[ride]`.
@@ -419,6 +451,13 @@ impl Config {
         if r.amplitude_count == 0 {
             return Err(Error::param("reference.amplitude_count", 0.0, "must be >= 1"));
         }
+        use crate::limits::{check_count, MAX_AMPLITUDES, MAX_ITERATIONS, MAX_PARTICLES, MAX_RESTARTS};
+        let s = &self.solver;
+        check_count("[reference] amplitude_count", r.amplitude_count as u64, MAX_AMPLITUDES as u64)?;
+        check_count("[solver] pso_particles", s.pso_particles as u64, MAX_PARTICLES as u64)?;
+        check_count("[solver] pso_iterations", s.pso_iterations, MAX_ITERATIONS)?;
+        check_count("[solver] nm_max_iterations", s.nm_max_iterations, MAX_ITERATIONS)?;
+        check_count("[solver] nm_restarts", s.nm_restarts as u64, MAX_RESTARTS as u64)?;
         for g in ["A", "B"] {
             self.group(g)?.validate().map_err(|e| Error::Spec(format!("[groups.{g}]: {e}")))?;
         }

@@ -29,6 +29,18 @@ pub fn set_to_toml(header: &str, set: &ElementSet) -> String {
 
 /// Parse one element.
 pub fn parse_element(text: &str, origin: &str) -> Result<Element> {
+    // a calibrated set where one element is expected: say so, rather than
+    // serde's "invalid type: map, expected f64"
+    if let Ok(table) = text.parse::<toml::Table>() {
+        let groups: Vec<&String> = table.keys().filter(|k| table[k.as_str()].is_table()).collect();
+        if !table.contains_key("model") && !groups.is_empty() {
+            let names: Vec<String> = groups.iter().map(|g| format!("[{g}]")).collect();
+            return Err(Error::Input(format!(
+                "{origin}: a calibrated set (tables {}), where a single element is expected (model = \"bw\", k = …, as `hysfit identify --out` writes)",
+                names.join(", ")
+            )));
+        }
+    }
     let spec: ElementSpec = toml::from_str(text).map_err(|e| toml_error(origin, text, &e))?;
     spec.to_element().map_err(|e| Error::Input(format!("{origin}: {e}")))
 }
@@ -54,6 +66,14 @@ pub fn parse_set(text: &str, origin: &str) -> Result<ElementSet> {
 mod tests {
     use super::*;
     use crate::hysteresis::GeneralizedBoucWen;
+
+    #[test]
+    fn a_set_where_an_element_is_expected_is_named_as_such() {
+        let mut set = ElementSet::new();
+        set.entry("A".into()).or_default().insert(ModelKind::Gbw, ElementSpec::from_element(&Element::Gbw(GeneralizedBoucWen::default())));
+        let e = parse_element(&set_to_toml("h", &set), "cal.toml").unwrap_err().to_string();
+        assert!(e.starts_with("cal.toml: a calibrated set (tables [A]), where a single element is expected"), "{e}");
+    }
 
     #[test]
     fn element_round_trips_through_toml() {

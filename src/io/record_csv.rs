@@ -23,11 +23,10 @@
 //!   flag). A column name may carry its unit as a suffix after the last `_`
 //!   (`displacement_mm`, `force_kN`, `time_s`) or in trailing brackets
 //!   (`force [kN]`, `disp (in)`), with the unit names of
-//!   [`RecordUnits::parse`]. Rule: for each quantity whose factor in
-//!   `units` is the default 1 (SI, which is what no `--units` gives), the
-//!   suffix's unit is used; a factor other than 1 always wins over the
-//!   suffix. (So an explicit SI unit in `--units` cannot override a suffix
-//!   that says otherwise; rename the column for that.)
+//!   [`RecordUnits::parse`]. Rule: a quantity given in `units` takes that
+//!   unit, one not given takes the suffix's unit, or SI without a suffix.
+//!   A given unit that contradicts the suffix is an error naming both (a
+//!   silent choice would be 1000× off one way or the other).
 //! * Extra columns are ignored; time, when read, must increase strictly.
 //!
 //! Every error is one line starting with `origin` and naming the file line
@@ -54,23 +53,17 @@ const FORCE_UNITS: [(&str, f64); 4] = [("N", 1.0), ("kN", 1e3), ("lbf", 4.448221
 /// Time units: name and seconds per unit.
 const TIME_UNITS: [(&str, f64); 2] = [("s", 1.0), ("ms", 1e-3)];
 
-/// Factors that turn the file's numbers into SI: δ (m) = displacement ×
-/// cell, F (N) = force × cell, t (s) = time × cell. Default: 1, 1, 1 (the
-/// file is in m, N, s).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Factors that turn the file's numbers into SI, when given: δ (m) =
+/// displacement × cell, F (N) = force × cell, t (s) = time × cell. A
+/// quantity not given takes its column name's unit suffix, or SI.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RecordUnits {
-    /// Metres per unit of the displacement column (default 1: m).
-    pub displacement: f64,
-    /// Newtons per unit of the force column (default 1: N).
-    pub force: f64,
-    /// Seconds per unit of the time column (default 1: s).
-    pub time: f64,
-}
-
-impl Default for RecordUnits {
-    fn default() -> Self {
-        RecordUnits { displacement: 1.0, force: 1.0, time: 1.0 }
-    }
+    /// Metres per unit of the displacement column (default: not given).
+    pub displacement: Option<f64>,
+    /// Newtons per unit of the force column (default: not given).
+    pub force: Option<f64>,
+    /// Seconds per unit of the time column (default: not given).
+    pub time: Option<f64>,
 }
 
 /// The factor of unit `name` in `table` (case-insensitive).
@@ -99,14 +92,48 @@ impl RecordUnits {
             })
         };
         Ok(RecordUnits {
-            displacement: one("displacement", &LENGTH_UNITS, parts[0])?,
-            force: one("force", &FORCE_UNITS, parts[1])?,
-            time: match parts.get(2) {
-                Some(t) => one("time", &TIME_UNITS, t)?,
-                None => 1.0,
-            },
+            displacement: Some(one("displacement", &LENGTH_UNITS, parts[0])?),
+            force: Some(one("force", &FORCE_UNITS, parts[1])?),
+            time: parts.get(2).map(|t| one("time", &TIME_UNITS, t)).transpose()?,
         })
     }
+}
+
+/// The magnitudes a record may hold (SI): displacement within 10 m with a
+/// largest |δ| of at least 1 nm, force within 1 GN (a hundred times the
+/// largest structural test rigs) with a largest |F| of at least 1 µN.
+/// Outside, the numbers are in the wrong unit or not a measurement, and a
+/// fit would run into the floating-point range (a record scaled by 1e-300
+/// gives R² = NaN).
+const DISPLACEMENT_RANGE: (f64, f64, &str) = (1e-9, 10.0, "m");
+const FORCE_RANGE: (f64, f64, &str) = (1e-6, 1e9, "N");
+
+/// The range of a quantity, if it has one (time is only increasing).
+fn range_of(role: Role) -> Option<&'static (f64, f64, &'static str)> {
+    match role {
+        Role::Displacement => Some(&DISPLACEMENT_RANGE),
+        Role::Force => Some(&FORCE_RANGE),
+        Role::Time => None,
+    }
+}
+
+/// A number for a message: plain between 10⁻³ and 10⁶, else in e-notation.
+fn short(v: f64) -> String {
+    if (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A factor to SI in words (`0.001 m`).
+fn si(f: f64, role: Role) -> String {
+    let unit = match role {
+        Role::Displacement => "m",
+        Role::Force => "N",
+        Role::Time => "s",
+    };
+    format!("{f} {unit}")
 }
 
 /// The three quantities of a record.
@@ -324,16 +351,29 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
                 Some(h) => (h[index].clone(), suffix_unit(&h[index], role)),
                 None => (format!("{} ({})", index + 1, role.name()), None),
             };
-            let factor = if given == 1.0 { suffix.unwrap_or(1.0) } else { given };
-            Column { index, label, factor }
+            let factor = match (given, suffix) {
+                (Some(g), Some(s)) if g != s => {
+                    return Err(err(format!(
+                        "line {first_no}, column {label}: its name says {} per unit, the units flag {} ({} per unit); drop the flag or rename the column",
+                        si(s, role),
+                        si(g, role),
+                        role.name()
+                    )))
+                }
+                (Some(g), _) => g,
+                (None, s) => s.unwrap_or(1.0),
+            };
+            Ok(Column { index, label, factor })
         })
-        .collect();
+        .collect::<Result<_>>()?;
 
     let data_lines: Box<dyn Iterator<Item = (usize, &str)>> =
         if is_header { Box::new(lines) } else { Box::new(std::iter::once((first_no, first)).chain(lines)) };
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); cols.len()];
     let mut prev_time: Option<(f64, usize)> = None;
+    let mut line_of: Vec<usize> = Vec::new();
     for (no, line) in data_lines {
+        line_of.push(no);
         let cells = delim.split(line);
         for (slot, (c, &(role, _))) in values.iter_mut().zip(cols.iter().zip(&chosen)) {
             let cell = cells.get(c.index).ok_or_else(|| {
@@ -361,7 +401,33 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
                 }
                 prev_time = Some((raw, no));
             }
-            slot.push(raw * c.factor);
+            let v = raw * c.factor;
+            if let Some(&(_, hi, unit)) = range_of(role) {
+                if v.abs() > hi {
+                    return Err(err(format!(
+                        "line {no}, column {}: {cell} is {} {unit}: beyond ±{} {unit} (check the units)",
+                        c.label,
+                        short(v),
+                        short(hi)
+                    )));
+                }
+            }
+            slot.push(v);
+        }
+    }
+    // the record's range: a displacement or force whose largest magnitude
+    // is below its floor is in the wrong unit, or not a measurement
+    for ((values, c), &(role, _)) in values.iter().zip(&cols).zip(&chosen) {
+        let Some(&(lo, _, unit)) = range_of(role) else { continue };
+        let (at, peak) = values.iter().enumerate().fold((0, 0.0f64), |m, (i, v)| if v.abs() > m.1 { (i, v.abs()) } else { m });
+        if peak < lo {
+            return Err(err(format!(
+                "line {}, column {}: the largest magnitude in the column is {} {unit}: below {} {unit}, too small to be a measurement (check the units)",
+                line_of.get(at).copied().unwrap_or(first_no),
+                c.label,
+                short(peak),
+                short(lo)
+            )));
         }
     }
     let mut it = values.into_iter();
@@ -452,22 +518,36 @@ mod tests {
     }
 
     #[test]
-    fn explicit_units_win_over_suffixes_except_si() {
+    fn units_that_contradict_a_suffix_are_refused() {
         let text = csv("time_s,displacement_mm,force_N", 30);
-        let u = RecordUnits::parse("in,kN").unwrap();
-        let r = parse_record_csv(&text, "d.csv", None, &u).unwrap();
-        assert_eq!(r.delta[1], 1e-3 * (0.07f64).sin() * 0.0254);
-        assert_eq!(r.force[1], 150.0 * (0.37f64).sin() * 1e3);
-        // the default (1) leaves the suffix in charge
+        // mm on a _mm column agrees; kN on a _N column does not
+        let e = parse_record_csv(&text, "d.csv", None, &RecordUnits::parse("mm,kN").unwrap()).unwrap_err().to_string();
+        assert!(e.starts_with("d.csv: line 2, column force_N: its name says 1 N per unit, the units flag 1000 N"), "{e}");
+        let e = parse_record_csv(&text, "d.csv", None, &RecordUnits::parse("m,N").unwrap()).unwrap_err().to_string();
+        assert!(e.contains("column displacement_mm") && e.contains("0.001 m") && e.contains("1 m"), "{e}");
+        let r = parse_record_csv(&text, "d.csv", None, &RecordUnits::parse("mm,N,s").unwrap()).unwrap();
+        assert_eq!(r.delta[1], 1e-3 * (0.07f64).sin() * 1e-3);
+        // without the flag the suffix is in charge; a column without a
+        // suffix takes the flag
         let r = parse(&text, None).unwrap();
         assert_eq!(r.delta[1], 1e-3 * (0.07f64).sin() * 1e-3);
+        let bare = csv("time,displacement,force", 30);
+        let r = parse_record_csv(&bare, "d.csv", None, &RecordUnits::parse("in,kN").unwrap()).unwrap();
+        assert_eq!(r.delta[1], 1e-3 * (0.07f64).sin() * 0.0254);
+        assert_eq!(r.force[1], 150.0 * (0.37f64).sin() * 1e3);
     }
 
     #[test]
     fn units_flag_parses_and_names_bad_values() {
-        assert_eq!(RecordUnits::parse("mm,kN").unwrap(), RecordUnits { displacement: 1e-3, force: 1e3, time: 1.0 });
-        assert_eq!(RecordUnits::parse("m, N, ms").unwrap(), RecordUnits { displacement: 1.0, force: 1.0, time: 1e-3 });
-        assert_eq!(RecordUnits::parse("um,kip").unwrap().force, 4448.2216152605);
+        assert_eq!(
+            RecordUnits::parse("mm,kN").unwrap(),
+            RecordUnits { displacement: Some(1e-3), force: Some(1e3), time: None }
+        );
+        assert_eq!(
+            RecordUnits::parse("m, N, ms").unwrap(),
+            RecordUnits { displacement: Some(1.0), force: Some(1.0), time: Some(1e-3) }
+        );
+        assert_eq!(RecordUnits::parse("um,kip").unwrap().force, Some(4448.2216152605));
         let e = RecordUnits::parse("cm,N").unwrap_err().to_string();
         assert!(e.contains("`cm`") && e.contains("m, mm, um, in"), "{e}");
         let e = RecordUnits::parse("mm,kg").unwrap_err().to_string();
@@ -479,21 +559,42 @@ mod tests {
 
     #[test]
     fn headerless_files_need_positions() {
-        let text: String = (0..25).map(|i| format!("{} {}\n", (i % 7) as f64 * 0.1, i as f64)).collect();
+        let text: String = (0..25).map(|i| format!("{} {}\n", (i % 7) as f64 * 0.1, i as f64 * 0.01)).collect();
         let e = fail(&text, None);
         assert!(e.starts_with("data.csv: line 1: no header") && e.contains("--columns 1,2"), "{e}");
         let e = fail(&text, Some("disp,force"));
         assert!(e.starts_with("data.csv: column `disp` for displacement: the file has no header"), "{e}");
         let r = parse(&text, Some("2,1")).unwrap();
-        assert_eq!(r.delta[3], 3.0);
+        assert_eq!(r.delta[3], 0.03);
         assert_eq!(r.force[3], 0.30000000000000004);
-        let e = fail(&text.replacen("0.1 1", "0.1 1x", 1), Some("1,2"));
-        assert_eq!(e, "data.csv: line 2, column 2 (force): \"1x\" is not a number");
+        let e = fail(&text.replacen("0.1 0.01", "0.1 0.01x", 1), Some("1,2"));
+        assert_eq!(e, "data.csv: line 2, column 2 (force): \"0.01x\" is not a number");
     }
 
     /// `text` with its line `no` (1-based) replaced by `new`.
     fn set_line(text: &str, no: usize, new: &str) -> String {
         text.lines().enumerate().map(|(i, l)| if i + 1 == no { format!("{new}\n") } else { format!("{l}\n") }).collect()
+    }
+
+    #[test]
+    fn magnitudes_outside_the_physical_range_name_their_line() {
+        let good = csv("time_s,displacement_m,force_N", 30);
+        let e = fail(&set_line(&good, 9, "0.06,0.001,1e308"), None);
+        assert!(e.starts_with("data.csv: line 9, column force_N: 1e308 is 1e308 N: beyond ±1e9 N"), "{e}");
+        let e = fail(&set_line(&good, 5, "0.02,20,1"), None);
+        assert!(e.starts_with("data.csv: line 5, column displacement_m: 20 is 20 m: beyond ±10 m"), "{e}");
+        // every value scaled by 1e-300: the column's peak is named
+        let tiny: String = good
+            .lines()
+            .map(|l| match l.split(',').map(|c| c.parse::<f64>()).collect::<std::result::Result<Vec<f64>, _>>() {
+                Ok(v) if v.len() == 3 => format!("{},{:e},{:e}", v[0], v[1] * 1e-300, v[2] * 1e-300),
+                _ => l.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        let e = fail(&tiny, None);
+        assert!(e.contains("column displacement_m: the largest magnitude in the column is") && e.contains("below 1e-9 m"), "{e}");
+        assert!(e.starts_with("data.csv: line "), "{e}");
     }
 
     #[test]

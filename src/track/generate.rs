@@ -112,7 +112,15 @@ fn normal(rng: &mut StdRng) -> f64 {
 fn steps_to_cover(start: f64, end: f64, h: f64, name: &str, unit: &str) -> Result<usize> {
     let raw = (end - start) / h;
     if !raw.is_finite() || raw + 1.0 > MAX_NODES as f64 {
-        return Err(Error::param(name, h, format!("gives {raw:.0} steps; at most {MAX_NODES} nodes are allowed")));
+        return Err(Error::param(
+            name,
+            h,
+            format!(
+                "gives {raw:.3e} nodes over {:.4e} {unit}; at most {MAX_NODES} nodes ({:.4e} {unit} at this step): shorten the ride or enlarge the step",
+                end - start,
+                MAX_NODES as f64 * h
+            ),
+        ));
     }
     let mut n = (raw - 1e-9).ceil().max(0.0) as usize;
     while start + n as f64 * h < end && n < MAX_NODES {

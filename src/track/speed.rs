@@ -99,6 +99,30 @@ impl SpeedProfile {
         }
     }
 
+    /// The slowest and fastest speed (m/s) ridden over [0, `duration`] s.
+    /// v(t) is monotone between the corners 0, t₁ … t₄ and T, so its
+    /// extremes are among them.
+    pub fn range_over(&self, duration: f64) -> (f64, f64) {
+        let corners = [0.0, self.t1, self.t2, self.t3, self.t4, duration];
+        corners.iter().filter(|&&t| t <= duration).map(|&t| self.v(t)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        })
+    }
+
+    /// The speeds ridden over [0, `duration`] s in words: `10–25 m/s`, or
+    /// `constant 10 m/s` with the reason when the ride ends before the
+    /// profile's first ramp (t₁) or has no ramp.
+    pub fn describe(&self, duration: f64) -> String {
+        let (lo, hi) = self.range_over(duration);
+        if hi - lo > 1e-9 * hi {
+            format!("{lo:.3}–{hi:.3} m/s")
+        } else if self.v_max != self.v0 && duration <= self.t1 {
+            format!("constant {lo:.3} m/s (the ride ends before the speed ramp starts at t1 = {} s)", self.t1)
+        } else {
+            format!("constant {lo:.3} m/s")
+        }
+    }
+
     /// Acceleration v̇(t) (m/s²) at time `t` (s); 0 outside the ramps.
     #[inline]
     pub fn accel(&self, t: f64) -> f64 {
@@ -141,6 +165,20 @@ impl SpeedProfile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_range_ridden_is_what_the_ride_reaches() {
+        let s = SpeedProfile { v0: 10.0, v_max: 25.0, t1: 600.0, t2: 900.0, t3: 2700.0, t4: 3000.0 };
+        assert_eq!(s.range_over(120.0), (10.0, 10.0));
+        assert!(s.describe(120.0).contains("constant 10.000 m/s (the ride ends before the speed ramp starts at t1 = 600 s)"));
+        // halfway up the raised-cosine ramp: (10 + 25)/2
+        let (lo, hi) = s.range_over(750.0);
+        assert_eq!(lo, 10.0);
+        assert!((hi - 17.5).abs() < 1e-12, "{hi}");
+        assert_eq!(s.range_over(3600.0), (10.0, 25.0));
+        assert_eq!(s.describe(3600.0), "10.000–25.000 m/s");
+        assert_eq!(SpeedProfile::constant(20.0).describe(50.0), "constant 20.000 m/s");
+    }
 
     #[test]
     fn defaults_are_model_md() {

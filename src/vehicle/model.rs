@@ -194,7 +194,7 @@ impl SimOptions {
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [("rtol", self.rtol), ("atol_m", self.atol_m), ("h_max_s", self.h_max_s), ("rate_hz", self.rate_hz)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(Error::param(&format!("solver.{name}"), v, "must be finite and > 0"));
+                return Err(Error::param(name, v, "must be finite and > 0"));
             }
         }
         Ok(())
