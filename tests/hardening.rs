@@ -154,3 +154,56 @@ fn a_coarse_integrator_is_warned_about() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(!r.stderr.contains("energy balance"), "{}", r.stderr);
 }
+
+#[test]
+fn a_response_from_another_ride_says_so_on_stderr() {
+    // 12, 13: a bw ride sampled at 50 Hz over the config's track, identified
+    // against another track seed and the 100 Hz config: the time base is
+    // warned about, and the fit, which explains little, says so
+    let d = tmp();
+    let r = hysfit(d.path(), &["simulate", "--model", "bw", "--duration", "20", "--rate", "50", "--out", "ride"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    std::fs::write(d.path().join("other.toml"), set_key(&paper(), "track", "seed", "7")).unwrap();
+    let args = [
+        "identify", "--response", "ride/bw/timeseries.csv", "--config", "other.toml", "--healthy", "bw", "--element", "2",
+        "--model", "bw", "--json",
+    ];
+    let r = hysfit(d.path(), &args);
+    assert!(r.code == 0 || r.code == 1, "{}", r.stderr);
+    assert!(r.stderr.lines().any(|l| l.starts_with("hysfit: warning:") && l.contains("sampled at 50 Hz")), "{}", r.stderr);
+    assert!(r.stderr.lines().any(|l| l.starts_with("hysfit: warning:") && l.contains("of the healthy misfit")), "{}", r.stderr);
+    // whatever the exit code, never silent: 1 comes with a reason
+    assert!(r.code == 0 || r.stderr.contains("not trusted") || r.stderr.contains("did not converge"), "{}", r.stderr);
+}
+
+#[test]
+fn messages_name_the_flag_or_key_in_the_users_terms() {
+    // 14
+    let d = tmp();
+    std::fs::write(d.path().join("p.toml"), BW).unwrap();
+    refused(d.path(), &["synth", "--params", "p.toml"], &["--out"]);
+    refused(d.path(), &["simulate", "--model", "linear", "--duration", "-5"], &["--duration -5", "positive"]);
+    refused(d.path(), &["simulate", "--model", "linear", "--duration", "1e-9"], &["--duration", "at least 64"]);
+    refused(d.path(), &["simulate", "--model", "linear", "--duration", "1e12"], &["--duration", "would need"]);
+    for (table, key, shown) in [("output", "rate_hz", "[output] rate_hz"), ("integrator", "rtol", "[integrator] rtol"), ("ride", "t2_s", "[ride] t2_s")] {
+        std::fs::write(d.path().join("c.toml"), set_key(&paper(), table, key, "-1")).unwrap();
+        refused(d.path(), &["simulate", "--config", "c.toml", "--model", "linear", "--duration", "30"], &["c.toml", shown]);
+    }
+    std::fs::remove_file(d.path().join("c.toml")).unwrap();
+    // a calibrated set where one element is expected
+    let r = hysfit(d.path(), &["calibrate", "--model", "bw", "--out", "cal.toml"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    refused(d.path(), &["simulate", "--model", "linear", "--duration", "30", "--element", "2=cal.toml"], &["cal.toml", "a calibrated set", "single element"]);
+}
+
+#[test]
+fn the_speed_actually_ridden_is_printed() {
+    // 16: the paper's profile starts its ramp at t1 = 600 s
+    let d = tmp();
+    let r = hysfit(d.path(), &["simulate", "--model", "linear", "--duration", "120"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("speed constant 10.000 m/s (the ride ends before the speed ramp starts at t1 = 600 s)"), "{}", r.stdout);
+    let r = hysfit(d.path(), &["simulate", "--model", "linear", "--duration", "750"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("speed 10.000–17.500 m/s"), "{}", r.stdout);
+}

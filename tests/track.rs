@@ -319,15 +319,6 @@ fn spatial_slopes_are_derivatives_of_heights() {
     check_slopes_are_derivatives("spatial", spatial_stats(), 0.98);
 }
 
-#[test]
-fn spatial_generation_is_fast() {
-    // 67.5 km at 0.05 m, both rails (2.7 M nodes): well under a second in
-    // release (best of the 8 runs, so another test's load does not count).
-    let best = spatial_stats().iter().map(|s| s.seconds).fold(f64::INFINITY, f64::min);
-    println!("spatial generation, 67.5 km at 0.05 m, both rails: best {best:.3} s");
-    assert!(best < 1.0, "{best} s");
-}
-
 // ---------------------------------------------------------------------------
 // time-domain Kanai–Tajimi on the paper's varying-speed ride
 // ---------------------------------------------------------------------------

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::identify::damage::{damage_indicators, relative_change, Damage};
-use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride, MIN_EXPLAINED};
+use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride, MIN_EXPLAINED, NOTHING_TO_EXPLAIN};
 use hysfit::identify::uncertainty::Estimate;
 use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Record};
 use hysfit::io::config::Config;
@@ -671,7 +671,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
         }
         say!("  ({seconds:.1} s)");
     }
-    if chosen.explained() < MIN_EXPLAINED {
+    if chosen.healthy_misfit > NOTHING_TO_EXPLAIN && chosen.explained() < MIN_EXPLAINED {
         eprintln!(
             "hysfit: warning: element {} ({}) explains only {:.1} % of the healthy misfit (less than {:.0} %): the healthy law (--healthy {}), the track or the config may not be this ride's",
             chosen.element,

@@ -386,6 +386,12 @@ impl BoxProblem for ElementProblem<'_> {
 /// the healthy law, the track or the configuration is not the ride's.
 pub const MIN_EXPLAINED: f64 = 0.5;
 
+/// A healthy misfit J₀ below this (–, relative to the channels' variance)
+/// leaves nothing to explain: the healthy vehicle already fits the
+/// response to the integrator's noise (10⁻⁹ on a ride simulated with the
+/// same vehicle), and [`MIN_EXPLAINED`] does not apply.
+pub const NOTHING_TO_EXPLAIN: f64 = 1e-6;
+
 /// One element identified from a response.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ElementFit {

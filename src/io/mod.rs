@@ -45,6 +45,31 @@ pub fn check_writable(path: &Path) -> Result<()> {
     }
 }
 
+/// A cell or name from a file, for a message: control characters escaped
+/// (a quoted CSV cell may hold a newline), at most 40 characters.
+pub(crate) fn shown(s: &str) -> String {
+    let esc = one_line(s);
+    if esc.chars().count() > 40 {
+        esc.chars().take(39).collect::<String>() + "…"
+    } else {
+        esc
+    }
+}
+
+/// A message on one line: control characters escaped.
+pub(crate) fn one_line(msg: &str) -> String {
+    msg.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
+}
+
+/// A header for a message: its first 12 names, each [`shown`].
+pub(crate) fn shown_header(h: &[String]) -> String {
+    let mut v: Vec<String> = h.iter().take(12).map(|c| shown(c)).collect();
+    if h.len() > 12 {
+        v.push(format!("… ({} columns)", h.len()));
+    }
+    v.join(",")
+}
+
 /// One-line message of a TOML error: `file: line N: message`.
 pub(crate) fn toml_error(origin: &str, text: &str, e: &toml::de::Error) -> Error {
     let msg = e.message().trim().replace('\n', " ");

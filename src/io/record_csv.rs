@@ -235,7 +235,7 @@ struct Column {
 /// (at least 20 samples, displacement not constant).
 pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, units: &RecordUnits) -> Result<Record> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let err = |msg: String| Error::Input(format!("{origin}: {msg}"));
+    let err = |msg: String| Error::Input(super::one_line(&format!("{origin}: {msg}")));
     let mut lines = text
         .lines()
         .enumerate()
@@ -386,7 +386,7 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
                 ))
             })?;
             let raw: f64 =
-                cell.parse().map_err(|_| err(format!("line {no}, column {}: \"{cell}\" is not a number", c.label)))?;
+                cell.parse().map_err(|_| err(format!("line {no}, column {}: \"{}\" is not a number", c.label, super::shown(cell))))?;
             if !raw.is_finite() {
                 return Err(err(format!("line {no}, column {}: {cell} is not a finite number", c.label)));
             }

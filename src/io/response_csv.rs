@@ -9,14 +9,15 @@ use crate::identify::response::{is_response_channel, Response};
 use crate::vehicle::channels::channel_names;
 
 /// Parse a response CSV. `channels`: the channels to use (None: every
-/// response channel in the file). Errors name the file, line and column.
+/// response channel in the file that is not constant). Errors name the
+/// file, line and column.
 pub fn parse_response_csv(text: &str, origin: &str, channels: Option<&[String]>) -> Result<Response> {
-    let err = |msg: String| Error::Input(format!("{origin}: {msg}"));
+    let err = |msg: String| Error::Input(super::one_line(&format!("{origin}: {msg}")));
     let mut rdr = csv::ReaderBuilder::new().has_headers(true).comment(Some(b'#')).trim(csv::Trim::All).from_reader(text.as_bytes());
     let header: Vec<String> =
         rdr.headers().map_err(|e| err(format!("header: {e}")))?.iter().map(|s| s.to_string()).collect();
     let t_col = header.iter().position(|h| h == "time_s").ok_or_else(|| {
-        err(format!("no column `time_s` (the columns are: {}); a response needs its sample times", header.join(",")))
+        err(format!("no column `time_s` (the columns are: {}); a response needs its sample times", super::shown_header(&header)))
     })?;
     let known = channel_names();
     let picked: Vec<usize> = match channels {
@@ -24,7 +25,7 @@ pub fn parse_response_csv(text: &str, origin: &str, channels: Option<&[String]>)
             let mut v = Vec::new();
             for name in list {
                 let i = header.iter().position(|h| h == name).ok_or_else(|| {
-                    err(format!("no column `{name}` for --channels (the columns are: {})", header.join(",")))
+                    err(format!("no column `{name}` for --channels (the columns are: {})", super::shown_header(&header)))
                 })?;
                 v.push(i);
             }
@@ -37,7 +38,8 @@ pub fn parse_response_csv(text: &str, origin: &str, channels: Option<&[String]>)
     if channels.is_none() {
         if let Some(h) = header.iter().find(|h| *h != "time_s" && !known.contains(h)) {
             return Err(err(format!(
-                "column `{h}` is not a channel hysfit simulate writes (e.g. y_C_m, theta_C_rad, y_1_m, F_7_N)"
+                "column `{}` is not a channel hysfit simulate writes (e.g. y_C_m, theta_C_rad, y_1_m, F_7_N)",
+                super::shown(h)
             )));
         }
     }
@@ -51,9 +53,9 @@ pub fn parse_response_csv(text: &str, origin: &str, channels: Option<&[String]>)
         let line = rec.position().map(|p| p.line()).unwrap_or(0);
         let cell = |i: usize| -> Result<f64> {
             let s = rec.get(i).unwrap_or("");
-            let v: f64 = s.parse().map_err(|_| err(format!("line {line}, column {}: `{s}` is not a number", header[i])))?;
+            let v: f64 = s.parse().map_err(|_| err(format!("line {line}, column {}: `{}` is not a number", super::shown(&header[i]), super::shown(s))))?;
             if !v.is_finite() {
-                return Err(err(format!("line {line}, column {}: `{s}` is not a finite number", header[i])));
+                return Err(err(format!("line {line}, column {}: `{}` is not a finite number", super::shown(&header[i]), super::shown(s))));
             }
             Ok(v)
         };
@@ -62,7 +64,13 @@ pub fn parse_response_csv(text: &str, origin: &str, channels: Option<&[String]>)
             c.push(cell(i)?);
         }
     }
-    let named: Vec<(String, Vec<f64>)> = picked.iter().map(|&i| header[i].clone()).zip(cols).collect();
+    let mut named: Vec<(String, Vec<f64>)> = picked.iter().map(|&i| header[i].clone()).zip(cols).collect();
+    if channels.is_none() {
+        // every channel by default: a constant one (z of a linear element,
+        // always 0) carries nothing and is left out; named with --channels
+        // it is an error
+        named.retain(|(_, v)| v.iter().any(|x| *x != v[0]));
+    }
     Response::new(&time, named).map_err(|e| err(e.to_string()))
 }
 

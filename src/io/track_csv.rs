@@ -25,7 +25,7 @@ pub fn parse_profile_csv(text: &str, origin: &str) -> Result<Profile> {
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
-    let err = |line: u64, msg: String| Error::Input(format!("{origin}: line {line}: {msg}"));
+    let err = |line: u64, msg: String| Error::Input(super::one_line(&format!("{origin}: line {line}: {msg}")));
     let csv_err = |e: csv::Error| {
         let line = e.position().map(|p| p.line()).unwrap_or(0);
         err(line, format!("malformed CSV: {e}"))
@@ -67,7 +67,7 @@ pub fn parse_profile_csv(text: &str, origin: &str) -> Result<Profile> {
             let cell = rec
                 .get(i)
                 .ok_or_else(|| err(line, format!("no value for column `{name}` (the row has {} fields)", rec.len())))?;
-            let x: f64 = cell.parse().map_err(|_| err(line, format!("column `{name}`: \"{cell}\" is not a number")))?;
+            let x: f64 = cell.parse().map_err(|_| err(line, format!("column `{name}`: \"{}\" is not a number", super::shown(cell))))?;
             if !x.is_finite() {
                 return Err(err(line, format!("column `{name}`: {cell} is not finite")));
             }

@@ -176,13 +176,15 @@ impl Profile {
     /// heights in m, slopes du/ds (–).
     ///
     /// `s` must lie in [[`start`](Self::start), [`end`](Self::end)]; check
-    /// with [`covers`](Self::covers). Debug builds assert it (allowing
-    /// rounding of 1e-9 of the spacing); release builds extrapolate the end
-    /// interval's cubic, which is meaningless beyond a fraction of a spacing.
-    /// [`try_eval`](Self::try_eval) returns an error instead.
+    /// with [`covers`](Self::covers). Every build asserts it (allowing
+    /// rounding of 1e-9 of the spacing): beyond the ends the cubic would be
+    /// extrapolated, which is meaningless. A ride checks its coverage once
+    /// ([`crate::vehicle::excitation::TrackExcitation::new`]), so the
+    /// assertion guards against a programming error only; two comparisons
+    /// per call. [`try_eval`](Self::try_eval) returns an error instead.
     #[inline]
     pub fn eval(&self, s: f64) -> ([f64; 2], [f64; 2]) {
-        self.debug_check(s);
+        self.check(s);
         self.eval_in(s, self.interval(s))
     }
 
@@ -191,7 +193,7 @@ impl Profile {
     /// `s` is in that interval or the next one.
     #[inline]
     pub fn eval_with_hint(&self, s: f64, hint: &mut usize) -> ([f64; 2], [f64; 2]) {
-        self.debug_check(s);
+        self.check(s);
         let last = self.s.len() - 2;
         let mut i = (*hint).min(last);
         if !(s >= self.s[i] && s <= self.s[i + 1]) {
@@ -218,8 +220,8 @@ impl Profile {
     }
 
     #[inline]
-    fn debug_check(&self, s: f64) {
-        debug_assert!(
+    fn check(&self, s: f64) {
+        assert!(
             s >= self.start() - self.slack && s <= self.end() + self.slack,
             "track profile evaluated at s = {s} m, outside [{}, {}] m",
             self.start(),
@@ -409,9 +411,8 @@ mod tests {
     }
 
     #[test]
-    #[cfg(debug_assertions)]
     #[should_panic(expected = "outside")]
-    fn eval_outside_the_profile_asserts_in_debug_builds() {
+    fn eval_outside_the_profile_panics_in_every_build() {
         let s = grid(false);
         let u = vec![0.0; s.len()];
         let p = Profile::from_heights(s, u.clone(), u).unwrap();
