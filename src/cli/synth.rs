@@ -116,6 +116,9 @@ fn with_flag(e: hysfit::Error) -> anyhow::Error {
 
 /// `dir/stem.truth.toml` for `dir/stem.csv`.
 fn default_truth(out: &Path) -> Result<PathBuf> {
+    if hysfit::io::output::is_stdout(out) {
+        return Err(UsageError("--out -: give --truth FILE.toml too (the truth's default name comes from --out)".into()).into());
+    }
     let stem = out
         .file_stem()
         .ok_or_else(|| UsageError(format!("--out {}: not a file name", out.display())))?
