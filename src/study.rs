@@ -160,7 +160,7 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         let mut ok_gbw = true;
         let mut seen = false;
         let mut ev = Vec::new();
-        for g in ["A", "B"] {
+        for g in crate::vehicle::Group::ALL.map(|g| g.name()) {
             let rows: Vec<(ModelKind, f64)> =
                 calibration.iter().filter(|c| c.group == g).map(|c| (c.model, c.assessment.rms_j)).collect();
             if rows.is_empty() {

@@ -180,6 +180,9 @@ pub fn run(a: Args) -> Result<Outcome> {
             set.entry(g.clone()).or_default().insert(ModelKind::Linear, ElementSpec::from_element(&lin));
         }
         for r in &results {
+            let what = format!("calibration of {} for group {}", r.model, r.group);
+            let values = r.element.params();
+            hysfit::identify::uncertainty::check_finite(&what, values)?;
             set.entry(r.group.clone()).or_default().insert(r.model, ElementSpec::from_element(&r.element));
         }
         let header = format!(

@@ -9,6 +9,7 @@ use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::identify::damage::{damage_indicators, relative_change, Damage};
+use hysfit::vehicle::Vehicle;
 use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride, MIN_EXPLAINED, NOTHING_TO_EXPLAIN};
 use hysfit::identify::uncertainty::Estimate;
 use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Record};
@@ -516,9 +517,8 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };
     laws.extend(candidate_laws.iter().copied());
     let groups = super::simulate::group_elements(a.calibrated.as_deref(), &cfg, &laws)?;
-    let group_of = |i: usize| if i < 4 { "A" } else { "B" };
-    let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, group_of(i).to_string())].clone());
-    let ride = Ride { vehicle: hysfit::vehicle::Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
+    let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, Vehicle::group_of(i))].clone());
+    let ride = Ride { vehicle: Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
     // each start polished by Nelder–Mead (or the --solver given): the ride's
     // output carries numerical noise at the 1e-4 level, which derivative-free
     // polish tolerates; costs are relative to the healthy misfit, 1e-6 of it
@@ -544,7 +544,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
         let out = candidate_laws
             .par_iter()
             .map(|&m| -> Result<ElementFit> {
-                let base = groups[&(m, group_of(i).to_string())].clone();
+                let base = groups[&(m, Vehicle::group_of(i))].clone();
                 let free = match &a.free {
                     Some(names) => free_named(&base, names)?,
                     None => default_free(&base),

@@ -16,7 +16,7 @@ use hysfit::report::{html, markdown, Block};
 use hysfit::signal::welch::welch;
 use hysfit::study::{findings, record_ride, Finding, RideRecord, PSD_CHANNELS};
 use hysfit::track::{Profile, SpeedProfile};
-use hysfit::vehicle::Vehicle;
+use hysfit::vehicle::{Group, Vehicle};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -155,19 +155,19 @@ pub fn run(a: Args) -> Result<Outcome> {
     say("calibrating 4 laws × 2 groups");
     let mut jobs = Vec::new();
     for m in ModelKind::NONLINEAR {
-        for g in ["A", "B"] {
+        for g in Group::ALL.map(Group::name) {
             let cal = cfg.calibration(m, g, cfg.solver.objective)?;
             let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
             jobs.push((cal, o));
         }
     }
     let calibration: Vec<CalibrationResult> = calibrate_many(&jobs, &|_| {}).into_iter().collect::<hysfit::Result<_>>()?;
-    let mut elements: BTreeMap<(ModelKind, &str), Element> = BTreeMap::new();
-    for g in ["A", "B"] {
-        elements.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g)?));
+    let mut elements: BTreeMap<(ModelKind, Group), Element> = BTreeMap::new();
+    for g in Group::ALL {
+        elements.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
     }
     for r in &calibration {
-        elements.insert((r.model, if r.group == "A" { "A" } else { "B" }), r.element.clone());
+        elements.insert((r.model, r.group.parse::<Group>()?), r.element.clone());
     }
 
     say("generating the tracks");
@@ -189,7 +189,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         .map(|&(m, varying)| -> Result<(ModelKind, bool, RideRecord)> {
             let v = Vehicle {
                 params: cfg.vehicle,
-                elements: std::array::from_fn(|i| elements[&(m, if i < 4 { "A" } else { "B" })].clone()),
+                elements: std::array::from_fn(|i| elements[&(m, Vehicle::group_of(i))].clone()),
             };
             let (p, s) = if varying { (&profile_v, speed) } else { (&profile_c, constant) };
             let r = record_ride(m, &v, p, s, duration, &opts, window).with_context(|| format!("{m} ride"))?;

@@ -15,7 +15,7 @@ use hysfit::track::{Profile, SpeedProfile};
 use hysfit::vehicle::channels::{channel_names, channel_values, Recorder};
 use hysfit::vehicle::excitation::TrackExcitation;
 use hysfit::vehicle::model::simulate;
-use hysfit::vehicle::{SimSummary, Vehicle};
+use hysfit::vehicle::{Group, SimSummary, Vehicle};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -134,10 +134,10 @@ pub(crate) fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Ele
 }
 
 /// The group laws: calibrated now or read from a calibrated set.
-pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[ModelKind]) -> Result<BTreeMap<(ModelKind, String), Element>> {
+pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[ModelKind]) -> Result<BTreeMap<(ModelKind, Group), Element>> {
     let mut out = BTreeMap::new();
-    for g in ["A", "B"] {
-        out.insert((ModelKind::Linear, g.to_string()), Element::Linear(cfg.group(g)?));
+    for g in Group::ALL {
+        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
     }
     let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
     if needed.is_empty() {
@@ -156,19 +156,19 @@ pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[
         let origin = path.display().to_string();
         let set = hysfit::io::elements::parse_set(&text, &origin)?;
         for &m in &needed {
-            for g in ["A", "B"] {
+            for g in Group::ALL {
                 let spec = set
-                    .get(g)
+                    .get(g.name())
                     .and_then(|laws| laws.get(&m))
                     .ok_or_else(|| UsageError(format!("{origin}: no element [{g}.{m}]")))?;
-                out.insert((m, g.to_string()), spec.to_element()?);
+                out.insert((m, g), spec.to_element()?);
             }
         }
         return Ok(out);
     }
     let mut jobs = Vec::new();
     for &m in &needed {
-        for g in ["A", "B"] {
+        for g in Group::ALL.map(Group::name) {
             let cal = cfg.calibration(m, g, cfg.solver.objective)?;
             let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
             jobs.push((cal, o));
@@ -176,7 +176,7 @@ pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[
     }
     for r in calibrate_many(&jobs, &|_| {}) {
         let r = r?;
-        out.insert((r.model, r.group.clone()), r.element);
+        out.insert((r.model, r.group.parse::<Group>()?), r.element);
     }
     Ok(out)
 }
@@ -289,7 +289,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     // (law, label in the tables, folder under --out, vehicle)
     let mut vehicles: Vec<(ModelKind, String, String, Vehicle)> = Vec::new();
     for &m in &models {
-        let el = |i: usize| groups[&(m, if i < 4 { "A".to_string() } else { "B".to_string() })].clone();
+        let el = |i: usize| groups[&(m, Vehicle::group_of(i))].clone();
         let healthy: [Element; 8] = std::array::from_fn(el);
         if overrides.is_empty() {
             vehicles.push((m, m.name().to_string(), m.name().to_string(), Vehicle { params: cfg.vehicle, elements: healthy }));

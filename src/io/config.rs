@@ -283,10 +283,9 @@ impl Config {
 
     /// The linear element of a group (`A` or `B`).
     pub fn group(&self, group: &str) -> Result<Linear> {
-        let g = match group {
-            "A" => &self.groups.a,
-            "B" => &self.groups.b,
-            _ => return Err(Error::Spec(format!("unknown group `{group}`: expected A or B"))),
+        let g = match group.parse::<crate::vehicle::Group>()? {
+            crate::vehicle::Group::A => &self.groups.a,
+            crate::vehicle::Group::B => &self.groups.b,
         };
         Ok(Linear { k: g.k, b: g.b })
     }
@@ -458,12 +457,12 @@ impl Config {
         check_count("[solver] pso_iterations", s.pso_iterations, MAX_ITERATIONS)?;
         check_count("[solver] nm_max_iterations", s.nm_max_iterations, MAX_ITERATIONS)?;
         check_count("[solver] nm_restarts", s.nm_restarts as u64, MAX_RESTARTS as u64)?;
-        for g in ["A", "B"] {
+        for g in crate::vehicle::Group::ALL.map(|g| g.name()) {
             self.group(g)?.validate().map_err(|e| Error::Spec(format!("[groups.{g}]: {e}")))?;
         }
         self.fit_options().validate().map_err(|e| Error::Spec(format!("[solver]: {e}")))?;
         for &model in self.calibration.keys() {
-            for g in ["A", "B"] {
+            for g in crate::vehicle::Group::ALL.map(|g| g.name()) {
                 self.calibration(model, g, self.solver.objective)?;
             }
         }

@@ -16,8 +16,10 @@
 
 pub mod channels;
 pub mod excitation;
+pub mod group;
 pub mod model;
 pub mod params;
 
+pub use group::Group;
 pub use model::{Excitation, Sample, SimOptions, SimSummary, Vehicle};
 pub use params::VehicleParams;

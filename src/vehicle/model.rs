@@ -71,6 +71,11 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
+    /// The group of element `index` (0-based): 1–4 A, 5–8 B.
+    pub fn group_of(index: usize) -> super::Group {
+        super::Group::of_element(index)
+    }
+
     /// D_q: row i gives δ_i in terms of q (MODEL.md §3 table).
     pub fn d_q(&self) -> [[f64; NQ]; NE] {
         let p = &self.params;
