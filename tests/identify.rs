@@ -138,7 +138,7 @@ fn auto_picks_the_generating_law() {
         assert_eq!(fits[best].model, e.kind(), "BIC: {bic:?}");
         // nested laws never fit worse than the law they contain (the search
         // starts from its optimum)
-        let sse = |m: ModelKind| fits.iter().find(|f| f.model == m).unwrap().metrics.rmse_n;
+        let sse = |m: ModelKind| fits.iter().find(|f| f.model == m).unwrap().metrics.rmse_newton;
         assert!(sse(ModelKind::Ww) <= sse(ModelKind::Bw) * (1.0 + 1e-9));
         assert!(sse(ModelKind::Gbw) <= sse(ModelKind::Ww) * (1.0 + 1e-9));
     }

@@ -118,7 +118,7 @@ fn every_seed_reaches_the_noise_floor_with_the_same_fit() {
                     ..Default::default()
                 };
                 let id = identify(&s.record, model, &opts).unwrap();
-                let r = id.metrics.rmse_n;
+                let r = id.metrics.rmse_newton;
                 println!(
                     "{model} seed {seed}: RMSE/floor {:.5}, {}/{} starts agree",
                     r / floor,

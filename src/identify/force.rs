@@ -99,7 +99,7 @@ pub struct Metrics {
     /// Free parameters p.
     pub free_params: usize,
     /// Root-mean-square error √(S/N) (N).
-    pub rmse_n: f64,
+    pub rmse_newton: f64,
     /// RMSE as a percentage of the measured force range max F − min F (%).
     pub nrmse_pct: f64,
     /// Coefficient of determination 1 − S / Σ (F − F̄)² (–).
@@ -125,7 +125,7 @@ impl Metrics {
         Metrics {
             samples: n,
             free_params: p,
-            rmse_n: rmse,
+            rmse_newton: rmse,
             nrmse_pct: 100.0 * rmse / (hi - lo).max(f64::MIN_POSITIVE),
             r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
             aic: nf * s.ln() + 2.0 * p as f64,
@@ -173,7 +173,7 @@ impl Identified {
     pub fn check_finite(&self) -> Result<()> {
         let m = &self.metrics;
         let values = self.params.iter().map(|e| (e.name.as_str(), e.value));
-        let measures = [("RMSE", m.rmse_n), ("NRMSE", m.nrmse_pct), ("R²", m.r2), ("BIC", m.bic)];
+        let measures = [("RMSE", m.rmse_newton), ("NRMSE", m.nrmse_pct), ("R²", m.r2), ("BIC", m.bic)];
         super::uncertainty::check_finite(&format!("identification of {}", self.model), values.chain(measures))
     }
 }
@@ -570,7 +570,7 @@ mod tests {
     fn metrics_of_a_known_residual() {
         let f = [0.0, 1.0, 2.0, 3.0];
         let m = Metrics::new(&f, 0.4, 2);
-        assert!((m.rmse_n - 0.1f64.sqrt()).abs() < 1e-15);
+        assert!((m.rmse_newton - 0.1f64.sqrt()).abs() < 1e-15);
         assert!((m.nrmse_pct - 100.0 * 0.1f64.sqrt() / 3.0).abs() < 1e-12);
         assert!((m.r2 - (1.0 - 0.4 / 5.0)).abs() < 1e-15);
         assert!((m.aic - (4.0 * 0.1f64.ln() + 4.0)).abs() < 1e-12);

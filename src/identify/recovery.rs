@@ -351,7 +351,7 @@ impl ParamOutcome {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fit {
     /// RMSE of the fit (N).
-    pub rmse_n: f64,
+    pub rmse_newton: f64,
     /// Wall time of [`identify`] (s).
     pub seconds: f64,
     /// Starts polished.
@@ -391,7 +391,7 @@ pub struct Trial {
 impl Trial {
     /// RMSE / floor (–); NaN if the fit failed.
     pub fn rmse_ratio(&self) -> f64 {
-        self.fit.as_ref().map_or(f64::NAN, |f| f.rmse_n / self.floor_n)
+        self.fit.as_ref().map_or(f64::NAN, |f| f.rmse_newton / self.floor_n)
     }
 
     /// Whether the RMSE is within [`RMSE_FACTOR`] of the floor.
@@ -502,7 +502,7 @@ pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Tri
             .filter_map(|(name, t)| id.param(name).map(|est| ParamOutcome { truth: t, estimate: est.clone() }))
             .collect();
         Fit {
-            rmse_n: id.metrics.rmse_n,
+            rmse_newton: id.metrics.rmse_newton,
             seconds,
             starts: id.starts,
             starts_agreeing: id.starts_agreeing,
@@ -932,7 +932,7 @@ mod tests {
             floor_n: 10.0,
             bound: vec![bound_k, 0.005, 0.01, 0.1],
             fit: Ok(Fit {
-                rmse_n: rmse,
+                rmse_newton: rmse,
                 seconds: 0.5,
                 starts: 4,
                 starts_agreeing: agreeing,

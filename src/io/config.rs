@@ -70,12 +70,12 @@ fn config_key(name: &str) -> Option<&'static str> {
         "atol_m" => "[integrator] atol_m",
         "h_max_s" => "[integrator] h_max_s",
         "rate_hz" => "[output] rate_hz",
-        "v0" => "[ride] v0_mps",
-        "v_max" => "[ride] v_max_mps",
-        "t1" => "[ride] t1_s",
-        "t2" => "[ride] t2_s",
-        "t3" => "[ride] t3_s",
-        "t4" => "[ride] t4_s",
+        "v0_mps" => "[ride] v0_mps",
+        "v_max_mps" => "[ride] v_max_mps",
+        "t1_s" => "[ride] t1_s",
+        "t2_s" => "[ride] t2_s",
+        "t3_s" => "[ride] t3_s",
+        "t4_s" => "[ride] t4_s",
         "ds" => "[track] ds_m",
         "dt" => "[track] dt_s",
         _ => return None,
@@ -87,7 +87,7 @@ fn in_config_terms(e: Error) -> Error {
     match e {
         Error::Parameter { name, value, allowed } => {
             let name = config_key(&name).map_or(name, str::to_string);
-            Error::Parameter { name, value, allowed: allowed.replace("= t1", "= [ride] t1_s").replace("= t2", "= [ride] t2_s").replace("= t3", "= [ride] t3_s") }
+            Error::Parameter { name, value, allowed: allowed.replace("= t1_s", "= [ride] t1_s").replace("= t2_s", "= [ride] t2_s").replace("= t3_s", "= [ride] t3_s") }
         }
         e => e,
     }
@@ -379,12 +379,12 @@ impl Config {
             crate::track::spatial_filter(&ore, -wheelbase - margin, s_end + margin, self.track.ds_m, self.track.seed)
         } else {
             // start the clock L/v0 + margin early so the rear wheelset is covered
-            let lead = (wheelbase + margin) / speed.v0;
+            let lead = (wheelbase + margin) / speed.v0_mps;
             let shifted = crate::track::SpeedProfile {
-                t1: speed.t1 + lead,
-                t2: speed.t2 + lead,
-                t3: speed.t3 + lead,
-                t4: speed.t4 + lead,
+                t1_s: speed.t1_s + lead,
+                t2_s: speed.t2_s + lead,
+                t3_s: speed.t3_s + lead,
+                t4_s: speed.t4_s + lead,
                 ..*speed
             };
             crate::track::kanai_tajimi_time(&ore, &shifted, -wheelbase - margin, duration + lead + 1.0, self.track.dt_s, self.track.seed)
@@ -395,7 +395,7 @@ impl Config {
     /// The speed profile of `[ride]`.
     pub fn speed(&self) -> crate::track::SpeedProfile {
         let r = &self.ride;
-        crate::track::SpeedProfile { v0: r.v0_mps, v_max: r.v_max_mps, t1: r.t1_s, t2: r.t2_s, t3: r.t3_s, t4: r.t4_s }
+        crate::track::SpeedProfile { v0_mps: r.v0_mps, v_max_mps: r.v_max_mps, t1_s: r.t1_s, t2_s: r.t2_s, t3_s: r.t3_s, t4_s: r.t4_s }
     }
 
     /// Integrator settings of `[integrator]` and `[output]`.

@@ -346,7 +346,7 @@ mod tests {
         // (frozen-midpoint error O(Δt²); 2e-6 seen); without it (the paper's
         // Eq. 25 form) the slope variance is off by ≈ 50 %.
         let ore = OreB176::good();
-        let speed = SpeedProfile { v0: 1.0, v_max: 20.0, t1: 1.0, t2: 5.0, t3: 50.0, t4: 50.0 };
+        let speed = SpeedProfile { v0_mps: 1.0, v_max_mps: 20.0, t1_s: 1.0, t2_s: 5.0, t3_s: 50.0, t4_s: 50.0 };
         let dt = 1e-3;
         let run = |with_vdot: bool| {
             let mut p = p_stationary(&ore, speed.v(0.0));
@@ -406,8 +406,8 @@ mod tests {
         let e = kanai_tajimi_time(&ore, &speed, 0.0, f64::NAN, 0.1, 1).unwrap_err().to_string();
         assert!(e.contains("`t_end` = NaN"), "{e}");
         let e =
-            kanai_tajimi_time(&ore, &SpeedProfile { v0: -1.0, ..speed }, 0.0, 10.0, 0.1, 1).unwrap_err().to_string();
-        assert!(e.contains("`v0` = -1"), "{e}");
+            kanai_tajimi_time(&ore, &SpeedProfile { v0_mps: -1.0, ..speed }, 0.0, 10.0, 0.1, 1).unwrap_err().to_string();
+        assert!(e.contains("`v0_mps` = -1"), "{e}");
     }
 
     #[test]

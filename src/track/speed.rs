@@ -26,22 +26,22 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpeedProfile {
     /// Initial and final speed v₀ (m/s), > 0. Default 10 m/s.
-    pub v0: f64,
+    pub v0_mps: f64,
     /// Cruise speed v_M (m/s), > 0. Default 25 m/s.
-    pub v_max: f64,
+    pub v_max_mps: f64,
     /// Start of the ramp up t₁ (s). Default 600 s (assumption).
-    pub t1: f64,
+    pub t1_s: f64,
     /// End of the ramp up t₂ (s). Default 900 s (assumption).
-    pub t2: f64,
+    pub t2_s: f64,
     /// Start of the ramp down t₃ (s). Default 2700 s (assumption).
-    pub t3: f64,
+    pub t3_s: f64,
     /// End of the ramp down t₄ (s). Default 3000 s (assumption).
-    pub t4: f64,
+    pub t4_s: f64,
 }
 
 impl Default for SpeedProfile {
     fn default() -> Self {
-        SpeedProfile { v0: 10.0, v_max: 25.0, t1: 600.0, t2: 900.0, t3: 2700.0, t4: 3000.0 }
+        SpeedProfile { v0_mps: 10.0, v_max_mps: 25.0, t1_s: 600.0, t2_s: 900.0, t3_s: 2700.0, t4_s: 3000.0 }
     }
 }
 
@@ -55,17 +55,17 @@ enum Phase {
 impl SpeedProfile {
     /// A constant speed `v` (m/s) for all t (v₀ = v_M = v, no ramps).
     pub fn constant(v: f64) -> Self {
-        SpeedProfile { v0: v, v_max: v, t1: 0.0, t2: 0.0, t3: 0.0, t4: 0.0 }
+        SpeedProfile { v0_mps: v, v_max_mps: v, t1_s: 0.0, t2_s: 0.0, t3_s: 0.0, t4_s: 0.0 }
     }
 
     /// v₀, v_M finite and > 0; t₁ … t₄ finite with 0 ≤ t₁ ≤ t₂ ≤ t₃ ≤ t₄.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("v0", self.v0), ("v_max", self.v_max)] {
+        for (name, v) in [("v0_mps", self.v0_mps), ("v_max_mps", self.v_max_mps)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be finite and > 0 (m/s)"));
             }
         }
-        let times = [("t1", self.t1), ("t2", self.t2), ("t3", self.t3), ("t4", self.t4)];
+        let times = [("t1_s", self.t1_s), ("t2_s", self.t2_s), ("t3_s", self.t3_s), ("t4_s", self.t4_s)];
         let mut prev = ("0", 0.0);
         for (name, t) in times {
             if !t.is_finite() || t < prev.1 {
@@ -77,16 +77,16 @@ impl SpeedProfile {
     }
 
     fn phase(&self, t: f64) -> Phase {
-        if t <= self.t1 {
-            Phase::Const(self.v0)
-        } else if t < self.t2 {
-            Phase::Ramp { tau: t - self.t1, len: self.t2 - self.t1, start: self.v0, dv: self.v_max - self.v0 }
-        } else if t <= self.t3 {
-            Phase::Const(self.v_max)
-        } else if t < self.t4 {
-            Phase::Ramp { tau: t - self.t3, len: self.t4 - self.t3, start: self.v_max, dv: self.v0 - self.v_max }
+        if t <= self.t1_s {
+            Phase::Const(self.v0_mps)
+        } else if t < self.t2_s {
+            Phase::Ramp { tau: t - self.t1_s, len: self.t2_s - self.t1_s, start: self.v0_mps, dv: self.v_max_mps - self.v0_mps }
+        } else if t <= self.t3_s {
+            Phase::Const(self.v_max_mps)
+        } else if t < self.t4_s {
+            Phase::Ramp { tau: t - self.t3_s, len: self.t4_s - self.t3_s, start: self.v_max_mps, dv: self.v0_mps - self.v_max_mps }
         } else {
-            Phase::Const(self.v0)
+            Phase::Const(self.v0_mps)
         }
     }
 
@@ -103,7 +103,7 @@ impl SpeedProfile {
     /// v(t) is monotone between the corners 0, t₁ … t₄ and T, so its
     /// extremes are among them.
     pub fn range_over(&self, duration: f64) -> (f64, f64) {
-        let corners = [0.0, self.t1, self.t2, self.t3, self.t4, duration];
+        let corners = [0.0, self.t1_s, self.t2_s, self.t3_s, self.t4_s, duration];
         corners.iter().filter(|&&t| t <= duration).map(|&t| self.v(t)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         })
@@ -116,8 +116,8 @@ impl SpeedProfile {
         let (lo, hi) = self.range_over(duration);
         if hi - lo > 1e-9 * hi {
             format!("{lo:.3}–{hi:.3} m/s")
-        } else if self.v_max != self.v0 && duration <= self.t1 {
-            format!("constant {lo:.3} m/s (the ride ends before the speed ramp starts at t1 = {} s)", self.t1)
+        } else if self.v_max_mps != self.v0_mps && duration <= self.t1_s {
+            format!("constant {lo:.3} m/s (the ride ends before the speed ramp starts at t1 = {} s)", self.t1_s)
         } else {
             format!("constant {lo:.3} m/s")
         }
@@ -135,30 +135,30 @@ impl SpeedProfile {
     /// Distance s(t) = ∫₀ᵗ v dτ (m) travelled by time `t` (s), in closed form.
     pub fn distance(&self, t: f64) -> f64 {
         // distance from 0 to the start of each piece, then the part inside it
-        let up = self.t2 - self.t1;
-        let down = self.t4 - self.t3;
-        let dv = self.v_max - self.v0;
+        let up = self.t2_s - self.t1_s;
+        let down = self.t4_s - self.t3_s;
+        let dv = self.v_max_mps - self.v0_mps;
         // ∫₀^τ (1 − cos(π x/T))/2 dx = (τ − (T/π) sin(π τ/T))/2
         let ramp_part = |tau: f64, len: f64| 0.5 * (tau - len / PI * (PI * tau / len).sin());
-        if t <= self.t1 {
-            return self.v0 * t;
+        if t <= self.t1_s {
+            return self.v0_mps * t;
         }
-        let s1 = self.v0 * self.t1;
-        if t < self.t2 {
-            let tau = t - self.t1;
-            return s1 + self.v0 * tau + dv * ramp_part(tau, up);
+        let s1 = self.v0_mps * self.t1_s;
+        if t < self.t2_s {
+            let tau = t - self.t1_s;
+            return s1 + self.v0_mps * tau + dv * ramp_part(tau, up);
         }
-        let s2 = s1 + 0.5 * (self.v0 + self.v_max) * up;
-        if t <= self.t3 {
-            return s2 + self.v_max * (t - self.t2);
+        let s2 = s1 + 0.5 * (self.v0_mps + self.v_max_mps) * up;
+        if t <= self.t3_s {
+            return s2 + self.v_max_mps * (t - self.t2_s);
         }
-        let s3 = s2 + self.v_max * (self.t3 - self.t2);
-        if t < self.t4 {
-            let tau = t - self.t3;
-            return s3 + self.v_max * tau - dv * ramp_part(tau, down);
+        let s3 = s2 + self.v_max_mps * (self.t3_s - self.t2_s);
+        if t < self.t4_s {
+            let tau = t - self.t3_s;
+            return s3 + self.v_max_mps * tau - dv * ramp_part(tau, down);
         }
-        let s4 = s3 + 0.5 * (self.v0 + self.v_max) * down;
-        s4 + self.v0 * (t - self.t4)
+        let s4 = s3 + 0.5 * (self.v0_mps + self.v_max_mps) * down;
+        s4 + self.v0_mps * (t - self.t4_s)
     }
 }
 
@@ -168,7 +168,7 @@ mod tests {
 
     #[test]
     fn the_range_ridden_is_what_the_ride_reaches() {
-        let s = SpeedProfile { v0: 10.0, v_max: 25.0, t1: 600.0, t2: 900.0, t3: 2700.0, t4: 3000.0 };
+        let s = SpeedProfile { v0_mps: 10.0, v_max_mps: 25.0, t1_s: 600.0, t2_s: 900.0, t3_s: 2700.0, t4_s: 3000.0 };
         assert_eq!(s.range_over(120.0), (10.0, 10.0));
         assert!(s.describe(120.0).contains("constant 10.000 m/s (the ride ends before the speed ramp starts at t1 = 600 s)"));
         // halfway up the raised-cosine ramp: (10 + 25)/2
@@ -183,7 +183,7 @@ mod tests {
     #[test]
     fn defaults_are_model_md() {
         let p = SpeedProfile::default();
-        assert_eq!((p.v0, p.v_max, p.t1, p.t2, p.t3, p.t4), (10.0, 25.0, 600.0, 900.0, 2700.0, 3000.0));
+        assert_eq!((p.v0_mps, p.v_max_mps, p.t1_s, p.t2_s, p.t3_s, p.t4_s), (10.0, 25.0, 600.0, 900.0, 2700.0, 3000.0));
         assert!(p.validate().is_ok());
     }
 
@@ -199,7 +199,7 @@ mod tests {
         // composite Simpson on 0.01 s steps (v is C¹ and piecewise smooth
         // with breaks on the grid, so the error is ~1e-10 m): distance must
         // agree to 1e-6 m everywhere.
-        let p = SpeedProfile { t1: 100.0, t2: 137.0, t3: 250.0, t4: 251.5, ..Default::default() };
+        let p = SpeedProfile { t1_s: 100.0, t2_s: 137.0, t3_s: 250.0, t4_s: 251.5, ..Default::default() };
         let h = 0.01;
         let mut s = 0.0;
         let mut t = 0.0;
@@ -226,7 +226,7 @@ mod tests {
     fn v_is_continuous_and_c1_at_ramp_ends() {
         let p = SpeedProfile::default();
         let eps = 1e-7;
-        for t in [p.t1, p.t2, p.t3, p.t4] {
+        for t in [p.t1_s, p.t2_s, p.t3_s, p.t4_s] {
             // value: a jump would show as |Δv| ≫ v̇_max ε = 0.08 · 1e-7
             assert!((p.v(t + eps) - p.v(t - eps)).abs() < 1e-7, "v jumps at {t}");
             // slope: v̇ → 0 from both sides; |v̇(t ± ε)| ≤ v̈_max ε ≈ 8e-4 · 1e-7
@@ -249,7 +249,7 @@ mod tests {
 
     #[test]
     fn zero_length_ramp_is_a_jump_with_consistent_distance() {
-        let p = SpeedProfile { t1: 10.0, t2: 10.0, t3: 20.0, t4: 20.0, ..Default::default() };
+        let p = SpeedProfile { t1_s: 10.0, t2_s: 10.0, t3_s: 20.0, t4_s: 20.0, ..Default::default() };
         assert!(p.validate().is_ok());
         assert_eq!(p.v(9.0), 10.0);
         assert_eq!(p.v(11.0), 25.0);
@@ -258,13 +258,13 @@ mod tests {
 
     #[test]
     fn validate_names_the_bad_value() {
-        let e = SpeedProfile { v0: 0.0, ..Default::default() }.validate().unwrap_err().to_string();
-        assert!(e.contains("`v0` = 0"), "{e}");
-        let e = SpeedProfile { t3: 800.0, ..Default::default() }.validate().unwrap_err().to_string();
-        assert!(e.contains("`t3` = 800") && e.contains("t2 = 900"), "{e}");
-        let e = SpeedProfile { t1: -1.0, ..Default::default() }.validate().unwrap_err().to_string();
-        assert!(e.contains("`t1` = -1"), "{e}");
-        let e = SpeedProfile { v_max: f64::INFINITY, ..Default::default() }.validate().unwrap_err().to_string();
-        assert!(e.contains("v_max"), "{e}");
+        let e = SpeedProfile { v0_mps: 0.0, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("`v0_mps` = 0"), "{e}");
+        let e = SpeedProfile { t3_s: 800.0, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("`t3_s` = 800") && e.contains("t2_s = 900"), "{e}");
+        let e = SpeedProfile { t1_s: -1.0, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("`t1_s` = -1"), "{e}");
+        let e = SpeedProfile { v_max_mps: f64::INFINITY, ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("v_max_mps"), "{e}");
     }
 }
