@@ -1,4 +1,4 @@
-//! Identification (MODEL.md §7), with the library's own settings:
+//! Identification (docs/model.md §7), with the library's own settings:
 //!
 //! * `identify gbw, 10 000 samples`: output-error fit of the generalised
 //!   Bouc–Wen law (multi-start, defaults) to a synthetic record of 10 001 samples

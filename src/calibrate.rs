@@ -1,4 +1,4 @@
-//! The paper's calibration (§2.2; MODEL.md §2): fit a nonlinear law so that
+//! The paper's calibration (§2.2; docs/model.md §2): fit a nonlinear law so that
 //! its energy dissipated per cycle matches a linear reference element over a
 //! set of amplitudes X_j (the paper: 24 amplitudes 0.5…12 mm):
 //!

@@ -2,15 +2,16 @@
 //!
 //! Hysteresis laws for suspension elements, their calibration to a linear
 //! reference by energy per cycle, their identification from measurements,
-//! and a 7-DOF rail-vehicle digital twin that carries them. See MODEL.md of
-//! the project for every equation and sign.
+//! and a 7-DOF rail-vehicle digital twin that carries them. See docs/model.md
+//! for every equation and sign, and docs/decisions.md for the design choices.
 //!
 //! * [`hysteresis`]: the five laws behind the [`hysteresis::Hysteresis`] trait, and
 //!   [`hysteresis::energy`], energy dissipated per steady cycle.
 //! * [`calibrate`]: the paper's energy-matching problem (an argmin cost function).
 //! * [`identify`]: output-error identification from force–displacement
-//!   records (Clarabel for the linear part, swarm and Nelder–Mead for the
-//!   shape, 95 % intervals, AIC/BIC) and from a vehicle's response.
+//!   records (Clarabel for the linear part, a multi-start search polished by
+//!   Levenberg–Marquardt for the shape, 95 % intervals, AIC/BIC) and from a
+//!   vehicle's response.
 //! * [`fit`]: solver choice (Nelder–Mead, particle swarm, both) over argmin's executor.
 //! * [`ode`]: Dormand–Prince 5(4) and RK4 steppers.
 //! * [`track`], [`vehicle`], [`signal`]: ORE B176 tracks, the 7-DOF vehicle,

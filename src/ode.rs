@@ -12,7 +12,7 @@
 //! The steppers know nothing of the physics; the caller owns step-size control
 //! (see [`dp5_new_step`]) and event location. They are hand-written on arrays
 //! because for small fixed-size systems this is measurably faster than the
-//! general-purpose crates (see STACK.md).
+//! general-purpose crates (see docs/decisions.md).
 
 /// Right-hand side `f(t, y, dy)`.
 pub trait Rhs<const N: usize> {

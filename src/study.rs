@@ -1,5 +1,5 @@
 //! The paper's study (§4–6) as data: rides recorded for tables, spectra and
-//! figures, and the paper's findings (MODEL.md §6) checked against them.
+//! figures, and the paper's findings (docs/model.md §6) checked against them.
 //!
 //! Pure computation on in-memory results; `hysfit reproduce` writes the
 //! figures, tables and report.
@@ -120,7 +120,7 @@ pub fn record_ride(
 /// One of the paper's findings, checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Finding {
-    /// Number in MODEL.md §6.
+    /// Number in docs/model.md §6.
     pub number: usize,
     /// The paper's claim.
     pub claim: String,
@@ -148,7 +148,7 @@ fn band_power(p: &Psd, f0: f64) -> f64 {
     p.freq.iter().zip(&p.density).filter(|(f, _)| **f >= f0).map(|(_, d)| d * df).sum()
 }
 
-/// Check the five findings of MODEL.md §6 against a calibration and the
+/// Check the five findings of docs/model.md §6 against a calibration and the
 /// rides (varying speed) of the five laws.
 pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<Finding> {
     let mut out = Vec::new();

@@ -1,4 +1,4 @@
-//! The paper's calibration (MODEL.md §2) on the embedded configs/paper.toml:
+//! The paper's calibration (docs/model.md §2) on the embedded configs/paper.toml:
 //! regression figures, the paper's ranking, independence of the seed, and
 //! reproducibility across thread counts.
 

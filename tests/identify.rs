@@ -1,4 +1,4 @@
-//! Identification oracles (MODEL.md §7): records made by hysfit from known
+//! Identification oracles (docs/model.md §7): records made by hysfit from known
 //! elements plus noise must give the elements back within their reported
 //! uncertainty; a damaged element of the vehicle must be found from the
 //! ride response.

@@ -1,5 +1,5 @@
 //! Oracles for the hysteresis laws: analytic results and computations that
-//! are independent of the code under test (MODEL.md §1–2).
+//! are independent of the code under test (docs/model.md §1–2).
 //!
 //! Every tolerance is stated next to the assertion that uses it, with the
 //! reason for its size. Where a tolerance comes from a numerical integration
@@ -24,12 +24,12 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// β⃗ that makes gbw equal to Bouc–Wen in the six phases (MODEL.md §1).
+/// β⃗ that makes gbw equal to Bouc–Wen in the six phases (docs/model.md §1).
 fn bw_as_gbw(beta: f64, gamma: f64) -> [f64; 6] {
     [beta + gamma, -gamma, gamma, 0.0, 0.0, 0.0]
 }
 
-/// β⃗ that makes gbw equal to Wang–Wen in the six phases (MODEL.md §1).
+/// β⃗ that makes gbw equal to Wang–Wen in the six phases (docs/model.md §1).
 fn ww_as_gbw(beta: f64, gamma: f64, phi: f64) -> [f64; 6] {
     [beta + gamma, -gamma, gamma, 0.0, phi, phi]
 }
@@ -43,7 +43,7 @@ struct SineRun {
     /// F after every step (N).
     force: Vec<f64>,
     /// Right-hand-side evaluations at a sign pattern (δ, δ̇, z) outside the
-    /// six phases of MODEL.md §1 with z ≠ 0.
+    /// six phases of docs/model.md §1 with z ≠ 0.
     off_phase_evals: usize,
 }
 

@@ -1,5 +1,5 @@
 //! Track irregularity: the generated profiles against the ORE B176 spectrum
-//! (MODEL.md §4), the two generators against each other, the profile
+//! (docs/model.md §4), the two generators against each other, the profile
 //! interpolant and the profile CSV format.
 //!
 //! Statistics used for the tolerances (ORE B176 good track, a = 0.0206,
@@ -216,7 +216,7 @@ fn pooled_ratios(all: &[Stats]) -> Vec<f64> {
 }
 
 fn check_psd(name: &str, all: &[Stats]) {
-    // Per profile (seed 1, both rails) as MODEL.md states the oracle:
+    // Per profile (seed 1, both rails) as docs/model.md states the oracle:
     // ±15 % is ≥ 2σ in the lowest band and ≥ 3σ elsewhere (see the module
     // docs). A corner moved by 2π or a gain off by √2 fails by far more.
     for (r, rail) in ["left", "right"].iter().enumerate() {

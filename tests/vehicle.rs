@@ -1,4 +1,4 @@
-//! Integration tests of the 7-DOF rail-vehicle model (MODEL.md §3–6).
+//! Integration tests of the 7-DOF rail-vehicle model (docs/model.md §3–6).
 //!
 //! 1. Linear vehicle on a generated ORE B176 track: Welch PSDs of y_C, θ_C
 //!    and F_7 against the analytic frequency response of the 7-DOF system.
@@ -9,7 +9,7 @@
 //! 4. Identical rails give no roll (linear and Bouc–Wen; and, separately,
 //!    the two laws that switch regimes at events: bilinear and gbw).
 //! 5. gbw with the bw-mapped β⃗ equals bw in time, to the integration
-//!    tolerance, on a ride that stays in the six phases of MODEL.md §1.
+//!    tolerance, on a ride that stays in the six phases of docs/model.md §1.
 //! 6. Vertical momentum: Σ m ẏ changes by −∫ (F₅ + … + F₈) dt.
 //!
 //! Rides are 40–620 s (not an hour); the whole file runs in a few seconds
@@ -30,7 +30,7 @@ const V: f64 = 25.0;
 /// Output rate of every ride except where stated (Hz): the default.
 const FS: f64 = 100.0;
 /// Group A (body–bogie) and group B (bogie–wheel) linear parameters
-/// (MODEL.md §3): k (N/m), b (N s/m).
+/// (docs/model.md §3): k (N/m), b (N s/m).
 const KA: f64 = 150e3;
 const BA: f64 = 10e3;
 const KB: f64 = 1e6;
@@ -58,7 +58,7 @@ fn bw_vehicle() -> Vehicle {
     vehicle_of(Element::Bw(bw_law(KA, BA)), Element::Bw(bw_law(KB, BB)))
 }
 
-/// gbw with the β⃗ that equals bw in the six phases (MODEL.md §1):
+/// gbw with the β⃗ that equals bw in the six phases (docs/model.md §1):
 /// β⃗ = [β+γ, −γ, γ, 0, 0, 0], c = 1, same k, α, n, A, b.
 fn gbw_as_bw(w: &BoucWen) -> GeneralizedBoucWen {
     GeneralizedBoucWen {
@@ -165,7 +165,7 @@ impl Linear7 {
 
     /// One-sided time-domain PSD of one rail at speed v (m²/Hz):
     /// u(t) = U(v t), so S_t(f) df = S(Ω) dΩ with Ω = 2π f / v, i.e.
-    /// S_t(f) = S(2π f / v) · 2π / v (S in m²/(rad/m), MODEL.md §4).
+    /// S_t(f) = S(2π f / v) · 2π / v (S in m²/(rad/m), docs/model.md §4).
     fn rail_psd(&self, f: f64) -> f64 {
         OreB176::good().psd(2.0 * PI * f / self.speed) * 2.0 * PI / self.speed
     }
@@ -552,7 +552,7 @@ impl Excitation for Sines {
 
 #[test]
 fn gbw_with_bw_vector_equals_bw_in_the_six_phases() {
-    // MODEL.md §1: β⃗ = [β+γ, −γ, γ, 0, 0, 0] makes gbw equal bw *within the
+    // docs/model.md §1: β⃗ = [β+γ, −γ, γ, 0, 0, 0] makes gbw equal bw *within the
     // six phases*. In the two other sign patterns, (δ, δ̇, z) = (+,+,−) and
     // (−,−,+), gbw gives ψ = −(β + 3γ) where bw gives γ − β, so the two
     // laws legitimately differ there. A random-track ride visits those
@@ -668,12 +668,12 @@ fn vertical_momentum_changes_by_the_wheel_forces() {
 
 
 // ---------------------------------------------------------------------------
-// D_q against MODEL.md §3 (tests 1 and 6 take D_q from the same code)
+// D_q against docs/model.md §3 (tests 1 and 6 take D_q from the same code)
 // ---------------------------------------------------------------------------
 
 #[test]
 fn d_q_matches_the_model_table() {
-    // MODEL.md §3, δᵢ in terms of q = [y_C, θ_C, φ_C, y₁, φ₁, y₂, φ₂], typed
+    // docs/model.md §3, δᵢ in terms of q = [y_C, θ_C, φ_C, y₁, φ₁, y₂, φ₂], typed
     // from the table with a₁, a₂, c₁, c₂ as symbols and evaluated at values
     // that are all different (so a swapped lever arm shows). Exact: every
     // entry is ±1, 0 or ± one parameter.

@@ -1,6 +1,6 @@
 //! `hysfit identify`: fit element laws to a measured force–displacement
 //! record, or one element of the vehicle to a measured ride response
-//! (MODEL.md §7).
+//! (docs/model.md §7).
 
 use super::say;
 use super::units::{parse_length, show_interval, show_param, show_value};

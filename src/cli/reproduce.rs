@@ -2,7 +2,7 @@
 //! the varying-speed and the constant 25 m/s rides of all five laws), with
 //! figures (PNG and SVG), Tables 1–4 (CSV and Markdown) and a report
 //! (Markdown, and HTML with the figures embedded) that checks the paper's
-//! findings (MODEL.md §6).
+//! findings (docs/model.md §6).
 
 use super::say;
 use super::units::show_param;
@@ -619,7 +619,7 @@ calibration seed {}. Values the paper does not publish are assumptions of hysfit
         cfg.solver.seed
     )));
     b.push(Block::Heading(2, "Findings".into()));
-    b.push(Block::Paragraph("Each finding of the paper (MODEL.md §6), and what hysfit finds with this configuration.".into()));
+    b.push(Block::Paragraph("Each finding of the paper (docs/model.md §6), and what hysfit finds with this configuration.".into()));
     b.push(Block::List(
         found
             .iter()

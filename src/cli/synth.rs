@@ -1,5 +1,5 @@
 //! `hysfit synth`: a synthetic force–displacement record of a known element
-//! (MODEL.md §7), and the element as the truth TOML beside it.
+//! (docs/model.md §7), and the element as the truth TOML beside it.
 
 use super::say;
 use super::units::parse_length;

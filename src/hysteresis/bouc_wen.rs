@@ -43,7 +43,11 @@ impl Default for BoucWen {
 }
 
 impl BoucWen {
-    /// k > 0, α ∈ [0, 1], n > 0, A > 0, β + γ > 0, b ≥ 0.
+    /// k and b, n and α in their ranges (docs/inputs.md), A > 0, β and γ
+    /// finite with β ≥ 0 (unloading ψ = γ − β may not exceed loading
+    /// ψ = γ + β, or z runs away on unloading). A loading ψ ≤ 0, a
+    /// hardening loop, is accepted: saturation is a rule of the calibration
+    /// only.
     pub fn validate(&self) -> Result<()> {
         check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;

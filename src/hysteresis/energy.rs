@@ -7,7 +7,7 @@
 //! W(X) = π b ω X²  +  (1 − α) k ∮ z dδ
 //! ```
 //!
-//! (paper Eq. 11; MODEL.md §2). The hysteretic part is rate independent, so
+//! (paper Eq. 11; docs/model.md §2). The hysteretic part is rate independent, so
 //! it is computed in δ, without time: [`steady_cycle`] finds the reversal
 //! value z_top at δ = +X for which one cycle X → −X → X returns to itself.
 //! The cycle map P(z_top) is a composition of two monotone sweeps

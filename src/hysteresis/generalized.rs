@@ -22,7 +22,7 @@
 //! Identities (tested): β⃗ = [β+γ, −γ, γ, 0, 0, 0] gives Bouc–Wen, and
 //! [β+γ, −γ, γ, 0, φ, φ] gives Wang–Wen, within the six phases.
 //!
-//! Default shape (an assumption, MODEL.md §1): β⃗ = [0.470, −0.118, 0.0294,
+//! Default shape (an assumption, docs/model.md §1): β⃗ = [0.470, −0.118, 0.0294,
 //! −0.112, 0.115, −0.121], the example vector public code attributes to Song &
 //! Der Kiureghian (2006), not verified against that paper.
 //!
@@ -106,7 +106,11 @@ impl GeneralizedBoucWen {
         out
     }
 
-    /// k > 0, α ∈ [0, 1], n > 0, A > 0, c ψᵢ > 0 on loading phases, b ≥ 0.
+    /// k and b, n and α in their ranges (docs/inputs.md), A > 0, c and β⃗
+    /// finite, and no unloading ψ above the loading ψ of the same sign of z
+    /// (also in the two sign states outside the six phases). Hardening
+    /// loading values are accepted: saturation is a rule of the calibration
+    /// only.
     pub fn validate(&self) -> Result<()> {
         check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;
@@ -162,7 +166,7 @@ mod tests {
     #[test]
     fn phase_matrix_matches_model_table_and_determinant() {
         let m = GeneralizedBoucWen::phase_matrix();
-        // rows of MODEL.md §1
+        // rows of docs/model.md §1
         let table = [
             [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
             [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0],
@@ -181,7 +185,7 @@ mod tests {
 
     #[test]
     fn default_shape_psi_round_trip() {
-        // MODEL.md §1: ψ = [0.2634, −0.6706, 0.4526, 0.4994, 0.0254, 0.6646]
+        // docs/model.md §1: ψ = [0.2634, −0.6706, 0.4526, 0.4994, 0.0254, 0.6646]
         let e = GeneralizedBoucWen::default();
         let psi = e.psi_phases();
         let expect = [0.2634, -0.6706, 0.4526, 0.4994, 0.0254, 0.6646];

@@ -12,7 +12,7 @@ use crate::error::Result;
 /// Parameters of the linear element.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Linear {
-    /// Stiffness k (N/m). Default 150 kN/m (group A of MODEL.md §3).
+    /// Stiffness k (N/m). Default 150 kN/m (group A of docs/model.md §3).
     pub k: f64,
     /// Viscous coefficient b (N s/m). Default 10 kN s/m (group A).
     pub b: f64,

@@ -23,7 +23,7 @@
 //! is a function of δ alone).
 //!
 //! Reference: Sága, Minárik, Vaško, Majko, CMES 146(3), 2026, §2 (Eqs. 1–10);
-//! signs as restated in hysfit's MODEL.md §1.
+//! signs as restated in hysfit's docs/model.md §1.
 
 pub mod bilinear;
 pub mod bouc_wen;

@@ -1,5 +1,5 @@
 //! [`ElementSpec`]: an element as it is written in TOML and JSON (names of
-//! MODEL.md §1, SI values), and its validated conversion to an [`Element`].
+//! docs/model.md §1, SI values), and its validated conversion to an [`Element`].
 
 use super::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Linear, ModelKind, WangWen};
 use crate::error::{Error, Result};
@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 /// Required: `k` always; linear `b`; bilinear `alpha`, `x_y`; bw `alpha`,
 /// `n`, `beta`, `gamma`; ww the same and `phi`; gbw `alpha`, `n`, `c`.
 /// Optional: `b` (default 0 for nonlinear laws), `A` (default 1), and for gbw
-/// either `beta_vec` or `psi` (default: the shape of MODEL.md §1).
+/// either `beta_vec` or `psi` (default: the shape of docs/model.md §1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ElementSpec {

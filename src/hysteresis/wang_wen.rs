@@ -45,7 +45,10 @@ impl Default for WangWen {
 }
 
 impl WangWen {
-    /// k > 0, α ∈ [0, 1], n > 0, A > 0, γ + β ± 2φ > 0, b ≥ 0.
+    /// k and b, n and α in their ranges (docs/inputs.md), A > 0, β, γ, φ
+    /// finite with β ≥ |φ| (no unloading ψ above a loading one). Hardening
+    /// loading values are accepted: saturation is a rule of the calibration
+    /// only.
     pub fn validate(&self) -> Result<()> {
         check::stiffness("k", self.k)?;
         check::unit_interval("alpha", self.alpha)?;

@@ -7,7 +7,7 @@
 //! * asymmetry F(X)/|F(−X)| (–), 1 for a symmetric loop;
 //! * α (–) and the asymmetry parameter φ (m⁻ⁿ): Wang–Wen's φ, and for the
 //!   generalised law its equivalent (ψ₁ − ψ₃)/4 (the Wang–Wen identity of
-//!   MODEL.md §1 read backwards); 0 for Bouc–Wen; none for the others.
+//!   docs/model.md §1 read backwards); 0 for Bouc–Wen; none for the others.
 
 use super::shape::with_unit_a;
 use crate::error::Result;

@@ -1,4 +1,4 @@
-//! Output-error identification from a force–displacement record (MODEL.md
+//! Output-error identification from a force–displacement record (docs/model.md
 //! §7): run a law along the measured δ(t) and minimise
 //!
 //! ```text

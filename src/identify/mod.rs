@@ -1,4 +1,4 @@
-//! Identification: fit element laws to what a sensor measured (MODEL.md §7).
+//! Identification: fit element laws to what a sensor measured (docs/model.md §7).
 //!
 //! * [`Record`]: a measured force–displacement record, validated.
 //! * [`force`]: output-error identification of a law from a

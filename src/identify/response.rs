@@ -1,4 +1,4 @@
-//! Identification from a vehicle's measured response (MODEL.md §7): the
+//! Identification from a vehicle's measured response (docs/model.md §7): the
 //! vehicle rides the same track in the objective, and the parameters of one
 //! element are moved until the simulated channels match the measured ones.
 //!
@@ -20,8 +20,8 @@
 //! ([`response_search`]): the given start (the healthy element, or the
 //! screening's linearised change), then the best distinct points of a small
 //! Latin hypercube, each polished by Levenberg–Marquardt on the stacked
-//! normalised residuals (Jacobian step 10⁻⁴, well above the integrator's
-//! noise), stopping when two starts agree within 0.1 % of the misfit.
+//! normalised residuals (Jacobian step 10⁻², well above the integrator's
+//! noise), stopping when two starts agree within 1 % of the misfit.
 //!
 //! **Integrator tolerance.** With N samples of white sensor noise of
 //! relative size σ, the parameters are fixed to about σ/√N of the signal:
@@ -177,9 +177,9 @@ pub const IDENTIFY_RTOL: f64 = 1e-7;
 pub const IDENTIFY_ATOL_M: f64 = 1e-9;
 
 /// The multi-start settings of a response fit: the given start, then up to
-/// 3 design points (a Latin hypercube of 6 rides per parameter, at least
-/// 16), in batches of 2, stopping when 2 agree within 0.1 % of the misfit
-/// (or 10⁻⁷ of the healthy misfit).
+/// 3 design points (a Latin hypercube of 4 rides per parameter), in
+/// batches of 2, stopping when 2 agree within 1 % of the misfit (or 10⁻⁵ of
+/// the healthy misfit, the scale of the costs).
 pub fn response_search() -> MultiStartOptions {
     MultiStartOptions {
         max_starts: 4,
@@ -193,7 +193,7 @@ pub fn response_search() -> MultiStartOptions {
     }
 }
 
-/// Levenberg–Marquardt settings of a response fit: a Jacobian step of 10⁻⁴
+/// Levenberg–Marquardt settings of a response fit: a Jacobian step of 10⁻²
 /// (in the logistic coordinates), far above the integrator's relative
 /// error, and at most 30 (d + 1) rides.
 pub fn response_lm() -> LmOptions {

@@ -24,7 +24,7 @@
 //! so q = 1 saturates at z_u = 10⁻³ X, q → 0 is the linear limit, and q = −1
 //! a hardening loop whose z grows by e² ≈ 7.4 over X when n = 1. The map is
 //! continuous and monotone. Saturation is a rule of the paper's calibration
-//! only (MODEL.md §1): identification accepts any shape whose z stays finite
+//! only (docs/model.md §1): identification accepts any shape whose z stays finite
 //! over the record. An unloading coordinate r ∈ [0, 1] lowers the unloading
 //! ψ below the loading one (the admissibility rule, unloading ψ ≤ loading ψ):
 //!
@@ -39,7 +39,7 @@
 //! is cut there, so every point of the box is admissible unless its loading
 //! values leave no room (deep hardening, which the six-phase law cannot
 //! carry: z runs away once δ crosses zero before z does).
-//! n ∈ [0.1, 10] (log). A = 1 throughout (MODEL.md §1).
+//! n ∈ [0.1, 10] (log). A = 1 throughout (docs/model.md §1).
 //! Wang–Wen: β = ((ψ₁ + ψ₃)/2 − ψ₂)/2, γ = ((ψ₁ + ψ₃)/2 + ψ₂)/2,
 //! φ = (ψ₁ − ψ₃)/4. The generalised law is reported by its six phase values
 //! ψ₁…ψ₆ (c = 1, β⃗ = M⁻¹ ψ), since c and β⃗ are not separately identifiable.
@@ -250,7 +250,7 @@ impl ShapeSpace {
 
     /// The searched coordinates (physical, clamped into the box) of an
     /// element's shape, when the element's law is nested in this one
-    /// (bw ⊂ ww ⊂ gbw within the six phases, MODEL.md §1; every law in
+    /// (bw ⊂ ww ⊂ gbw within the six phases, docs/model.md §1; every law in
     /// itself); None otherwise. Used to start a search from a simpler law's
     /// optimum, so that the richer law never fits worse.
     pub fn coords_of(&self, e: &Element) -> Option<Vec<f64>> {
@@ -475,7 +475,7 @@ mod tests {
 
     #[test]
     fn unit_a_rewrite_leaves_the_force_unchanged() {
-        // F along a path is invariant under the A-rescaling (MODEL.md §1)
+        // F along a path is invariant under the A-rescaling (docs/model.md §1)
         let e = Element::Bw(BoucWen { a: 1.7, n: 0.8, ..Default::default() });
         let u = with_unit_a(&e);
         let d: Vec<f64> = (0..400).map(|i| 6e-3 * (i as f64 * 0.05).sin()).collect();

@@ -1,5 +1,5 @@
 //! Synthetic measured records from a known element: the oracle data of
-//! MODEL.md §7 (identification must give the parameters back).
+//! docs/model.md §7 (identification must give the parameters back).
 //!
 //! A record is made in four steps, all deterministic:
 //!

@@ -52,7 +52,7 @@ pub struct TrackCfg {
     /// Custom b (rad/m).
     pub b_rad_per_m: Option<f64>,
     /// `spatial` (exact shaping filter in distance) or `kanai-tajimi` (the
-    /// paper's time-domain form, consistent version of MODEL.md §4).
+    /// paper's time-domain form, consistent version of docs/model.md §4).
     pub generator: String,
     /// Node spacing of the spatial generator (m).
     pub ds_m: f64,
@@ -93,7 +93,7 @@ fn in_config_terms(e: Error) -> Error {
     }
 }
 
-/// `[ride]`: MODEL.md §5 speed profile.
+/// `[ride]`: docs/model.md §5 speed profile.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RideCfg {
@@ -239,7 +239,7 @@ pub struct BoundCfg {
     pub max: f64,
 }
 
-/// The parameters MODEL.md §2 calibrates, per law.
+/// The parameters docs/model.md §2 calibrates, per law.
 pub fn calibrated_names(model: ModelKind) -> &'static [&'static str] {
     match model {
         ModelKind::Linear => &[],

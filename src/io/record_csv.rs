@@ -1,5 +1,5 @@
 //! Measured force–displacement records as CSV: displacement, force and
-//! optionally time, one sample per line (MODEL.md §7).
+//! optionally time, one sample per line (docs/model.md §7).
 //!
 //! # Reading
 //!

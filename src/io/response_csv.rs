@@ -1,6 +1,6 @@
 //! Measured vehicle responses: CSV with a `time_s` column and any subset of
 //! the response channels that `hysfit simulate` writes (`y_C_m`,
-//! `theta_C_rad`, `y_1_m`, `F_7_N`, …; MODEL.md §6), e.g. its own
+//! `theta_C_rad`, `y_1_m`, `F_7_N`, …; docs/model.md §6), e.g. its own
 //! `timeseries.csv`. Input and bookkeeping columns (`u_*`, `v_mps`, `s_m`)
 //! are ignored unless named explicitly, which is an error.
 

@@ -22,7 +22,7 @@
 //! of the `rand` crate, whose `StdRng` algorithm may change between
 //! versions).
 //!
-//! MODEL.md §4.
+//! docs/model.md §4.
 
 use super::{OreB176, Profile, SpeedProfile};
 use crate::error::{Error, Result};
@@ -159,7 +159,7 @@ fn steps_to_cover(start: f64, end: f64, h: f64, name: &str, unit: &str) -> Resul
 ///
 /// References: ORE B176 for the spectrum (see [`OreB176`]); the filter is the
 /// Kanai–Tajimi filter of Sága et al., CMES 146(3), 2026, Eqs. (21)–(25),
-/// written in space (MODEL.md §4).
+/// written in space (docs/model.md §4).
 pub fn spatial_filter(ore: &OreB176, s_start: f64, s_end: f64, ds: f64, seed: u64) -> Result<Profile> {
     ore.validate()?;
     if !s_start.is_finite() {
@@ -218,7 +218,7 @@ pub(crate) fn kanai_tajimi_coefficients(ore: &OreB176, v: f64, vdot: f64) -> (f6
 /// (ξ(s(t)) = η(t)/√v). This is the paper's Eq. (25) (Sága et al., CMES
 /// 146(3), 2026, Eqs. (21)–(25), parameters of Eq. (24)) written
 /// consistently: the paper drops the −v̇/v term and carries 2π factors that
-/// move the filter's corners by 2π (MODEL.md §4). The paper starts from
+/// move the filter's corners by 2π (docs/model.md §4). The paper starts from
 /// u = u̇ = 0; here each rail starts stationary, u ~ N(0, σ²),
 /// u̇ ~ N(0, v(0)² g²/(2(a+b))).
 ///

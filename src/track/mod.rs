@@ -1,5 +1,5 @@
 //! Track irregularity and speed: the inputs of the rail-vehicle model
-//! (MODEL.md §4–5).
+//! (docs/model.md §4–5).
 //!
 //! * [`ore`]: the ORE B176 vertical-profile spectrum
 //!   S(Ω) = A b² / ((Ω² + a²)(Ω² + b²)) (one-sided, m²/(rad/m)) and its

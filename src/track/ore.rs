@@ -13,7 +13,7 @@
 //!
 //! Reference: the ORE B176 spectrum (ORE, the research office of the UIC)
 //! as given by Sága et al., CMES 146(3), 2026, Eq. (19) and its refs.
-//! [29, 30]; MODEL.md §4.
+//! [29, 30]; docs/model.md §4.
 
 use crate::error::{Error, Result};
 use crate::hysteresis::check;
@@ -134,7 +134,7 @@ mod tests {
 
     #[test]
     fn sigma_matches_model_md() {
-        // MODEL.md §4: σ = 5.48 mm (good), 8.96 mm (poor), to the quoted digits
+        // docs/model.md §4: σ = 5.48 mm (good), 8.96 mm (poor), to the quoted digits
         assert!((OreB176::good().variance().sqrt() * 1e3 - 5.48).abs() < 0.005);
         assert!((OreB176::poor().variance().sqrt() * 1e3 - 8.96).abs() < 0.005);
     }

@@ -14,7 +14,7 @@
 //! slope are continuous at the nodes, and it reproduces any cubic whose
 //! values and slopes are given. It is never piecewise linear: a jump of the
 //! slope at every node is a jump of the wheel velocity u̇ = v du/ds, which
-//! stalls an adaptive ODE solver (MODEL.md §4).
+//! stalls an adaptive ODE solver (docs/model.md §4).
 //!
 //! Generated profiles carry the shaping filter's own slope. For heights
 //! alone (a measured profile) [`Profile::from_heights`] estimates the slopes
@@ -24,7 +24,7 @@
 //! for cubics.
 //!
 //! Reference: Fritsch & Carlson, SIAM J. Numer. Anal. 17 (1980) 238–246
-//! (cubic Hermite interpolation); MODEL.md §4.
+//! (cubic Hermite interpolation); docs/model.md §4.
 
 use crate::error::{Error, Result};
 

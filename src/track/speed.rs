@@ -1,4 +1,4 @@
-//! Speed profile of a ride (MODEL.md §5).
+//! Speed profile of a ride (docs/model.md §5).
 //!
 //! ```text
 //! v(t) = v₀                                          t ≤ t₁
@@ -16,7 +16,7 @@
 //!
 //! The paper (Sága et al., CMES 146(3), 2026, §3.3) gives v₀ = 10 m/s,
 //! v_M = 25 m/s and T = 3600 s; the ramp times are an assumption of
-//! MODEL.md (t₁ … t₄ = 600, 900, 2700, 3000 s: 67.5 km in one hour).
+//! docs/model.md (t₁ … t₄ = 600, 900, 2700, 3000 s: 67.5 km in one hour).
 
 use crate::error::{Error, Result};
 use std::f64::consts::PI;

@@ -1,4 +1,4 @@
-//! Output channels of a ride, named with their units (MODEL.md §6), and a
+//! Output channels of a ride, named with their units (docs/model.md §6), and a
 //! recorder that keeps per-channel statistics for every channel and the
 //! full series of the channels whose PSD is wanted.
 

@@ -1,6 +1,6 @@
 //! Wheel inputs from a track profile and a speed profile: the front
 //! wheelset sees u(s(t)), the rear one u(s(t) − L), with s(t) the distance
-//! travelled (MODEL.md §4), and u̇ = u′(s) v(t) from the profile's C¹
+//! travelled (docs/model.md §4), and u̇ = u′(s) v(t) from the profile's C¹
 //! cubic-Hermite interpolant.
 
 use super::model::Excitation;

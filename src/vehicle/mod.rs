@@ -1,4 +1,4 @@
-//! The 7-DOF rail vehicle of the paper (§3; MODEL.md §3): body bounce,
+//! The 7-DOF rail vehicle of the paper (§3; docs/model.md §3): body bounce,
 //! pitch and roll, and bounce and roll of two bogies, on eight suspension
 //! elements, each with its own law.
 //!

@@ -61,7 +61,7 @@ pub trait Excitation {
 }
 
 /// The vehicle: geometry, inertia and its eight elements (1–4 body–bogie,
-/// group A; 5–8 bogie–wheel, group B; numbering of MODEL.md §3).
+/// group A; 5–8 bogie–wheel, group B; numbering of docs/model.md §3).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
     /// Geometry and inertia.
@@ -76,7 +76,7 @@ impl Vehicle {
         super::Group::of_element(index)
     }
 
-    /// D_q: row i gives δ_i in terms of q (MODEL.md §3 table).
+    /// D_q: row i gives δ_i in terms of q (docs/model.md §3 table).
     pub fn d_q(&self) -> [[f64; NQ]; NE] {
         let p = &self.params;
         let (a1, a2, c1, c2) = (p.a1_m, p.a2_m, p.c1_m, p.c2_m);
@@ -102,7 +102,7 @@ impl Vehicle {
     }
 }
 
-/// δ = D_q q + D_u u of all elements, written out row by row (MODEL.md §3
+/// δ = D_q q + D_u u of all elements, written out row by row (docs/model.md §3
 /// table; `Vehicle::d_q` is the same matrix, and the tests hold them equal).
 #[inline]
 fn deflect(p: &VehicleParams, q: &[f64], u: &[f64; 4]) -> [f64; NE] {

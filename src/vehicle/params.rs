@@ -1,4 +1,4 @@
-//! Geometry and inertia of the 7-DOF vehicle (MODEL.md §3; paper §3).
+//! Geometry and inertia of the 7-DOF vehicle (docs/model.md §3; paper §3).
 
 use crate::error::{Error, Result};
 
