@@ -1,16 +1,22 @@
-//! Explicit Runge–Kutta steppers on fixed-size states.
+//! Explicit Runge–Kutta integration on fixed-size states.
 //!
 //! * [`dp5_step`]: one Dormand–Prince 5(4) step (the pair behind MATLAB's
 //!   `ode45`), with the embedded error estimate and the stages needed for
 //!   [`dp5_dense`], Hairer's 4th-order continuous extension.
 //! * [`rk4_step`]: the classic fixed-step 4th-order method.
+//! * [`dp5_integrate`]: the adaptive driver: PI step-size control
+//!   ([`dp5_new_step`] after a rejection), breakpoints, event location by
+//!   bisection on the dense output for a [`Switched`] system, and output at
+//!   given times. The fixed-step RK4 ride (a comparison method) has its own
+//!   short loop in `vehicle::model::simulate`, which switches regimes at
+//!   the end of the step without locating the event.
 //!
 //! Reference: E. Hairer, S. P. Nørsett, G. Wanner, *Solving Ordinary
 //! Differential Equations I*, 2nd ed., Springer 1993, §II.5 (Table 5.2) and
 //! §II.6 (dense output of DOPRI5).
 //!
-//! The steppers know nothing of the physics; the caller owns step-size control
-//! (see [`dp5_new_step`]) and event location. They are hand-written on arrays
+//! The steppers know nothing of the physics; the driver knows only the
+//! [`Switched`] interface (guards, switches, breakpoints). They are hand-written on arrays
 //! because for small fixed-size systems this is measurably faster than the
 //! general-purpose crates (see docs/decisions.md).
 

@@ -4,7 +4,11 @@
 //! Pure computation on in-memory results; `hysfit reproduce` writes the
 //! figures, tables and report.
 
-use crate::calibrate::CalibrationResult;
+use crate::calibrate::{calibrate_many, CalibrationResult};
+use crate::hysteresis::Element;
+use crate::io::config::Config;
+use crate::io::elements::ElementSet;
+use crate::vehicle::Group;
 use crate::error::Result;
 use crate::hysteresis::ModelKind;
 use crate::signal::peaks::dominant;
@@ -16,6 +20,48 @@ use crate::vehicle::excitation::TrackExcitation;
 use crate::vehicle::model::simulate;
 use crate::vehicle::{SimOptions, Vehicle};
 use std::collections::BTreeMap;
+
+/// The element of every (law, group) of `models`: the linear law is the
+/// group's reference element of the config; the others come from `set` (a
+/// calibrated set as `hysfit calibrate --out` writes it, with the name of
+/// its file for messages) or are calibrated now with the config's
+/// settings, all of them in parallel.
+pub fn group_laws(
+    cfg: &Config,
+    models: &[ModelKind],
+    set: Option<(&ElementSet, &str)>,
+) -> Result<BTreeMap<(ModelKind, Group), Element>> {
+    let mut out = BTreeMap::new();
+    for g in Group::ALL {
+        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
+    }
+    let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
+    if let Some((set, origin)) = set {
+        for &m in &needed {
+            for g in Group::ALL {
+                let spec = set
+                    .get(g.name())
+                    .and_then(|laws| laws.get(&m))
+                    .ok_or_else(|| crate::Error::Input(format!("{origin}: no element [{g}.{m}]")))?;
+                out.insert((m, g), spec.to_element()?);
+            }
+        }
+        return Ok(out);
+    }
+    let mut jobs = Vec::new();
+    for &m in &needed {
+        for g in Group::ALL.map(Group::name) {
+            let cal = cfg.calibration(m, g, cfg.solver.objective)?;
+            let o = crate::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
+            jobs.push((cal, o));
+        }
+    }
+    for r in calibrate_many(&jobs, &|_| {}) {
+        let r = r?;
+        out.insert((r.model, r.group.parse::<Group>()?), r.element);
+    }
+    Ok(out)
+}
 
 /// Channels whose PSD the study computes (Figs. 29–32, Table 4).
 pub const PSD_CHANNELS: [&str; 5] = ["y_C_m", "F_3_N", "F_4_N", "F_7_N", "F_8_N"];
@@ -397,5 +443,42 @@ mod tests {
     fn band_power_integrates_above_the_corner() {
         let p = Psd { freq: vec![0.0, 1.0, 2.0, 3.0], density: vec![5.0, 5.0, 2.0, 2.0] };
         assert_eq!(band_power(&p, 2.0), 4.0);
+    }
+}
+
+/// The figure panel of one group's calibration: W(X) of each calibrated law
+/// against the linear reference (the paper's Fig. 5), as data.
+pub fn energy_panel(group: &str, results: &[CalibrationResult]) -> crate::plot::Panel {
+    use crate::plot::{Panel, Series};
+    let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
+    let mut series: Vec<Series> = mine
+        .iter()
+        .map(|r| Series {
+            label: format!("{} (RMS {:.3} J)", r.model.long_name(), r.assessment.rms_j),
+            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
+            y: r.assessment.energy.clone(),
+            dashed: false,
+            markers: true,
+            scatter: false,
+        })
+        .collect();
+    if let Some(r) = mine.first() {
+        // drawn last, so the reference stays visible on top
+        series.push(Series {
+            label: "linear reference (π b ω X²)".into(),
+            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
+            y: r.assessment.energy_ref.clone(),
+            dashed: true,
+            markers: false,
+            scatter: false,
+        });
+    }
+    Panel {
+        log_y: false,
+        bars: None,
+        title: format!("group {group}: energy dissipated per cycle"),
+        x_label: "amplitude X (mm)".into(),
+        y_label: "loop energy W (J)".into(),
+        series,
     }
 }

@@ -9,7 +9,7 @@ use hysfit::fit::Solver;
 use hysfit::hysteresis::{Element, ElementSpec, ModelKind};
 use hysfit::io::config::Config;
 use hysfit::io::elements::{set_to_toml, ElementSet};
-use hysfit::plot::{self, Format, Panel, Series};
+use hysfit::plot::{self, Format, Panel};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -90,16 +90,6 @@ struct JsonRow<'a> {
     starts_agreeing: usize,
 }
 
-/// Parameters as name → SI value (β⃗ as an array).
-pub fn params_json(e: &Element) -> BTreeMap<String, serde_json::Value> {
-    let mut m: BTreeMap<String, serde_json::Value> =
-        e.params().into_iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect();
-    if let Element::Gbw(g) = e {
-        m.insert("beta_vec".into(), serde_json::json!(g.beta_vec));
-    }
-    m
-}
-
 pub fn run(a: Args) -> Result<Outcome> {
     let models: Vec<ModelKind> = parse_list(&a.model, &ModelKind::NONLINEAR)?;
     if models.contains(&ModelKind::Linear) {
@@ -154,7 +144,7 @@ pub fn run(a: Args) -> Result<Outcome> {
                 group: &r.group,
                 solver: r.solver.name(),
                 objective: r.objective.name(),
-                params: params_json(&r.element),
+                params: super::params_json(&r.element),
                 rms_j: r.assessment.rms_j,
                 rms_rel: r.assessment.rms_rel,
                 amplitudes_m: &r.amplitudes,
@@ -196,7 +186,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_output(path, set_to_toml(&header, &set).as_bytes())?;
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
-        let panels: Vec<Panel> = groups.iter().map(|g| energy_panel(g, &results)).collect();
+        let panels: Vec<Panel> = groups.iter().map(|g| hysfit::study::energy_panel(g, &results)).collect();
         let bytes = plot::render(&panels, fmt, 560 * panels.len() as u32, 460, &path.display().to_string())?;
         hysfit::io::write_output(path, &bytes).with_context(|| "writing the plot")?;
     }
@@ -224,40 +214,6 @@ pub fn run(a: Args) -> Result<Outcome> {
 }
 
 /// Fig. 5: W against X for each law and the reference, one group.
-pub(crate) fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
-    let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
-    let mut series: Vec<Series> = mine
-        .iter()
-        .map(|r| Series {
-            label: format!("{} (RMS {:.3} J)", r.model.long_name(), r.assessment.rms_j),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: r.assessment.energy.clone(),
-            dashed: false,
-            markers: true,
-            scatter: false,
-        })
-        .collect();
-    if let Some(r) = mine.first() {
-        // drawn last, so the reference stays visible on top
-        series.push(Series {
-            label: "linear reference (π b ω X²)".into(),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: r.assessment.energy_ref.clone(),
-            dashed: true,
-            markers: false,
-            scatter: false,
-        });
-    }
-    Panel {
-        log_y: false,
-        bars: None,
-        title: format!("group {group}: energy dissipated per cycle"),
-        x_label: "amplitude X (mm)".into(),
-        y_label: "loop energy W (J)".into(),
-        series,
-    }
-}
-
 fn print_tables(
     cfg: &Config,
     groups: &[String],

@@ -10,7 +10,7 @@ use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::identify::damage::{damage_indicators, relative_change, Damage};
 use hysfit::vehicle::Vehicle;
-use hysfit::identify::response::{default_free, free_named, identify_element, locate, ElementFit, Ride, MIN_EXPLAINED, NOTHING_TO_EXPLAIN};
+use hysfit::identify::response::{default_free, free_named, identify_element, locate, best_by_bic, ElementFit, Ride, MIN_EXPLAINED, NOTHING_TO_EXPLAIN};
 use hysfit::identify::uncertainty::Estimate;
 use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Record};
 use hysfit::io::config::Config;
@@ -516,7 +516,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let mut laws = vec![healthy];
     let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };
     laws.extend(candidate_laws.iter().copied());
-    let groups = super::simulate::group_elements(a.calibrated.as_deref(), &cfg, &laws)?;
+    let groups = super::group_elements(a.calibrated.as_deref(), &cfg, &laws)?;
     let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, Vehicle::group_of(i))].clone());
     let ride = Ride { vehicle: Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
     // each start polished by Nelder–Mead (or the --solver given): the ride's
@@ -556,9 +556,8 @@ fn run_response(a: &Args) -> Result<Outcome> {
     };
     bar.finish_and_clear();
     // with several laws for one element: the best by BIC on the normalised residuals
-    let n_obs = (response.samples * response.channels.len()) as f64;
-    let bic = |f: &ElementFit| n_obs * (f.misfit.max(f64::MIN_POSITIVE)).ln() + f.params.len() as f64 * n_obs.ln();
-    let best = (0..fits.len()).min_by(|&x, &y| bic(&fits[x]).total_cmp(&bic(&fits[y]))).expect("at least one fit");
+    let bic = |f: &ElementFit| f.bic(&response);
+    let best = best_by_bic(&fits, &response).ok_or_else(|| UsageError("no element was fitted".into()))?;
     let chosen = &fits[best];
     chosen.check_finite()?;
     let seconds = t0.elapsed().as_secs_f64();

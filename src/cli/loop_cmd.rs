@@ -95,7 +95,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     if a.json {
         let doc = serde_json::json!({
             "model": model.name(),
-            "params": super::calibrate::params_json(&e),
+            "params": super::params_json(&e),
             "amplitude_m": a.amplitude,
             "frequency_hz": f,
             "cycles": cycles,

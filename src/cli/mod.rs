@@ -17,6 +17,7 @@ mod units;
 use clap::{Parser, Subcommand};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::Config;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -198,6 +199,36 @@ pub(crate) fn check_output_dir(
         }
     }
     Ok(())
+}
+
+/// Parameters as name → SI value (β⃗ as an array).
+pub(crate) fn params_json(e: &Element) -> BTreeMap<String, serde_json::Value> {
+    let mut m: BTreeMap<String, serde_json::Value> =
+        e.params().into_iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect();
+    if let Element::Gbw(g) = e {
+        m.insert("beta_vec".into(), serde_json::json!(g.beta_vec));
+    }
+    m
+}
+
+/// The group laws: the config's linear elements, and the others read from
+/// a calibrated set (`--calibrated`) or calibrated now
+/// ([`hysfit::study::group_laws`]).
+pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[ModelKind]) -> anyhow::Result<std::collections::BTreeMap<(ModelKind, hysfit::vehicle::Group), Element>> {
+    let set = match calibrated {
+        Some(path) => {
+            let origin = path.display().to_string();
+            Some((hysfit::io::elements::parse_set(&hysfit::io::read_text(path)?, &origin)?, origin))
+        }
+        None => None,
+    };
+    if let Some(path) = calibrated.filter(|_| models.iter().all(|&m| m == ModelKind::Linear)) {
+        eprintln!(
+            "hysfit: warning: --calibrated {}: no effect with --model linear (the linear elements are the config's)",
+            path.display()
+        );
+    }
+    Ok(hysfit::study::group_laws(cfg, models, set.as_ref().map(|(s, o)| (s, o.as_str())))?)
 }
 
 /// Outcome of a subcommand that ran: whether every computation converged.

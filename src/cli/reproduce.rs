@@ -300,7 +300,7 @@ fn build_figures(
     figs.push(fig(
         FIGURES[0].0,
         FIGURES[0].1,
-        vec![super::calibrate::energy_panel("A", calibration), super::calibrate::energy_panel("B", calibration)],
+        vec![hysfit::study::energy_panel("A", calibration), hysfit::study::energy_panel("B", calibration)],
         2,
         (1400, 560),
     ));

@@ -4,7 +4,6 @@
 use super::say;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
-use hysfit::calibrate::calibrate_many;
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::Config;
 use hysfit::io::OutputFile;
@@ -15,7 +14,7 @@ use hysfit::track::{Profile, SpeedProfile};
 use hysfit::vehicle::channels::{channel_names, channel_values, Recorder};
 use hysfit::vehicle::excitation::TrackExcitation;
 use hysfit::vehicle::model::simulate;
-use hysfit::vehicle::{Group, SimSummary, Vehicle};
+use hysfit::vehicle::{SimSummary, Vehicle};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -133,54 +132,6 @@ pub(crate) fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Ele
     Ok(out)
 }
 
-/// The group laws: calibrated now or read from a calibrated set.
-pub(crate) fn group_elements(calibrated: Option<&Path>, cfg: &Config, models: &[ModelKind]) -> Result<BTreeMap<(ModelKind, Group), Element>> {
-    let mut out = BTreeMap::new();
-    for g in Group::ALL {
-        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
-    }
-    let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
-    if needed.is_empty() {
-        if let Some(path) = calibrated {
-            // the file is still read and checked: a wrong name is an error
-            hysfit::io::elements::parse_set(&hysfit::io::read_text(path)?, &path.display().to_string())?;
-            eprintln!(
-                "hysfit: warning: --calibrated {}: no effect with --model linear (the linear elements are the config's)",
-                path.display()
-            );
-        }
-        return Ok(out);
-    }
-    if let Some(path) = calibrated {
-        let text = hysfit::io::read_text(path)?;
-        let origin = path.display().to_string();
-        let set = hysfit::io::elements::parse_set(&text, &origin)?;
-        for &m in &needed {
-            for g in Group::ALL {
-                let spec = set
-                    .get(g.name())
-                    .and_then(|laws| laws.get(&m))
-                    .ok_or_else(|| UsageError(format!("{origin}: no element [{g}.{m}]")))?;
-                out.insert((m, g), spec.to_element()?);
-            }
-        }
-        return Ok(out);
-    }
-    let mut jobs = Vec::new();
-    for &m in &needed {
-        for g in Group::ALL.map(Group::name) {
-            let cal = cfg.calibration(m, g, cfg.solver.objective)?;
-            let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
-            jobs.push((cal, o));
-        }
-    }
-    for r in calibrate_many(&jobs, &|_| {}) {
-        let r = r?;
-        out.insert((r.model, r.group.parse::<Group>()?), r.element);
-    }
-    Ok(out)
-}
-
 fn header_line() -> String {
     channel_names().join(",") + "\n"
 }
@@ -275,7 +226,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_output(p, hysfit::io::track_csv::profile_to_csv(&profile).as_bytes())?;
     }
 
-    let groups = group_elements(a.calibrated.as_deref(), &cfg, &models)?;
+    let groups = super::group_elements(a.calibrated.as_deref(), &cfg, &models)?;
     // with replaced elements (an identified or worn one), each law also
     // rides healthy, and the tables set the two side by side
     let replaced: Vec<String> = a

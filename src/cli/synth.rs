@@ -218,7 +218,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     if a.json {
         let doc = serde_json::json!({
             "model": e.kind().name(),
-            "params": super::calibrate::params_json(&e),
+            "params": super::params_json(&e),
             "excitation": match x {
                 Excitation::Sweep { f0_hz, f1_hz, amplitude_m } =>
                     serde_json::json!({"kind": "sweep", "f0_hz": f0_hz, "f1_hz": f1_hz, "amplitude_m": amplitude_m}),

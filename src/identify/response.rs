@@ -415,7 +415,21 @@ pub struct ElementFit {
     pub starts_agreeing: usize,
 }
 
+/// The fit of `fits` with the smallest [`ElementFit::bic`] on `response`
+/// (the first of equals); None when there is none.
+pub fn best_by_bic(fits: &[ElementFit], response: &Response) -> Option<usize> {
+    (0..fits.len()).min_by(|&x, &y| fits[x].bic(response).total_cmp(&fits[y].bic(response)))
+}
+
 impl ElementFit {
+    /// Bayesian information criterion on the normalised residuals of
+    /// `response` (N = samples × channels observations):
+    /// N ln J + p ln N, p the free parameters (Schwarz 1978).
+    pub fn bic(&self, response: &Response) -> f64 {
+        let n_obs = (response.samples * response.channels.len()) as f64;
+        n_obs * self.misfit.max(f64::MIN_POSITIVE).ln() + self.params.len() as f64 * n_obs.ln()
+    }
+
     /// An error (not converged) when a parameter value or the misfit is
     /// NaN or infinite: such a result is never reported or written.
     pub fn check_finite(&self) -> Result<()> {
