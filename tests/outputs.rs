@@ -64,6 +64,11 @@ fn devices_pipes_and_dash_are_written_in_place() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stdout.starts_with("time_s,displacement_m"), "{}", &r.stdout[..r.stdout.len().min(200)]);
     assert!(r.stderr.contains("bw") || !r.stderr.is_empty());
+    // /dev/stdout into a pipe (the test harness reads stdout through one):
+    // written through the handle, not resolved to a path that is not there
+    let r = hysfit(d.path(), &["loop", "--params", "p.toml", "--amplitude", "5mm", "--csv", "/dev/stdout"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.starts_with("time_s,displacement_m"), "{}", &r.stdout[..r.stdout.len().min(200)]);
     // - and --json both want stdout
     assert_refused(d.path(), &["loop", "--params", "p.toml", "--amplitude", "5mm", "--csv", "-", "--json"], &["--csv"]);
     assert_refused(d.path(), &["loop", "--params", "p.toml", "--amplitude", "5mm", "--csv", "-", "--plot", "-"], &["standard output"]);

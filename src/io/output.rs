@@ -5,7 +5,8 @@
 //!
 //! | path | written |
 //! |---|---|
-//! | `-` | to standard output, directly |
+//! | `-`, `/dev/stdout`, `/dev/fd/1` | to standard output, directly |
+//! | a link under `/proc` (`/proc/self/fd/N`) | opened and written directly, not followed |
 //! | a symlink | its final target, resolved (relative links from their own folder) |
 //! | a FIFO, a character or block device, a socket | directly (opened for writing, never replaced) |
 //! | a regular file, or nothing yet | to a temporary file beside the target, then renamed over it; an existing target's permissions are kept |
@@ -39,9 +40,10 @@ pub enum Target {
     Regular(PathBuf),
 }
 
-/// Whether `path` names standard output.
+/// Whether `path` names standard output: `-`, `/dev/stdout`, `/dev/fd/1`
+/// or `/proc/self/fd/1`.
 pub fn is_stdout(path: &Path) -> bool {
-    path.as_os_str() == "-"
+    path.as_os_str() == "-" || ["/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"].iter().any(|s| path == Path::new(s))
 }
 
 /// Symlinks followed before a loop is assumed (as the kernel's `ELOOP`).
@@ -50,6 +52,9 @@ const MAX_LINKS: usize = 40;
 /// Resolve an output path (module docs). Errors for a folder, a symlink
 /// loop, or a path without a file name.
 pub fn resolve(path: &Path) -> Result<Target> {
+    // the process's own standard output, however it is named: written
+    // through the handle (opening /proc/self/fd/1 again would start at
+    // offset 0 of a file opened for appending, and a pipe has no path)
     if is_stdout(path) {
         return Ok(Target::Stdout);
     }
@@ -62,6 +67,11 @@ pub fn resolve(path: &Path) -> Result<Target> {
             Err(err) => return Err(Error::Io { path: shown, err }),
         };
         let ft = meta.file_type();
+        if ft.is_symlink() && p.starts_with("/proc") {
+            // a kernel "magic" link (/proc/PID/fd/N): its target may be a
+            // pipe or socket without a path; it is opened, not followed
+            return Ok(Target::Direct(p));
+        }
         if ft.is_symlink() {
             let link = std::fs::read_link(&p).map_err(|err| Error::Io { path: shown.clone(), err })?;
             p = if link.is_absolute() { link } else { folder_of(&p).join(link) };
@@ -372,6 +382,10 @@ mod tests {
     fn devices_and_stdout_are_written_directly() {
         let _s = serial();
         assert_eq!(resolve(Path::new("-")).unwrap(), Target::Stdout);
+        assert_eq!(resolve(Path::new("/dev/stdout")).unwrap(), Target::Stdout);
+        if Path::new("/proc/self/fd/2").exists() {
+            assert_eq!(resolve(Path::new("/proc/self/fd/2")).unwrap(), Target::Direct(PathBuf::from("/proc/self/fd/2")));
+        }
         assert_eq!(resolve(Path::new("/dev/null")).unwrap(), Target::Direct(PathBuf::from("/dev/null")));
         write_output(Path::new("/dev/null"), b"x").unwrap();
         assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device_like());
