@@ -2,11 +2,11 @@
 
 use super::say;
 use super::units::parse_length;
-use super::{Outcome, UsageError};
+use super::Outcome;
 use anyhow::{Context, Result};
 use hysfit::hysteresis::energy::energy_per_cycle;
 use hysfit::hysteresis::trace::{trace_loop, Start};
-use hysfit::hysteresis::{Hysteresis, ModelKind};
+use hysfit::hysteresis::Hysteresis;
 use hysfit::io::config::Config;
 use hysfit::plot::{self, Format, Panel, Series};
 use std::fmt::Write as _;
@@ -16,24 +16,8 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Law: linear, bilinear, bw, ww or gbw. Needed with --group or a
-    /// calibrated set; a single-element --params file states its law, and a
-    /// --model given with it must agree.
-    #[arg(long, value_name = "LAW")]
-    model: Option<String>,
-    /// Element parameters: a single-element TOML (`model = "bw"`, `k = …`),
-    /// or a calibrated set written by `hysfit calibrate --out` (then the
-    /// law is taken from --group, default A).
-    #[arg(long, value_name = "FILE.toml")]
-    params: Option<PathBuf>,
-    /// Use the law calibrated for this group (A or B) now, with the config's
-    /// settings; with --params, picks the group in a calibrated set.
-    #[arg(long, value_name = "GROUP")]
-    group: Option<String>,
-    /// Configuration for --group (default: the embedded configs/paper.toml);
-    /// also gives the loading frequency f_ref.
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    element: super::ElementArgs,
     /// Amplitude X of δ = X sin(2π f t): a length with unit, e.g. 8mm or 0.008m.
     #[arg(long, value_parser = parse_length, value_name = "LENGTH")]
     amplitude: f64,
@@ -58,11 +42,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<Outcome> {
-    let model: Option<ModelKind> = a
-        .model
-        .as_deref()
-        .map(|m| m.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}"))))
-        .transpose()?;
+    // a bad --model is refused before any work
+    a.element.model()?;
     let cycles_asked = a.cycles.unwrap_or(1);
     hysfit::limits::check_count("--cycles", cycles_asked as u64, hysfit::limits::MAX_CYCLES as u64)?;
     hysfit::limits::check_memory(
@@ -71,14 +52,14 @@ pub fn run(a: Args) -> Result<Outcome> {
         a.samples as f64 * cycles_asked as f64,
         5.0 * 8.0,
     )?;
-    let cfg = Config::load(a.config.as_deref())?;
+    let cfg = Config::load(a.element.config.as_deref())?;
     let plot_format = a.plot.as_deref().map(Format::from_path).transpose()?;
     super::check_outputs(
-        &[("--params", a.params.as_deref()), ("--config", a.config.as_deref())],
+        &a.element.inputs(),
         &[("--csv", a.csv.as_deref()), ("--plot", a.plot.as_deref())],
         a.json,
     )?;
-    let e = super::element_from_flags(a.params.as_deref(), a.group.as_deref(), model, &cfg)?;
+    let e = a.element.element(&cfg)?;
     let model = e.kind();
     let f = cfg.reference.f_ref_hz;
     let (cycles, start) = match a.cycles {

@@ -81,6 +81,52 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
+/// The flags that choose one element, shared by `loop` and `synth`
+/// (flattened into their arguments).
+#[derive(Debug, clap::Args)]
+pub(crate) struct ElementArgs {
+    /// Law: linear, bilinear, bw, ww or gbw. Needed with --group or a
+    /// calibrated set; a single-element --params file states its law, and a
+    /// --model given with it must agree.
+    #[arg(long, value_name = "LAW")]
+    pub model: Option<String>,
+    /// Element parameters: a single-element TOML (`model = "bw"`, `k = …`,
+    /// SI units), or a calibrated set written by `hysfit calibrate --out`
+    /// (then --model and --group, default A, pick the element).
+    #[arg(long, value_name = "FILE.toml")]
+    pub params: Option<std::path::PathBuf>,
+    /// Use the law --model calibrated now for this group (A body–bogie, B
+    /// bogie–wheel) with the config's settings; with a calibrated set in
+    /// --params, picks its group.
+    #[arg(long, value_name = "GROUP")]
+    pub group: Option<String>,
+    /// Configuration for --group (default: the embedded configs/paper.toml);
+    /// it also gives the loading frequency f_ref of `loop`.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<std::path::PathBuf>,
+}
+
+impl ElementArgs {
+    /// The law --model names, if given.
+    pub fn model(&self) -> anyhow::Result<Option<ModelKind>> {
+        Ok(self
+            .model
+            .as_deref()
+            .map(|m| m.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}"))))
+            .transpose()?)
+    }
+
+    /// The inputs these flags name, for [`check_outputs`].
+    pub fn inputs(&self) -> [(&'static str, Option<&Path>); 2] {
+        [("--params", self.params.as_deref()), ("--config", self.config.as_deref())]
+    }
+
+    /// The element they choose ([`element_from_flags`]).
+    pub fn element(&self, cfg: &Config) -> anyhow::Result<Element> {
+        element_from_flags(self.params.as_deref(), self.group.as_deref(), self.model()?, cfg)
+    }
+}
+
 /// The element chosen by `--params`, `--group` and `--model` (shared by
 /// `loop` and `synth`).
 ///

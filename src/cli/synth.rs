@@ -21,29 +21,15 @@ writes rec.csv (time_s,displacement_m,force_N) and rec.truth.toml (the element, 
 `hysfit simulate --element N=rec.truth.toml` and `hysfit loop --params rec.truth.toml`)."
 )]
 pub struct Args {
-    /// Law: linear, bilinear, bw, ww or gbw. Needed with --group; with a
-    /// single-element --params file it may be left out (the file says).
-    #[arg(long, value_name = "LAW")]
-    model: Option<String>,
-    /// Element parameters: a single-element TOML (`model = "bw"`, `k = …`,
-    /// SI units), or a calibrated set written by `hysfit calibrate --out`
-    /// (then --model and --group, default A, pick the element).
-    #[arg(long, value_name = "FILE.toml")]
-    params: Option<PathBuf>,
-    /// Use the law --model calibrated now for this group (A body–bogie, B
-    /// bogie–wheel) with the config's settings, as `hysfit loop --group`.
-    #[arg(long, value_name = "GROUP")]
-    group: Option<String>,
-    /// Configuration for --group (default: the embedded configs/paper.toml).
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    #[command(flatten)]
+    element: super::ElementArgs,
     /// Deflection history δ(t), starting at δ = 0: cycles (δ = a(t) sin 2πft,
     /// a growing linearly from --amplitude/20 to --amplitude), sweep (linear
     /// chirp of amplitude --amplitude from --f0 to --f1) or random
     /// (band-limited Gaussian, flat up to --f-max, RMS --amplitude).
     #[arg(long, default_value = "cycles", value_name = "KIND")]
     excitation: String,
-    /// Length with unit (8mm, 0.008m, 500um; bare number: m): final
+    /// Length with its unit (8mm, 0.008m, 500um): final
     /// amplitude a1 of cycles, amplitude X of sweep, RMS of random.
     #[arg(long, value_parser = parse_length, default_value = "10mm", allow_hyphen_values = true, value_name = "LENGTH")]
     amplitude: f64,
@@ -133,11 +119,8 @@ fn range(v: &[f64]) -> (f64, f64) {
 }
 
 pub fn run(a: Args) -> Result<Outcome> {
-    let model: Option<ModelKind> = a
-        .model
-        .as_deref()
-        .map(|m| m.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}"))))
-        .transpose()?;
+    // a bad --model is refused before any work
+    a.element.model()?;
     let x = match a.excitation.as_str() {
         "sweep" => Excitation::Sweep { f0_hz: a.f0, f1_hz: a.f1, amplitude_m: a.amplitude },
         "random" => Excitation::Random { f_max_hz: a.f_max, rms_m: a.amplitude, seed: a.seed },
@@ -157,16 +140,16 @@ pub fn run(a: Args) -> Result<Outcome> {
         None => default_truth(&a.out)?,
     };
     super::check_outputs(
-        &[("--params", a.params.as_deref()), ("--config", a.config.as_deref())],
+        &a.element.inputs(),
         &[("--out", Some(a.out.as_path())), ("--truth", Some(truth.as_path()))],
         a.json,
     )?;
-    let cfg = Config::load(a.config.as_deref())?;
-    let e = super::element_from_flags(a.params.as_deref(), a.group.as_deref(), model, &cfg)?;
+    let cfg = Config::load(a.element.config.as_deref())?;
+    let e = a.element.element(&cfg)?;
     let s = synthesize_full(&e, &x, &o).map_err(with_flag)?;
     let r = &s.record;
 
-    let source = match (&a.params, &a.group) {
+    let source = match (&a.element.params, &a.element.group) {
         (Some(p), None) => format!("--params {}", p.display()),
         (Some(p), Some(g)) => format!("--params {} --group {g}", p.display()),
         (None, g) => format!(
@@ -174,7 +157,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             g.as_deref().unwrap_or("?"),
             e.kind(),
             if e.kind() == ModelKind::Linear { "the group's reference element in" } else { "calibrated with" },
-            a.config
+            a.element.config
                 .as_ref()
                 .map(|c| c.display().to_string())
                 .unwrap_or_else(|| "the embedded configs/paper.toml".into())
