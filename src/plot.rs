@@ -203,7 +203,21 @@ fn draw_series<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
         } else {
             chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?
         };
-        anno.label(&s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+        // the swatch draws as the series does: dashed, solid, or points
+        let (a, b, r) = if s.dashed {
+            ((0, 8), (13, 21), 0)
+        } else if s.scatter {
+            ((12, 12), (12, 12), 3)
+        } else {
+            ((0, 12), (12, 24), if s.markers { 3 } else { 0 })
+        };
+        let dot = color.filled();
+        anno.label(&s.label).legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(a.0, 0), (a.1, 0)], style)
+                + PathElement::new(vec![(b.0, 0), (b.1, 0)], style)
+                + Circle::new((12, 0), r, dot)
+        });
         if s.markers {
             chart
                 .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, color.filled())))
