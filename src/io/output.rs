@@ -388,7 +388,7 @@ mod tests {
         }
         assert_eq!(resolve(Path::new("/dev/null")).unwrap(), Target::Direct(PathBuf::from("/dev/null")));
         write_output(Path::new("/dev/null"), b"x").unwrap();
-        assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device_like());
+        assert!(std::os::unix::fs::FileTypeExt::is_char_device(&std::fs::metadata("/dev/null").unwrap().file_type()));
         if Path::new("/dev/full").exists() {
             // the device's error is the writer's error, and /dev/full stays a device
             assert!(write_output(Path::new("/dev/full"), &[0u8; 1 << 17]).is_err());
@@ -396,16 +396,6 @@ mod tests {
         }
         let d = tempfile::tempdir().unwrap();
         assert!(resolve(d.path()).unwrap_err().to_string().contains("is a folder"));
-    }
-
-    trait CharDevice {
-        fn is_char_device_like(&self) -> bool;
-    }
-    impl CharDevice for std::fs::FileType {
-        fn is_char_device_like(&self) -> bool {
-            use std::os::unix::fs::FileTypeExt;
-            self.is_char_device()
-        }
     }
 
     #[test]
