@@ -21,7 +21,7 @@ use crate::error::{Error, Result};
 use crate::fit::{self, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem};
 use crate::hysteresis::energy::{cycle_energy, steady_cycles, SteadyCycle};
 use crate::identify::linear_ls::{constrained_least_squares, Constraint};
-use crate::hysteresis::{Element, ElementSpec, Hysteresis, Linear, ModelKind};
+use crate::hysteresis::{Element, ElementSpec, Hysteresis, Linear, ModelKind, Param};
 use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
@@ -65,11 +65,12 @@ impl FromStr for Objective {
     }
 }
 
-/// Start value and bounds of one calibrated parameter (SI).
+/// Start value and bounds of one searched coordinate `name` (a parameter,
+/// or a coordinate of a shape space).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ParamBound {
-    /// Parameter name (`k`, `alpha`, `x_y`, `n`, `beta`, `gamma`, `phi`, `c`).
-    pub name: String,
+pub struct SearchBound<N> {
+    /// What is searched.
+    pub name: N,
     /// Starting point.
     pub start: f64,
     /// Lower bound.
@@ -78,7 +79,10 @@ pub struct ParamBound {
     pub max: f64,
 }
 
-impl ParamBound {
+/// Start value and bounds of one searched parameter (SI).
+pub type ParamBound = SearchBound<Param>;
+
+impl<N> SearchBound<N> {
     /// Whether the parameter is searched on a logarithmic scale.
     pub fn is_log(&self) -> bool {
         self.min > 0.0 && self.max / self.min >= 100.0
@@ -101,13 +105,15 @@ impl ParamBound {
         };
         u.clamp(0.0, 1.0)
     }
-    /// min < max, start in [min, max], each inside the parameter's domain.
+}
+
+impl ParamBound {
+    /// min < max, start in [min, max], each inside the parameter's physical
+    /// range (the registry's, [`Param::info`]).
     pub fn validate(&self) -> Result<()> {
-        let (lo, hi, what) = domain(&self.name);
+        let range = self.name.info().range;
         for (field, v) in [("start", self.start), ("min", self.min), ("max", self.max)] {
-            if !(v.is_finite() && v >= lo && v <= hi) || (lo == 0.0 && what.contains("> 0") && v <= 0.0) {
-                return Err(Error::param(&format!("{}.{field}", self.name), v, what));
-            }
+            range.check(&format!("{}.{field}", self.name), v)?;
         }
         if !(self.min < self.max) {
             return Err(Error::param(&format!("{}.max", self.name), self.max, format!("must exceed min = {}", self.min)));
@@ -124,18 +130,8 @@ impl ParamBound {
 }
 
 /// Whether a parameter is one of the linear coefficients k, α.
-fn is_linear(name: &str) -> bool {
-    name == "k" || name == "alpha"
-}
-
-/// Admissible range of a parameter: (low, high, description).
-fn domain(name: &str) -> (f64, f64, &'static str) {
-    match name {
-        "alpha" => (0.0, 1.0, "must lie in [0, 1]"),
-        "k" | "x_y" | "n" | "A" => (0.0, f64::INFINITY, "must be finite and > 0"),
-        "b" => (0.0, f64::INFINITY, "must be finite and >= 0"),
-        _ => (f64::NEG_INFINITY, f64::INFINITY, "must be finite"),
-    }
+fn is_linear(p: Param) -> bool {
+    matches!(p, Param::K | Param::Alpha)
 }
 
 /// One calibration problem: a law, a linear reference and the amplitudes.
@@ -208,14 +204,7 @@ impl Calibration {
             return Err(Error::Spec(format!("model {}: no free parameters", self.model)));
         }
         for b in &self.free {
-            if !ElementSpec::applicable(self.model).contains(&b.name.as_str()) {
-                return Err(Error::Spec(format!(
-                    "parameter `{}` does not apply to model {} (allowed: {})",
-                    b.name,
-                    self.model,
-                    ElementSpec::applicable(self.model).join(", ")
-                )));
-            }
+            ElementSpec::param_of(self.model, b.name.name())?;
             b.validate()?;
         }
         // the starting element must be admissible
@@ -233,7 +222,7 @@ impl Calibration {
     fn element_from(&self, values: impl Iterator<Item = f64>) -> Result<Element> {
         let mut spec = self.base.clone();
         for (b, v) in self.free.iter().zip(values) {
-            spec.set(&b.name, v)?;
+            spec.set(b.name, v)?;
         }
         spec.to_element()
     }
@@ -241,15 +230,15 @@ impl Calibration {
     /// The free shape parameters (every free one but `k` and `alpha`): the
     /// coordinates of the search.
     pub fn shape_free(&self) -> Vec<&ParamBound> {
-        self.free.iter().filter(|b| !is_linear(&b.name)).collect()
+        self.free.iter().filter(|b| !is_linear(b.name)).collect()
     }
 
     /// A free parameter's bounds, or its fixed value as (v, v).
-    fn range_of(&self, name: &str) -> Result<(f64, f64)> {
-        if let Some(b) = self.free.iter().find(|b| b.name == name) {
+    fn range_of(&self, p: Param) -> Result<(f64, f64)> {
+        if let Some(b) = self.free.iter().find(|b| b.name == p) {
             return Ok((b.min, b.max));
         }
-        let v = self.base.get(name).ok_or_else(|| Error::Spec(format!("model {}: `{name}` is neither free nor fixed", self.model)))?;
+        let v = self.base.get(p).ok_or_else(|| Error::Spec(format!("model {}: `{p}` is neither free nor fixed", self.model)))?;
         Ok((v, v))
     }
 
@@ -259,30 +248,30 @@ impl Calibration {
         let mut spec = self.base.clone();
         let mut phi = None;
         for (b, &x) in self.shape_free().into_iter().zip(u) {
-            if b.name == "phi" {
+            if b.name == Param::Phi {
                 phi = Some((b, x));
             } else {
-                spec.set(&b.name, b.from_unit(x))?;
+                spec.set(b.name, b.from_unit(x))?;
             }
         }
         if let Some((b, x)) = phi {
-            let (lo, hi) = phi_range(b, spec.get("beta").unwrap_or(0.0), spec.get("gamma").unwrap_or(0.0));
-            spec.set("phi", lo + (hi - lo) * x.clamp(0.0, 1.0))?;
+            let (lo, hi) = phi_range(b, spec.get(Param::Beta).unwrap_or(0.0), spec.get(Param::Gamma).unwrap_or(0.0));
+            spec.set(Param::Phi, lo + (hi - lo) * x.clamp(0.0, 1.0))?;
         }
-        spec.set("k", 1.0)?;
-        spec.set("alpha", 0.0)?;
-        spec.set("b", 0.0)?;
+        spec.set(Param::K, 1.0)?;
+        spec.set(Param::Alpha, 0.0)?;
+        spec.set(Param::B, 0.0)?;
         spec.to_element()
     }
 
     /// The best (k, α) for steady cycles of a shape (see the module docs).
     fn linear_part(&self, cycles: &[SteadyCycle]) -> Result<(f64, f64)> {
-        let (kmin, kmax) = self.range_of("k")?;
-        let (amin, amax) = self.range_of("alpha")?;
+        let (kmin, kmax) = self.range_of(Param::K)?;
+        let (amin, amax) = self.range_of(Param::Alpha)?;
         let kref = self.reference.k;
         let m = cycles.len() as f64;
         // in units of kref: x₁ = α k / kref, x₂ = (1 − α) k / kref
-        let b = self.base.get("b").unwrap_or(0.0);
+        let b = self.base.get(Param::B).unwrap_or(0.0);
         let w = self.omega();
         let target: Vec<f64> = self
             .reference_energies()
@@ -389,9 +378,9 @@ impl Calibration {
         let cycles = steady_cycles(&shape, &self.amplitudes)?;
         let (k, alpha) = self.linear_part(&cycles)?;
         let mut spec = ElementSpec::from_element(&shape);
-        spec.set("k", k)?;
-        spec.set("alpha", alpha)?;
-        spec.set("b", self.base.get("b").unwrap_or(0.0))?;
+        spec.set(Param::K, k)?;
+        spec.set(Param::Alpha, alpha)?;
+        spec.set(Param::B, self.base.get(Param::B).unwrap_or(0.0))?;
         let e = spec.to_element()?;
         let a = self.assess_cycles(&e, &cycles);
         Ok((e, a))
@@ -422,12 +411,12 @@ impl BoxProblem for Calibration {
         }
     }
     fn start(&self) -> Vec<f64> {
-        let start_of = |n: &str| self.free.iter().find(|b| b.name == n).map(|b| b.start).or_else(|| self.base.get(n));
+        let start_of = |p: Param| self.free.iter().find(|b| b.name == p).map(|b| b.start).or_else(|| self.base.get(p));
         self.shape_free()
             .iter()
             .map(|b| {
-                if b.name == "phi" {
-                    let (lo, hi) = phi_range(b, start_of("beta").unwrap_or(0.0), start_of("gamma").unwrap_or(0.0));
+                if b.name == Param::Phi {
+                    let (lo, hi) = phi_range(b, start_of(Param::Beta).unwrap_or(0.0), start_of(Param::Gamma).unwrap_or(0.0));
                     if hi > lo {
                         ((b.start - lo) / (hi - lo)).clamp(0.0, 1.0)
                     } else {
@@ -578,17 +567,17 @@ mod tests {
 
     #[test]
     fn log_and_linear_maps_round_trip() {
-        let b = ParamBound { name: "k".into(), start: 2e5, min: 1e4, max: 1e8 };
+        let b = ParamBound { name: Param::K, start: 2e5, min: 1e4, max: 1e8 };
         assert!(b.is_log());
         assert!((b.from_unit(b.to_unit(2e5)) - 2e5).abs() < 1e-6);
-        let a = ParamBound { name: "alpha".into(), start: 0.3, min: 0.0, max: 0.9 };
+        let a = ParamBound { name: Param::Alpha, start: 0.3, min: 0.0, max: 0.9 };
         assert!(!a.is_log());
         assert!((a.from_unit(0.5) - 0.45).abs() < 1e-15);
     }
 
     #[test]
     fn bound_outside_domain_is_named() {
-        let a = ParamBound { name: "alpha".into(), start: 1.5, min: 0.0, max: 0.9 };
+        let a = ParamBound { name: Param::Alpha, start: 1.5, min: 0.0, max: 0.9 };
         let msg = a.validate().unwrap_err().to_string();
         assert!(msg.contains("alpha.start") && msg.contains("1.5"), "{msg}");
     }

@@ -239,13 +239,8 @@ fn print_tables(
             "law", "RMS (J)", "RMS (%)", "K_sec/k", "evals", "agree", "time (s)"
         );
         for r in results.iter().filter(|r| &r.group == g) {
-            let shown: Vec<String> = r
-                .element
-                .params()
-                .into_iter()
-                .filter(|(n, _)| !matches!(*n, "A" | "b"))
-                .map(|(n, v)| show_param(n, v))
-                .collect();
+            let shown: Vec<String> =
+                r.model.calibrated().into_iter().map(|p| show_param(p.name(), r.element.get(p))).collect();
             let k_sec = r.assessment.secant_stiffness.last().copied().unwrap_or(f64::NAN);
             say!(
                 "  {:<9} {:>10.4} {:>9.3} {:>9.3} {:>7} {:>6} {:>8.2}  {}{}",

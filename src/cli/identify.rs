@@ -375,11 +375,12 @@ fn damage_json(d: &Damage) -> Value {
             })
         })
         .collect();
-    json!({
-        "amplitudes": rows,
-        "alpha": d.alpha.map(|(b, c)| json!({"baseline": b, "identified": c, "change": c - b})),
-        "phi": d.phi.map(|(b, c)| json!({"baseline": b, "identified": c, "change": c - b})),
-    })
+    let change = |v: Option<(f64, f64)>| json!(v.map(|(b, c)| json!({"baseline": b, "identified": c, "change": c - b})));
+    let mut out = serde_json::Map::new();
+    out.insert("amplitudes".into(), json!(rows));
+    out.insert(hysfit::hysteresis::Param::Alpha.name().into(), change(d.alpha));
+    out.insert(hysfit::hysteresis::Param::Phi.name().into(), change(d.phi));
+    Value::Object(out)
 }
 
 /// "95 % CI [lo, hi] unit", or why there is none.
@@ -659,10 +660,10 @@ fn run_response(a: &Args) -> Result<Outcome> {
         }
         say!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
         let base = &ride.vehicle.elements[chosen.element - 1];
-        let base_spec = hysfit::hysteresis::ElementSpec::from_element(base);
         for e in &chosen.params {
+            let healthy = hysfit::hysteresis::Param::from_name(&e.name).filter(|p| base.kind().has(*p));
             let was = if chosen.identified.kind() == base.kind() {
-                base_spec.get(&e.name).map(|v| format!(" (healthy {})", show_value(&e.name, v))).unwrap_or_default()
+                healthy.map(|p| format!(" (healthy {})", show_value(&e.name, base.get(p)))).unwrap_or_default()
             } else {
                 String::new()
             };

@@ -1,5 +1,7 @@
 //! Units on the command line and in printed tables.
 
+use hysfit::hysteresis::Param;
+
 /// Longest deflection a length flag accepts (m): a suspension element
 /// travels centimetres; a metre is far beyond any.
 pub const MAX_LENGTH_M: f64 = 1.0;
@@ -37,29 +39,16 @@ pub fn show_param(name: &str, v: f64) -> String {
     format!("{name} = {}", show_value(name, v))
 }
 
-/// A parameter's value with its unit (`219.9 kN/m`).
+/// A parameter's value with its unit (`219.9 kN/m`), as the registry
+/// displays it ([`Param::show`]); a name outside it plainly.
 pub fn show_value(name: &str, v: f64) -> String {
-    match name {
-        "k" => format!("{:.4} kN/m", v / 1e3),
-        "b" => format!("{:.4} kN s/m", v / 1e3),
-        "x_y" => format!("{:.4} mm", v * 1e3),
-        "beta" | "gamma" | "phi" | "c" => format!("{v:.5e} m^-n"),
-        n if n.starts_with("psi_") => format!("{v:.4} m^-n"),
-        _ => format!("{v:.5}"),
-    }
+    Param::from_name(name).map_or_else(|| format!("{v:.5}"), |p| p.show(v))
 }
 
 /// A 95 % interval in the unit [`show_param`] uses (`[215.3, 224.1] kN/m`).
 pub fn show_interval(name: &str, ci: Option<(f64, f64)>) -> String {
     let Some((lo, hi)) = ci else { return "not identifiable".into() };
-    match name {
-        "k" => format!("[{:.4}, {:.4}] kN/m", lo / 1e3, hi / 1e3),
-        "b" => format!("[{:.4}, {:.4}] kN s/m", lo / 1e3, hi / 1e3),
-        "x_y" => format!("[{:.4}, {:.4}] mm", lo * 1e3, hi * 1e3),
-        "beta" | "gamma" | "phi" | "c" => format!("[{lo:.5e}, {hi:.5e}] m^-n"),
-        n if n.starts_with("psi_") => format!("[{lo:.4}, {hi:.4}] m^-n"),
-        _ => format!("[{lo:.5}, {hi:.5}]"),
-    }
+    Param::from_name(name).map_or_else(|| format!("[{lo:.5}, {hi:.5}]"), |p| p.show_interval(lo, hi))
 }
 
 #[cfg(test)]

@@ -10,7 +10,8 @@
 //! stiffness k, post-yield stiffness α k, yield force F_y = k x_y.
 //! Energy per steady cycle: W = 4 (1 − α) k x_y (X − x_y) for X > x_y, else 0.
 
-use super::{check, hysteretic_force, Hysteresis, Sweep, Sweeper};
+use super::param::{check_all, LawParam, Param, Search};
+use super::{hysteretic_force, Hysteresis, Sweep, Sweeper};
 use crate::error::Result;
 
 /// Parameters of the bilinear element.
@@ -35,14 +36,31 @@ impl Default for Bilinear {
 impl Bilinear {
     /// k > 0, α ∈ [0, 1], x_y > 0, b ≥ 0.
     pub fn validate(&self) -> Result<()> {
-        check::stiffness("k", self.k)?;
-        check::unit_interval("alpha", self.alpha)?;
-        check::yield_length("x_y", self.x_y)?;
-        check::damping("b", self.b)
+        check_all(Self::PARAMS, |p| self.get(p))
     }
-    /// (name, value) pairs.
-    pub fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("k", self.k), ("alpha", self.alpha), ("x_y", self.x_y), ("b", self.b)]
+    /// The law's parameters (the registry, [`super::param`]): k, α and the
+    /// damage parameter x_y required and calibrated, b optional (0).
+    pub const PARAMS: &'static [LawParam] = &[
+        LawParam::required(Param::K).calibrated().free(),
+        LawParam::required(Param::Alpha).calibrated().free(),
+        LawParam::required(Param::XY).calibrated().damage(Search::Factor(10.0)),
+        LawParam::optional(Param::B, 0.0),
+    ];
+    /// Shape parameters identification reports: x_y.
+    pub const REPORTED_SHAPE: &'static [Param] = &[Param::XY];
+    /// A parameter's value (NaN for one the law does not have).
+    pub fn get(&self, p: Param) -> f64 {
+        match p {
+            Param::K => self.k,
+            Param::Alpha => self.alpha,
+            Param::XY => self.x_y,
+            Param::B => self.b,
+            _ => f64::NAN,
+        }
+    }
+    /// The element of parameter values `v`.
+    pub fn from_values(v: impl Fn(Param) -> f64) -> Self {
+        Bilinear { k: v(Param::K), alpha: v(Param::Alpha), x_y: v(Param::XY), b: v(Param::B) }
     }
     /// Yield force F_y = k x_y (N).
     pub fn yield_force(&self) -> f64 {

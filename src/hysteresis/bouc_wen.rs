@@ -15,6 +15,7 @@
 
 use super::smooth::Shape;
 use super::check;
+use super::param::{check_all, LawParam, Param};
 use crate::error::Result;
 
 /// Parameters of the Bouc–Wen element.
@@ -49,26 +50,46 @@ impl BoucWen {
     /// hardening loop, is accepted: saturation is a rule of the calibration
     /// only.
     pub fn validate(&self) -> Result<()> {
-        check::stiffness("k", self.k)?;
-        check::unit_interval("alpha", self.alpha)?;
-        check::exponent("n", self.n)?;
-        check::positive("A", self.a)?;
-        check::finite("beta", self.beta)?;
-        check::finite("gamma", self.gamma)?;
-        check::no_runaway("beta", self.beta)?;
-        check::damping("b", self.b)
+        check_all(Self::PARAMS, |p| self.get(p))?;
+        check::no_runaway(Param::Beta.name(), self.beta)
     }
-    /// (name, value) pairs.
-    pub fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![
-            ("k", self.k),
-            ("alpha", self.alpha),
-            ("n", self.n),
-            ("beta", self.beta),
-            ("gamma", self.gamma),
-            ("A", self.a),
-            ("b", self.b),
-        ]
+    /// The law's parameters (the registry, [`super::param`]): k, α, n, β, γ
+    /// required and calibrated; A (1) and b (0) optional.
+    pub const PARAMS: &'static [LawParam] = &[
+        LawParam::required(Param::K).calibrated().free(),
+        LawParam::required(Param::Alpha).calibrated().free(),
+        LawParam::required(Param::N).calibrated(),
+        LawParam::required(Param::Beta).calibrated(),
+        LawParam::required(Param::Gamma).calibrated(),
+        LawParam::optional(Param::A, 1.0),
+        LawParam::optional(Param::B, 0.0),
+    ];
+    /// Shape parameters identification reports: n, β, γ.
+    pub const REPORTED_SHAPE: &'static [Param] = &[Param::N, Param::Beta, Param::Gamma];
+    /// A parameter's value (NaN for one the law does not have).
+    pub fn get(&self, p: Param) -> f64 {
+        match p {
+            Param::K => self.k,
+            Param::Alpha => self.alpha,
+            Param::N => self.n,
+            Param::Beta => self.beta,
+            Param::Gamma => self.gamma,
+            Param::A => self.a,
+            Param::B => self.b,
+            _ => f64::NAN,
+        }
+    }
+    /// The element of parameter values `v`.
+    pub fn from_values(v: impl Fn(Param) -> f64) -> Self {
+        BoucWen {
+            k: v(Param::K),
+            alpha: v(Param::Alpha),
+            n: v(Param::N),
+            beta: v(Param::Beta),
+            gamma: v(Param::Gamma),
+            a: v(Param::A),
+            b: v(Param::B),
+        }
     }
 }
 

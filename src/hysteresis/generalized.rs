@@ -30,6 +30,7 @@
 
 use super::smooth::Shape;
 use super::check;
+use super::param::{check_all, LawParam, Param, Search};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix6, Vector6};
 
@@ -112,11 +113,7 @@ impl GeneralizedBoucWen {
     /// loading values are accepted: saturation is a rule of the calibration
     /// only.
     pub fn validate(&self) -> Result<()> {
-        check::stiffness("k", self.k)?;
-        check::unit_interval("alpha", self.alpha)?;
-        check::exponent("n", self.n)?;
-        check::positive("A", self.a)?;
-        check::finite("c", self.c)?;
+        check_all(Self::PARAMS, |p| self.get(p))?;
         for (i, b) in self.beta_vec.iter().enumerate() {
             check::finite(&format!("beta_vec[{i}]"), *b)?;
         }
@@ -130,12 +127,46 @@ impl GeneralizedBoucWen {
                 check::no_runaway(&name, load - unload)?;
             }
         }
-        check::damping("b", self.b)
+        Ok(())
     }
 
-    /// (name, value) pairs (β⃗ is reported separately as `beta_vec`).
-    pub fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("k", self.k), ("alpha", self.alpha), ("n", self.n), ("c", self.c), ("A", self.a), ("b", self.b)]
+    /// The law's scalar parameters (the registry, [`super::param`]; β⃗ is
+    /// a vector of its own): k, α, n and the damage parameter c required
+    /// and calibrated; A (1) and b (0) optional.
+    pub const PARAMS: &'static [LawParam] = &[
+        LawParam::required(Param::K).calibrated().free(),
+        LawParam::required(Param::Alpha).calibrated().free(),
+        LawParam::required(Param::N).calibrated(),
+        LawParam::required(Param::C).calibrated().damage(Search::Factor(10.0)),
+        LawParam::optional(Param::A, 1.0),
+        LawParam::optional(Param::B, 0.0),
+    ];
+    /// Shape parameters identification reports: n and the phase values
+    /// ψ₁…ψ₆ (c β⃗ in phase form).
+    pub const REPORTED_SHAPE: &'static [Param] = &[
+        Param::N,
+        Param::Psi(1),
+        Param::Psi(2),
+        Param::Psi(3),
+        Param::Psi(4),
+        Param::Psi(5),
+        Param::Psi(6),
+    ];
+    /// A scalar parameter's value (NaN for one the law does not have).
+    pub fn get(&self, p: Param) -> f64 {
+        match p {
+            Param::K => self.k,
+            Param::Alpha => self.alpha,
+            Param::N => self.n,
+            Param::C => self.c,
+            Param::A => self.a,
+            Param::B => self.b,
+            _ => f64::NAN,
+        }
+    }
+    /// The element of scalar parameter values `v` and shape vector `beta_vec`.
+    pub fn from_values(v: impl Fn(Param) -> f64, beta_vec: [f64; 6]) -> Self {
+        GeneralizedBoucWen { k: v(Param::K), alpha: v(Param::Alpha), n: v(Param::N), c: v(Param::C), beta_vec, a: v(Param::A), b: v(Param::B) }
     }
 }
 

@@ -6,7 +6,8 @@
 //!
 //! Energy per cycle of δ = X sin ωt: W = π b ω X².
 
-use super::{check, Hysteresis, Sweep, Sweeper};
+use super::param::{check_all, LawParam, Param, Search};
+use super::{Hysteresis, Sweep, Sweeper};
 use crate::error::Result;
 
 /// Parameters of the linear element.
@@ -25,14 +26,29 @@ impl Default for Linear {
 }
 
 impl Linear {
-    /// k > 0, b ≥ 0.
-    pub fn validate(&self) -> Result<()> {
-        check::stiffness("k", self.k)?;
-        check::damping("b", self.b)
+    /// The law's parameters (the registry, [`super::param`]): k and b, both
+    /// required; a response identification frees k and, as the damage
+    /// parameter, b.
+    pub const PARAMS: &'static [LawParam] =
+        &[LawParam::required(Param::K).free(), LawParam::required(Param::B).damage(Search::Viscous)];
+    /// Shape parameters identification reports: none.
+    pub const REPORTED_SHAPE: &'static [Param] = &[];
+
+    /// A parameter's value (NaN for one the law does not have).
+    pub fn get(&self, p: Param) -> f64 {
+        match p {
+            Param::K => self.k,
+            Param::B => self.b,
+            _ => f64::NAN,
+        }
     }
-    /// (name, value) pairs.
-    pub fn params(&self) -> Vec<(&'static str, f64)> {
-        vec![("k", self.k), ("b", self.b)]
+    /// The element of parameter values `v`.
+    pub fn from_values(v: impl Fn(Param) -> f64) -> Self {
+        Linear { k: v(Param::K), b: v(Param::B) }
+    }
+    /// k and b in their ranges (docs/inputs.md).
+    pub fn validate(&self) -> Result<()> {
+        check_all(Self::PARAMS, |p| self.get(p))
     }
 }
 

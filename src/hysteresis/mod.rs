@@ -30,6 +30,7 @@ pub mod bouc_wen;
 pub mod energy;
 pub mod generalized;
 pub mod linear;
+pub mod param;
 pub mod smooth;
 pub mod spec;
 pub mod trace;
@@ -39,6 +40,7 @@ pub use bilinear::Bilinear;
 pub use bouc_wen::BoucWen;
 pub use generalized::GeneralizedBoucWen;
 pub use linear::Linear;
+pub use param::{LawParam, Param};
 pub use spec::ElementSpec;
 pub use wang_wen::WangWen;
 
@@ -175,27 +177,86 @@ impl ModelKind {
     /// The four nonlinear laws.
     pub const NONLINEAR: [ModelKind; 4] = [ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
 
+    /// The law's entry in [`LAWS`].
+    pub fn info(self) -> &'static LawInfo {
+        &LAWS[self as usize]
+    }
+
     /// Short name (`linear`, `bilinear`, `bw`, `ww`, `gbw`).
     pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Linear => "linear",
-            ModelKind::Bilinear => "bilinear",
-            ModelKind::Bw => "bw",
-            ModelKind::Ww => "ww",
-            ModelKind::Gbw => "gbw",
-        }
+        self.info().name
+    }
+
+    /// The law's parameters, as its file declares them (the registry).
+    pub fn params(self) -> &'static [LawParam] {
+        self.info().params
+    }
+
+    /// The law's parameter `p`, if it has one.
+    pub fn param(self, p: Param) -> Option<&'static LawParam> {
+        self.params().iter().find(|l| l.param == p)
+    }
+
+    /// Whether the law has parameter `p`.
+    pub fn has(self, p: Param) -> bool {
+        self.param(p).is_some()
+    }
+
+    /// The scalar parameters of the law, in registry order.
+    pub fn param_list(self) -> Vec<Param> {
+        self.params().iter().map(|l| l.param).collect()
+    }
+
+    /// The parameters the paper's energy calibration searches
+    /// (docs/model.md §2).
+    pub fn calibrated(self) -> Vec<Param> {
+        self.params().iter().filter(|l| l.calibrated).map(|l| l.param).collect()
+    }
+
+    /// The shape parameters identification reports, after k and α
+    /// (bilinear x_y; bw n, β, γ; ww and φ; gbw n, ψ₁…ψ₆).
+    pub fn reported_shape(self) -> &'static [Param] {
+        self.info().reported_shape
     }
 
     /// Human name for tables and plots.
     pub fn long_name(self) -> &'static str {
-        match self {
-            ModelKind::Linear => "linear",
-            ModelKind::Bilinear => "bilinear",
-            ModelKind::Bw => "Bouc-Wen",
-            ModelKind::Ww => "Wang-Wen",
-            ModelKind::Gbw => "generalised Bouc-Wen",
-        }
+        self.info().long_name
     }
+}
+
+/// What hysfit knows of a law: its names and its parameter tables.
+#[derive(Debug)]
+pub struct LawInfo {
+    /// The law.
+    pub kind: ModelKind,
+    /// Short name in files, on the command line and in JSON.
+    pub name: &'static str,
+    /// Human name for tables and plots.
+    pub long_name: &'static str,
+    /// Its parameters (the law file's `PARAMS`).
+    pub params: &'static [LawParam],
+    /// The shape parameters identification reports (`REPORTED_SHAPE`).
+    pub reported_shape: &'static [Param],
+}
+
+/// Every law, in [`ModelKind`] order: one line each.
+pub const LAWS: [LawInfo; 5] = [
+    law(ModelKind::Linear, "linear", "linear", Linear::PARAMS, Linear::REPORTED_SHAPE),
+    law(ModelKind::Bilinear, "bilinear", "bilinear", Bilinear::PARAMS, Bilinear::REPORTED_SHAPE),
+    law(ModelKind::Bw, "bw", "Bouc-Wen", BoucWen::PARAMS, BoucWen::REPORTED_SHAPE),
+    law(ModelKind::Ww, "ww", "Wang-Wen", WangWen::PARAMS, WangWen::REPORTED_SHAPE),
+    law(ModelKind::Gbw, "gbw", "generalised Bouc-Wen", GeneralizedBoucWen::PARAMS, GeneralizedBoucWen::REPORTED_SHAPE),
+];
+
+const fn law(
+    kind: ModelKind,
+    name: &'static str,
+    long_name: &'static str,
+    params: &'static [LawParam],
+    reported_shape: &'static [Param],
+) -> LawInfo {
+    LawInfo { kind, name, long_name, params, reported_shape }
 }
 
 impl fmt::Display for ModelKind {
@@ -211,7 +272,10 @@ impl FromStr for ModelKind {
             .iter()
             .copied()
             .find(|m| m.name() == s)
-            .ok_or_else(|| Error::Spec(format!("unknown model `{s}`: expected one of linear, bilinear, bw, ww, gbw")))
+            .ok_or_else(|| {
+                let names: Vec<&str> = LAWS.iter().map(|l| l.name).collect();
+                Error::Spec(format!("unknown model `{s}`: expected one of {}", names.join(", ")))
+            })
     }
 }
 
@@ -259,9 +323,27 @@ impl Element {
         dispatch!(self, e => e.validate())
     }
 
-    /// The scalar parameters as (name, SI value) pairs, in a stable order.
+    /// A scalar parameter's value (SI; NaN for one the law does not have).
+    pub fn get(&self, p: Param) -> f64 {
+        dispatch!(self, e => e.get(p))
+    }
+
+    /// The scalar parameters as (name, SI value) pairs, in the law's
+    /// registry order.
     pub fn params(&self) -> Vec<(&'static str, f64)> {
-        dispatch!(self, e => e.params())
+        self.kind().params().iter().map(|l| (l.param.name(), self.get(l.param))).collect()
+    }
+
+    /// The element of law `model` with scalar values `v` (and, for gbw, the
+    /// shape vector `beta_vec`), not yet validated.
+    pub fn from_values(model: ModelKind, v: impl Fn(Param) -> f64, beta_vec: [f64; 6]) -> Element {
+        match model {
+            ModelKind::Linear => Element::Linear(Linear::from_values(v)),
+            ModelKind::Bilinear => Element::Bilinear(Bilinear::from_values(v)),
+            ModelKind::Bw => Element::Bw(BoucWen::from_values(v)),
+            ModelKind::Ww => Element::Ww(WangWen::from_values(v)),
+            ModelKind::Gbw => Element::Gbw(GeneralizedBoucWen::from_values(v, beta_vec)),
+        }
     }
 }
 
@@ -324,14 +406,6 @@ pub(crate) mod check {
             Err(Error::param(name, v, "must be finite and > 0"))
         }
     }
-    /// α ∈ [0, 1].
-    pub fn unit_interval(name: &str, v: f64) -> Result<()> {
-        if (0.0..=1.0).contains(&v) {
-            Ok(())
-        } else {
-            Err(Error::param(name, v, "must lie in [0, 1]"))
-        }
-    }
     /// Any finite value.
     pub fn finite(name: &str, v: f64) -> Result<()> {
         if v.is_finite() {
@@ -340,44 +414,6 @@ pub(crate) mod check {
             Err(Error::param(name, v, "must be finite"))
         }
     }
-    /// Largest stiffness an element may have (N/m): 10¹² N/m, a hundred
-    /// times a steel bar of 1 m² over 1 m; beyond it a number is a typo.
-    pub const MAX_STIFFNESS: f64 = 1e12;
-    /// Largest viscous coefficient b (N s/m).
-    pub const MAX_DAMPING: f64 = 1e12;
-    /// Largest exponent n of the smooth laws (–): |z|ⁿ for n beyond it is
-    /// a step (and overflows for |z| > 1 in the law's units).
-    pub const MAX_EXPONENT: f64 = 20.0;
-    /// Largest bilinear yield displacement x_y (m), the record's range.
-    pub const MAX_YIELD: f64 = 10.0;
-
-    /// k in (0, MAX_STIFFNESS].
-    pub fn stiffness(name: &str, v: f64) -> Result<()> {
-        bounded(name, v, 0.0, MAX_STIFFNESS, "N/m", false)
-    }
-    /// b in [0, MAX_DAMPING].
-    pub fn damping(name: &str, v: f64) -> Result<()> {
-        bounded(name, v, 0.0, MAX_DAMPING, "N s/m", true)
-    }
-    /// n in (0, MAX_EXPONENT].
-    pub fn exponent(name: &str, v: f64) -> Result<()> {
-        bounded(name, v, 0.0, MAX_EXPONENT, "(dimensionless)", false)
-    }
-    /// x_y in (0, MAX_YIELD].
-    pub fn yield_length(name: &str, v: f64) -> Result<()> {
-        bounded(name, v, 0.0, MAX_YIELD, "m", false)
-    }
-    fn bounded(name: &str, v: f64, lo: f64, hi: f64, unit: &str, closed: bool) -> Result<()> {
-        let above = if closed { v >= lo } else { v > lo };
-        if v.is_finite() && above && v <= hi {
-            Ok(())
-        } else {
-            let open = if closed { "[" } else { "(" };
-            let h = if hi >= 1e6 { format!("{hi:e}") } else { format!("{hi}") };
-            Err(Error::param(name, v, format!("must lie in {open}{lo}, {h}] {unit}")))
-        }
-    }
-
     /// Unloading must not push |z| beyond the loading saturation: a value
     /// that has to be ≥ 0 (e.g. β for Bouc–Wen).
     pub fn no_runaway(name: &str, v: f64) -> Result<()> {
@@ -390,5 +426,31 @@ pub(crate) mod check {
                 "must be >= 0: ψ on unloading may not exceed ψ on loading, or z runs away on unloading",
             ))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_law_table_is_in_model_order_and_complete() {
+        assert_eq!(LAWS.len(), ModelKind::ALL.len());
+        for (l, m) in LAWS.iter().zip(ModelKind::ALL) {
+            assert_eq!(l.kind, m);
+            assert_eq!(l.name.parse::<ModelKind>().unwrap(), m);
+            // every law has k; a nonlinear law has α; required parameters
+            // are the ones without a default
+            assert!(m.has(Param::K));
+            assert_eq!(m.has(Param::Alpha), m != ModelKind::Linear);
+            // the default element of each law reads back through its table
+            let e = Element::from_values(m, |p| m.param(p).and_then(|l| l.default).unwrap_or(0.5), generalized::DEFAULT_BETA_VEC);
+            assert_eq!(e.kind(), m);
+            for lp in m.params() {
+                assert!(!e.get(lp.param).is_nan(), "{m}: {} missing", lp.param);
+            }
+        }
+        assert_eq!(ModelKind::Gbw.calibrated(), [Param::K, Param::Alpha, Param::N, Param::C]);
+        assert!("bwx".parse::<ModelKind>().unwrap_err().to_string().contains("linear, bilinear, bw, ww, gbw"));
     }
 }

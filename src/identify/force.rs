@@ -37,7 +37,7 @@
 //! The law with the smallest BIC is the best ([`identify_auto`]).
 
 use super::linear_ls::{nonnegative_least_squares, LinearFit};
-use super::shape::{element_from_natural, natural_names, natural_of, shape_element, ShapeSpace};
+use super::shape::{element_from_natural, natural_names, natural_of, shape_element, Coord, ShapeSpace};
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
@@ -433,7 +433,7 @@ fn shape_search(
                 .iter()
                 .enumerate()
                 .map(|(i, &x)| {
-                    let step = if space.bounds[i].name.starts_with('q') {
+                    let step = if matches!(space.bounds[i].name, Coord::Loading(_)) {
                         0.02f64.copysign(x - 0.5)
                     } else if i % 2 == 0 {
                         0.02
@@ -522,7 +522,7 @@ pub fn identify_auto(record: &Record, models: &[ModelKind], opts: &IdentifyOptio
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hysteresis::{BoucWen, Linear};
+    use crate::hysteresis::{BoucWen, Linear, Param};
 
     fn sine_record(e: &Element, n: usize) -> Record {
         let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
@@ -545,8 +545,8 @@ mod tests {
         let id = identify(&r, ModelKind::Linear, &IdentifyOptions::default()).unwrap();
         // the rate is the record's own finite difference, so the fit is exact
         // to the least-squares round-off
-        assert!((id.param("k").unwrap().value - 2e5).abs() < 1e-6 * 2e5);
-        assert!((id.param("b").unwrap().value - 3e3).abs() < 1e-6 * 3e3);
+        assert!((id.param(Param::K.name()).unwrap().value - 2e5).abs() < 1e-6 * 2e5);
+        assert!((id.param(Param::B.name()).unwrap().value - 3e3).abs() < 1e-6 * 3e3);
         assert!(id.metrics.r2 > 1.0 - 1e-12);
     }
 
@@ -556,7 +556,7 @@ mod tests {
         let r = sine_record(&Element::Bw(truth), 1500);
         let opts = IdentifyOptions { viscous: false, ..Default::default() };
         let id = identify(&r, ModelKind::Bw, &opts).unwrap();
-        let want = [("k", truth.k), ("alpha", truth.alpha), ("n", truth.n), ("beta", truth.beta), ("gamma", truth.gamma)];
+        let want = [Param::K, Param::Alpha, Param::N, Param::Beta, Param::Gamma].map(|p| (p.name(), Element::Bw(truth).get(p)));
         // noise-free data: the optimum is the truth; Nelder–Mead's tolerance
         // leaves it within 1e-3 relative
         for (name, v) in want {

@@ -98,7 +98,7 @@ use super::force::ForceProblem;
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::{identify, IdentifyOptions};
 use crate::error::{Error, Result};
-use crate::hysteresis::{Element, ModelKind};
+use crate::hysteresis::{Element, ModelKind, Param};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
@@ -402,7 +402,7 @@ impl Trial {
     /// Whether k and α are both within [`PARAM_TOLERANCE`] of the truth.
     pub fn k_alpha_within(&self) -> bool {
         self.fit.as_ref().is_ok_and(|f| {
-            ["k", "alpha"].iter().all(|n| f.param(n).is_some_and(|p| p.relative_error() <= PARAM_TOLERANCE))
+            [Param::K, Param::Alpha].iter().all(|n| f.param(n.name()).is_some_and(|p| p.relative_error() <= PARAM_TOLERANCE))
         })
     }
 
@@ -645,7 +645,7 @@ impl Summary {
             && self
                 .coverage
                 .iter()
-                .filter(|c| c.name != "b")
+                .filter(|c| c.name != Param::B.name())
                 .all(|c| c.identifiable == 0 || COVERAGE_TARGET.contains(&c.rate()))
     }
 }
@@ -909,8 +909,8 @@ mod tests {
     }
 
     fn trial(rmse: f64, k: f64, covered_k: bool, agreeing: usize, bound_k: f64) -> Trial {
-        let est = |name: &str, value: f64, ci: Option<(f64, f64)>| Estimate {
-            name: name.into(),
+        let est = |p: Param, value: f64, ci: Option<(f64, f64)>| Estimate {
+            name: p.name().into(),
             value,
             std: ci.map_or(f64::INFINITY, |(lo, hi)| (hi - lo) / 3.92),
             ci95: ci,
@@ -938,10 +938,10 @@ mod tests {
                 starts_agreeing: agreeing,
                 converged: true,
                 params: vec![
-                    ParamOutcome { truth: 1e5, estimate: est("k", k, Some(kci)) },
-                    ParamOutcome { truth: 0.2, estimate: est("alpha", 0.2, Some((0.19, 0.21))) },
-                    ParamOutcome { truth: 2e-3, estimate: est("x_y", 2e-3, Some((1.9e-3, 2.1e-3))) },
-                    ParamOutcome { truth: 0.0, estimate: est("b", 1.0, None) },
+                    ParamOutcome { truth: 1e5, estimate: est(Param::K, k, Some(kci)) },
+                    ParamOutcome { truth: 0.2, estimate: est(Param::Alpha, 0.2, Some((0.19, 0.21))) },
+                    ParamOutcome { truth: 2e-3, estimate: est(Param::XY, 2e-3, Some((1.9e-3, 2.1e-3))) },
+                    ParamOutcome { truth: 0.0, estimate: est(Param::B, 1.0, None) },
                 ],
             }),
         }
@@ -962,7 +962,7 @@ mod tests {
         assert!((m.recovery_rate() - 1.0 / 3.0).abs() < 1e-12 && (m.raw_recovery_rate() - 0.25).abs() < 1e-12);
         assert_eq!((m.refused, m.redraws), (8, 4));
         let k = &m.coverage[0];
-        assert_eq!((k.name.as_str(), k.inside, k.identifiable, k.not_identifiable), ("k", 2, 4, 0));
+        assert_eq!((k.name.as_str(), k.inside, k.identifiable, k.not_identifiable), (Param::K.name(), 2, 4, 0));
         let b = &m.coverage[3];
         assert_eq!((b.identifiable, b.not_identifiable), (0, 4));
         assert_eq!(m.not_identifiable(), 4);
@@ -1012,7 +1012,7 @@ mod tests {
         let syn = synthesize_full(&truth, &CYCLES, &synth_options(4)).unwrap();
         let bound = information_bound(&truth, &syn).unwrap();
         let id = identify(&syn.record, ModelKind::Bw, &IdentifyOptions::default()).unwrap();
-        for (j, name) in ["k", "alpha"].iter().enumerate() {
+        for (j, name) in [Param::K, Param::Alpha].map(Param::name).iter().enumerate() {
             let e = id.param(name).unwrap();
             let rel = e.std / e.value;
             assert!((rel / bound[j] - 1.0).abs() < 0.2, "{name}: fit {rel} vs bound {}", bound[j]);

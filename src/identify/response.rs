@@ -35,7 +35,8 @@ use super::uncertainty::{confidence_intervals_with, Estimate};
 use crate::calibrate::ParamBound;
 use crate::error::{Error, Result};
 use crate::fit::{local_search, multistart, BoxProblem, FitOptions, FitResult, LmOptions, MultiStartOptions, ResidualProblem, Solver};
-use crate::hysteresis::{Element, ElementSpec, ModelKind};
+use crate::hysteresis::param::{names as param_names, Free, Search};
+use crate::hysteresis::{Element, ElementSpec, Param};
 use crate::track::{Profile, SpeedProfile};
 use crate::vehicle::channels::{channel_names, channel_values};
 use crate::vehicle::excitation::TrackExcitation;
@@ -251,61 +252,48 @@ impl Ride<'_> {
 /// parameter: bilinear x_y ∈ [x_y/10, 10 x_y], ww φ ∈ [−β, β], gbw
 /// c ∈ [c/10, 10 c]; linear b ∈ [b/10, 10 b] (b > 0).
 pub fn default_free(healthy: &Element) -> Vec<ParamBound> {
-    let spec = ElementSpec::from_element(healthy);
-    let get = |n: &str| spec.get(n).unwrap_or(0.0);
-    let b = |name: &str, start: f64, min: f64, max: f64| ParamBound { name: name.into(), start, min, max };
-    let k = get("k");
-    let mut v = vec![b("k", k, 0.25 * k, 4.0 * k)];
-    match healthy.kind() {
-        ModelKind::Linear => {
-            let c = get("b");
-            if c > 0.0 {
-                v.push(b("b", c, 0.1 * c, 10.0 * c));
+    healthy
+        .kind()
+        .params()
+        .iter()
+        .filter_map(|l| {
+            let rule = match l.free {
+                Free::No => return None,
+                Free::Yes => l.param.info().search,
+                Free::Damage(rule) => rule,
+            };
+            let s = healthy.get(l.param);
+            // a damage parameter searched by a factor cannot move from 0
+            if s == 0.0 && matches!(rule, Search::Factor(_) | Search::Viscous) && l.is_damage() {
+                return None;
             }
-        }
-        m => {
-            v.push(b("alpha", get("alpha"), 0.0, 1.0));
-            match m {
-                ModelKind::Bilinear => v.push(b("x_y", get("x_y"), 0.1 * get("x_y"), 10.0 * get("x_y"))),
-                ModelKind::Ww => v.push(b("phi", get("phi"), -get("beta").abs(), get("beta").abs())),
-                ModelKind::Gbw => v.push(b("c", get("c"), 0.1 * get("c"), 10.0 * get("c"))),
-                _ => {}
-            }
-        }
-    }
-    v
+            Some(search_bound(healthy, l.param, rule))
+        })
+        .collect()
 }
 
-/// Search bounds for named parameters of a healthy element: k, c, x_y, b, β
-/// within a factor 10 (k: 4) of the healthy value, α ∈ [0, 1], n ∈ [n/4, 4n],
-/// γ and φ within ± the larger of |β|, |γ|. Unknown names are an error.
+/// The bound of `p` around the healthy value under `rule`.
+fn search_bound(healthy: &Element, p: Param, rule: Search) -> ParamBound {
+    let known = |q: Param| if healthy.kind().has(q) { healthy.get(q) } else { 0.0 };
+    let s = healthy.get(p);
+    let (min, max) = Param::bounds(rule, s, known(Param::Beta), known(Param::Gamma), known(Param::K));
+    ParamBound { name: p, start: s, min, max }
+}
+
+/// Search bounds for named parameters of a healthy element, each by its
+/// registry rule ([`Param::info`]): k, c, x_y, b, β within a factor 10 (k:
+/// 4) of the healthy value, α ∈ [0, 1], n ∈ [n/4, 4n], γ and φ within ± the
+/// larger of |β|, |γ|. Unknown names, and A, are an error.
 pub fn free_named(healthy: &Element, names: &[String]) -> Result<Vec<ParamBound>> {
-    let spec = ElementSpec::from_element(healthy);
-    let allowed = ElementSpec::applicable(healthy.kind());
-    let mut out = Vec::new();
-    for name in names {
-        if !allowed.contains(&name.as_str()) || name == "A" {
-            return Err(Error::Input(format!(
-                "--free {name}: not a parameter of {}; allowed: {}",
-                healthy.kind(),
-                allowed.iter().filter(|n| **n != "A").cloned().collect::<Vec<_>>().join(", ")
-            )));
-        }
-        let s = spec.get(name).unwrap_or(0.0);
-        let wide = spec.get("beta").unwrap_or(0.0).abs().max(spec.get("gamma").unwrap_or(0.0).abs()).max(s.abs());
-        let (min, max) = match name.as_str() {
-            "alpha" => (0.0, 1.0),
-            "k" => (0.25 * s, 4.0 * s),
-            "n" => (0.25 * s, 4.0 * s),
-            "b" if s == 0.0 => (0.0, 0.01 * spec.get("k").unwrap_or(1.0)),
-            "gamma" | "phi" => (s - wide.max(1.0), s + wide.max(1.0)),
-            _ if s > 0.0 => (0.1 * s, 10.0 * s),
-            _ if s < 0.0 => (10.0 * s, 0.1 * s),
-            _ => (-wide.max(1.0), wide.max(1.0)),
-        };
-        out.push(ParamBound { name: name.clone(), start: s, min, max });
-    }
-    Ok(out)
+    let m = healthy.kind();
+    let allowed: Vec<Param> = m.param_list().into_iter().filter(|p| *p != Param::A).collect();
+    names
+        .iter()
+        .map(|name| match Param::from_name(name).filter(|p| allowed.contains(p)) {
+            Some(p) => Ok(search_bound(healthy, p, p.info().search)),
+            None => Err(Error::Input(format!("--free {name}: not a parameter of {m}; allowed: {}", param_names(&allowed)))),
+        })
+        .collect()
 }
 
 /// The fit of one element's parameters to a response.
@@ -338,7 +326,7 @@ impl<'a> ElementProblem<'a> {
     pub fn element(&self, theta: &[f64]) -> Result<Element> {
         let mut s = self.base.clone();
         for (b, &v) in self.free.iter().zip(theta) {
-            s.set(&b.name, v)?;
+            s.set(b.name, v)?;
         }
         s.to_element()
     }
@@ -523,7 +511,7 @@ fn fit_element(
     // residuals and model on the normalised scale of the misfit
     let residual: Vec<f64> =
         response.normalised(&response.measured()).iter().zip(response.normalised(&sim)).map(|(m, f)| m - f).collect();
-    let names: Vec<&str> = prob.free.iter().map(|b| b.name.as_str()).collect();
+    let names: Vec<&str> = prob.free.iter().map(|b| b.name.name()).collect();
     // differences of 1 % of each parameter: the ride's output is a function
     // of θ with numerical noise (adaptive steps, located switches) at the
     // 10⁻⁴ level, which a smaller step would amplify into the Jacobian

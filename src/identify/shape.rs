@@ -47,7 +47,8 @@
 //! The reported ("natural") parameters are those of the element files:
 //! k, α, the shape (x_y; n, β, γ; φ; ψ₁…ψ₆) and b when the record has time.
 
-use crate::calibrate::ParamBound;
+use crate::calibrate::SearchBound;
+use crate::hysteresis::Param;
 use crate::error::Result;
 use crate::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear, ModelKind, WangWen};
 
@@ -117,7 +118,7 @@ fn gbw_unload_floors(p1: f64, p3: f64, p4: f64, p6: f64) -> (f64, f64) {
 }
 
 /// n and the ψ of the six phases (δ̇ z > 0 on 1, 3, 4, 6) of the natural
-/// shape parameters `s` of a smooth law ([`shape_names`] order, A = 1: bw
+/// shape parameters `s` of a smooth law ([`ModelKind::reported_shape`] order, A = 1: bw
 /// n, β, γ; ww n, β, γ, φ; gbw n, ψ₁…ψ₆); all zero for the other laws.
 fn phases(model: ModelKind, s: &[f64]) -> (f64, [f64; 6]) {
     match model {
@@ -145,17 +146,37 @@ pub struct ShapeSpace {
     /// The law.
     pub model: ModelKind,
     /// Bounds and start of each searched coordinate.
-    pub bounds: Vec<ParamBound>,
+    pub bounds: Vec<SearchBound<Coord>>,
     /// Largest |δ| of the record (m), the length scale of the coordinates.
     pub x: f64,
 }
 
-fn bound(name: &str, start: f64, min: f64, max: f64) -> ParamBound {
-    ParamBound { name: name.into(), start, min, max }
+/// A coordinate of a shape space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Coord {
+    /// A parameter searched as it is (n; bilinear x_y).
+    Param(Param),
+    /// The loading coordinate q of a phase (`q`, `q1`, …; see the module docs).
+    Loading(&'static str),
+    /// The unloading coordinate r (`r`, `r2`, `r5`).
+    Unloading(&'static str),
+}
+
+impl std::fmt::Display for Coord {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Coord::Param(p) => write!(f, "{p}"),
+            Coord::Loading(n) | Coord::Unloading(n) => f.write_str(n),
+        }
+    }
+}
+
+fn bound(name: Coord, start: f64, min: f64, max: f64) -> SearchBound<Coord> {
+    SearchBound { name, start, min, max }
 }
 
 /// `v` clamped into the bounds of `b` (its start if `v` is not finite).
-fn clamp_into(b: &ParamBound, v: f64) -> f64 {
+fn clamp_into(b: &SearchBound<Coord>, v: f64) -> f64 {
     if v.is_finite() {
         v.clamp(b.min, b.max)
     } else {
@@ -166,14 +187,14 @@ fn clamp_into(b: &ParamBound, v: f64) -> f64 {
 impl ShapeSpace {
     /// The default search space of `model` for a record of largest |δ| `x` (m).
     pub fn new(model: ModelKind, x: f64) -> Self {
-        let n = || bound("n", 1.0, 0.1, 10.0);
+        let n = || bound(Coord::Param(Param::N), 1.0, 0.1, 10.0);
         // q = 0.373 saturates at about X/2 for n = 1 (the earlier start)
-        let q = |name: &str| bound(name, 0.373, -1.0, 1.0);
+        let q = |name| bound(Coord::Loading(name), 0.373, -1.0, 1.0);
         // r = 0.2: unloading ψ ≈ 0 (ρ = 0 of the earlier search)
-        let r = |name: &str| bound(name, 0.2, 0.0, 1.0);
+        let r = |name| bound(Coord::Unloading(name), 0.2, 0.0, 1.0);
         let bounds = match model {
             ModelKind::Linear => vec![],
-            ModelKind::Bilinear => vec![bound("x_y", 0.3 * x, 1e-3 * x, x)],
+            ModelKind::Bilinear => vec![bound(Coord::Param(Param::XY), 0.3 * x, 1e-3 * x, x)],
             ModelKind::Bw => vec![n(), q("q"), r("r")],
             ModelKind::Ww => vec![n(), q("q1"), q("q3"), r("r")],
             ModelKind::Gbw => vec![n(), q("q1"), q("q3"), q("q4"), q("q6"), r("r2"), r("r5")],
@@ -199,7 +220,7 @@ impl ShapeSpace {
     /// this one fits with its phases tied together, all on one side, while
     /// the record may harden in one phase only.
     pub fn mirrored(&self, u: &[f64]) -> Vec<Vec<f64>> {
-        let loading: Vec<usize> = (0..self.dim()).filter(|&i| self.bounds[i].name.starts_with('q')).collect();
+        let loading: Vec<usize> = (0..self.dim()).filter(|&i| matches!(self.bounds[i].name, Coord::Loading(_))).collect();
         let flip = |idx: &[usize]| {
             let mut v = u.to_vec();
             for &i in idx {
@@ -293,7 +314,7 @@ impl ShapeSpace {
         Some(self.bounds.iter().zip(raw).map(|(b, v)| clamp_into(b, v)).collect())
     }
 
-    /// The shape parameters (natural names, as in [`shape_names`]) at the
+    /// The shape parameters (natural names, as in [`ModelKind::reported_shape`]) at the
     /// searched coordinates.
     pub fn shape_params(&self, c: &[f64]) -> Vec<f64> {
         let x = self.x;
@@ -326,27 +347,21 @@ impl ShapeSpace {
     }
 }
 
-/// Names of a law's shape parameters in the reported order (after k, α).
-pub fn shape_names(model: ModelKind) -> &'static [&'static str] {
-    match model {
-        ModelKind::Linear => &[],
-        ModelKind::Bilinear => &["x_y"],
-        ModelKind::Bw => &["n", "beta", "gamma"],
-        ModelKind::Ww => &["n", "beta", "gamma", "phi"],
-        ModelKind::Gbw => &["n", "psi_1", "psi_2", "psi_3", "psi_4", "psi_5", "psi_6"],
-    }
+/// Names of all reported parameters: `k`, `alpha` (not for the linear law),
+/// the shape ([`ModelKind::reported_shape`]), then `b` if `viscous`.
+pub fn natural_names(model: ModelKind, viscous: bool) -> Vec<&'static str> {
+    natural_params(model, viscous).into_iter().map(Param::name).collect()
 }
 
-/// Names of all reported parameters: `k`, `alpha` (not for the linear law),
-/// the shape, then `b` if `viscous`.
-pub fn natural_names(model: ModelKind, viscous: bool) -> Vec<&'static str> {
-    let mut v = vec!["k"];
-    if model != ModelKind::Linear {
-        v.push("alpha");
+/// The reported parameters of [`natural_names`].
+pub fn natural_params(model: ModelKind, viscous: bool) -> Vec<Param> {
+    let mut v = vec![Param::K];
+    if model.has(Param::Alpha) {
+        v.push(Param::Alpha);
     }
-    v.extend_from_slice(shape_names(model));
+    v.extend_from_slice(model.reported_shape());
     if viscous {
-        v.push("b");
+        v.push(Param::B);
     }
     v
 }
@@ -436,7 +451,7 @@ pub fn with_unit_a(e: &Element) -> Element {
     }
 }
 
-/// A unit-stiffness element carrying the shape `shape` (in [`shape_names`]
+/// A unit-stiffness element carrying the shape `shape` (in [`ModelKind::reported_shape`]
 /// order), for computing z; None if the shape is inadmissible.
 pub fn shape_element(model: ModelKind, shape: &[f64]) -> Option<Element> {
     let mut theta = vec![1.0];
@@ -584,7 +599,7 @@ mod tests {
         for model in ModelKind::ALL {
             let s = ShapeSpace::new(model, 0.01);
             let shape = s.shape_params(&s.coords(&s.start()));
-            assert_eq!(shape.len(), shape_names(model).len());
+            assert_eq!(shape.len(), model.reported_shape().len());
             assert!(shape_element(model, &shape).is_some(), "{model}: {shape:?}");
         }
         // nested laws map onto the richer ones with the same shape

@@ -486,6 +486,6 @@ mod tests {
         let x = Excitation::Cycles { a0_m: -1e-3, a1_m: 1e-3, freq_hz: 1.0 };
         assert!(msg(&x, &d).contains("`a0_m`"));
         let bad = Element::Bw(BoucWen { alpha: 1.5, ..BoucWen::default() });
-        assert!(synthesize(&bad, &CYCLES, &d).unwrap_err().to_string().contains("alpha"));
+        assert!(synthesize(&bad, &CYCLES, &d).unwrap_err().to_string().contains(crate::hysteresis::Param::Alpha.name()));
     }
 }

@@ -29,6 +29,7 @@
 //! would mislead. Intervals are clipped to the parameter's admissible range
 //! (k, n, x_y > 0; α ∈ [0, 1]; b ≥ 0).
 
+use crate::hysteresis::param::{Class, Param};
 use crate::error::{Error, Result};
 use nalgebra::DMatrix;
 
@@ -65,13 +66,10 @@ pub struct Estimate {
     pub identifiable: bool,
 }
 
-/// Admissible range of a reported parameter.
+/// Admissible range of a reported parameter: its physical range in the
+/// registry ([`Param::info`]); a name outside it is unbounded.
 fn domain(name: &str) -> (f64, f64) {
-    match name {
-        "alpha" => (0.0, 1.0),
-        "k" | "n" | "x_y" | "b" => (0.0, f64::INFINITY),
-        _ => (f64::NEG_INFINITY, f64::INFINITY),
-    }
+    Param::from_name(name).map_or((f64::NEG_INFINITY, f64::INFINITY), |p| (p.info().range.lo, p.info().range.hi))
 }
 
 /// The magnitude that scales parameter j's column and step, and against
@@ -80,23 +78,23 @@ fn domain(name: &str) -> (f64, f64) {
 /// value and the largest |β|, |γ|, |φ|, |ψᵢ| of the fit (a phase value near
 /// 0 is measured on the loop's scale); else |θⱼ|, or 1 at 0.
 fn scale_of(names: &[&str], theta: &[f64], j: usize) -> f64 {
-    if names[j] == "alpha" {
+    let class = |n: &str| Param::from_name(n).map(|p| p.info().class);
+    if class(names[j]) == Some(Class::Ratio) {
         return 1.0;
     }
-    let is_shape = |n: &str| matches!(n, "beta" | "gamma" | "phi" | "b") || n.starts_with("psi_");
-    if theta[j] != 0.0 && !is_shape(names[j]) {
+    let on_own_scale = !matches!(class(names[j]), Some(Class::Shape | Class::Viscous));
+    if theta[j] != 0.0 && on_own_scale {
         return theta[j].abs();
     }
-    let find = |n: &str| names.iter().position(|x| *x == n).map(|i| theta[i].abs());
+    let stiffness = names.iter().position(|n| class(n) == Some(Class::Stiffness)).map(|i| theta[i].abs());
     let shape = names
         .iter()
         .zip(theta)
-        .filter(|(n, _)| matches!(**n, "beta" | "gamma" | "phi") || n.starts_with("psi_"))
+        .filter(|(n, _)| class(n) == Some(Class::Shape))
         .fold(0.0f64, |m, (_, v)| m.max(v.abs()));
-    let s = match names[j] {
-        "b" => find("k").map_or(1.0, |k| 1e-3 * k),
-        "beta" | "gamma" | "phi" => shape,
-        n if n.starts_with("psi_") => shape,
+    let s = match class(names[j]) {
+        Some(Class::Viscous) => stiffness.map_or(1.0, |k| 1e-3 * k),
+        Some(Class::Shape) => shape,
         _ => 1.0,
     }
     .max(theta[j].abs());
@@ -339,7 +337,7 @@ mod tests {
     #[test]
     fn alpha_interval_is_clipped_to_the_unit_interval() {
         let res: Vec<f64> = (0..30).map(|i| 0.01 * (((i * 7919) % 13) as f64 - 6.0)).collect();
-        let est = confidence_intervals(&["alpha"], &[0.999], &res, |t: &[f64]| Some(vec![t[0]; 30])).unwrap();
+        let est = confidence_intervals(&[Param::Alpha.name()], &[0.999], &res, |t: &[f64]| Some(vec![t[0]; 30])).unwrap();
         assert_eq!(est[0].ci95.unwrap().1, 1.0);
     }
 }

@@ -6,7 +6,7 @@ use super::toml_error;
 use crate::calibrate::{Calibration, Objective, ParamBound};
 use crate::error::{Error, Result};
 use crate::fit::{FitOptions, Solver};
-use crate::hysteresis::{ElementSpec, Linear, ModelKind};
+use crate::hysteresis::{ElementSpec, Linear, ModelKind, Param};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -239,17 +239,6 @@ pub struct BoundCfg {
     pub max: f64,
 }
 
-/// The parameters docs/model.md §2 calibrates, per law.
-pub fn calibrated_names(model: ModelKind) -> &'static [&'static str] {
-    match model {
-        ModelKind::Linear => &[],
-        ModelKind::Bilinear => &["x_y", "k", "alpha"],
-        ModelKind::Bw => &["beta", "gamma", "n", "alpha", "k"],
-        ModelKind::Ww => &["beta", "gamma", "phi", "alpha", "k", "n"],
-        ModelKind::Gbw => &["c", "k", "alpha", "n"],
-    }
-}
-
 impl Config {
     /// Parse and validate; `origin` names the source in messages.
     pub fn parse(text: &str, origin: &str) -> Result<Self> {
@@ -321,18 +310,22 @@ impl Config {
             .ok_or_else(|| Error::Spec(format!("no [{table}] table")))?;
         let bounds = if group == "B" { &mc.group_b } else { &mc.group_a };
         let mut base = ElementSpec::new(model);
-        base.a = mc.fixed.a;
-        base.b = mc.fixed.b;
+        let in_table = |e: Error| Error::Spec(format!("[{table}.{group}]: {e}"));
+        for (p, v) in [(Param::A, mc.fixed.a), (Param::B, mc.fixed.b)] {
+            if let Some(v) = v {
+                base.set(p, v).map_err(in_table)?;
+            }
+        }
         base.beta_vec = mc.fixed.beta_vec.clone();
         base.psi = mc.fixed.psi.clone();
         let mut free = Vec::new();
         for (name, b) in bounds {
-            free.push(ParamBound { name: name.clone(), start: b.start, min: b.min, max: b.max });
+            let param = ElementSpec::param_of(model, name).map_err(in_table)?;
+            free.push(ParamBound { name: param, start: b.start, min: b.min, max: b.max });
         }
-        for name in calibrated_names(model) {
-            let fixed = base.get(name).is_some();
-            if !fixed && !bounds.contains_key(*name) {
-                return Err(Error::Spec(format!("[{table}.{group}]: missing key `{name}` (start, min, max)")));
+        for p in model.calibrated() {
+            if base.get(p).is_none() && !free.iter().any(|b| b.name == p) {
+                return Err(Error::Spec(format!("[{table}.{group}]: missing key `{p}` (start, min, max)")));
             }
         }
         let cal = Calibration {
