@@ -20,7 +20,7 @@
 use crate::error::{Error, Result};
 use crate::fit::{self, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem};
 use crate::hysteresis::energy::{cycle_energy, steady_cycles, SteadyCycle};
-use crate::identify::linear_ls::{constrained_least_squares, Constraint};
+use crate::fit::linear_ls::{constrained_least_squares, Constraint};
 use crate::hysteresis::{Element, ElementSpec, Hysteresis, Linear, ModelKind, Param};
 use std::f64::consts::PI;
 use std::fmt;

@@ -15,6 +15,10 @@
 //! argmin evaluates a swarm in parallel (rayon) but the results are combined
 //! in particle order, so the outcome does not depend on the thread count.
 //!
+//! [`linear_ls`] solves the constrained linear least squares (Clarabel) that
+//! the separable fits of calibration and identification solve inside every
+//! cost evaluation.
+//!
 //! The global search that every fit of hysfit uses is [`multistart`]: a
 //! space-filling design, several starts each polished locally (Nelder–Mead,
 //! or Levenberg–Marquardt for least-squares problems, [`lm`]), and a stop
@@ -23,6 +27,7 @@
 //! References: J. A. Nelder, R. Mead, Comput. J. 7 (1965) 308–313;
 //! J. Kennedy, R. Eberhart, Proc. ICNN'95, 1942–1948.
 
+pub mod linear_ls;
 pub mod lm;
 pub mod multistart;
 

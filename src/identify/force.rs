@@ -9,7 +9,7 @@
 //! problem separates (variable projection, Golub & Pereyra 1973): the outer
 //! search runs over the shape only ([`super::shape::ShapeSpace`]), and for
 //! each candidate shape the linear part is the bound-constrained least
-//! squares of [`super::linear_ls`] (Clarabel).
+//! squares of [`crate::fit::linear_ls`] (Clarabel).
 //!
 //! The shape search is a multi-start search ([`crate::fit::multistart`]):
 //! the nested laws' optima (bw → ww → gbw, fitted first even when one law is
@@ -36,7 +36,7 @@
 //!
 //! The law with the smallest BIC is the best ([`identify_auto`]).
 
-use super::linear_ls::{nonnegative_least_squares, LinearFit};
+use crate::fit::linear_ls::{nonnegative_least_squares, LinearFit};
 use super::shape::{element_from_natural, natural_names, natural_of, shape_element, Coord, ShapeSpace};
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;

@@ -3,7 +3,8 @@
 //! * [`Record`]: a measured force–displacement record, validated.
 //! * [`force`]: output-error identification of a law from a
 //!   force–displacement record, with [`shape`] (how each law is searched and
-//!   reported), [`linear_ls`] (the constrained linear part, Clarabel) and
+//!   reported), [`crate::fit::linear_ls`] (the constrained linear part,
+//!   Clarabel) and
 //!   [`uncertainty`] (95 % intervals).
 //! * [`synth`]: synthetic records from a known element, for identifiability
 //!   studies and tests.
@@ -13,7 +14,6 @@
 
 pub mod damage;
 pub mod force;
-pub mod linear_ls;
 pub mod recovery;
 pub mod response;
 pub mod shape;

@@ -2,7 +2,7 @@
 //!
 //! The force of every law is linear in (α k, (1 − α) k, b) for a fixed
 //! *shape*, so only the shape is searched ([`ShapeSpace`]); the linear part is
-//! the constrained least squares of [`super::linear_ls`]. The shape is
+//! the constrained least squares of [`crate::fit::linear_ls`]. The shape is
 //! searched in coordinates that keep every candidate admissible and make the
 //! box independent of the record's scale (X = largest |δ| of the record):
 //!
