@@ -83,6 +83,22 @@ pub enum Search {
     SymmetricBeta,
     /// [s/10, 10 s]; from 0, [0, 0.01 s × k].
     Viscous,
+    /// Never searched (A: redundant, docs/model.md §1); `--free` refuses it.
+    Held,
+}
+
+impl fmt::Display for Search {
+    /// The rule as the docs write it, for a healthy value s.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Search::Within(lo, hi) => write!(f, "[{lo}, {hi}]"),
+            Search::Factor(k) => write!(f, "[s/{k}, {k} s]"),
+            Search::Wide => f.write_str("s ± max(|β|, |γ|, |s|, 1)"),
+            Search::SymmetricBeta => f.write_str("[−|β|, |β|]"),
+            Search::Viscous => f.write_str("[s/10, 10 s]; from 0, [0, 0.01 k]"),
+            Search::Held => f.write_str("never searched"),
+        }
+    }
 }
 
 /// The physical range of a parameter: lo < v ≤ hi (lo ≤ v when
@@ -123,6 +139,22 @@ impl Range {
         }
     }
 
+    /// The range as an interval (`(0, 1e12] N/m`, `(0, ∞)`, `ℝ`).
+    pub fn interval(&self) -> String {
+        if self.lo == f64::NEG_INFINITY && self.hi == f64::INFINITY {
+            return "any finite value".into();
+        }
+        let open = if self.lo_closed { "[" } else { "(" };
+        let h = if self.hi == f64::INFINITY {
+            "∞)".to_string()
+        } else if self.hi >= 1e6 {
+            format!("{:e}]", self.hi)
+        } else {
+            format!("{}]", self.hi)
+        };
+        format!("{open}{}, {h} {}", self.lo, self.unit).trim_end().to_string()
+    }
+
     /// Ok, or an error naming `name`, the value and [`allowed`](Self::allowed).
     pub fn check(&self, name: &str, v: f64) -> Result<()> {
         if self.contains(v) {
@@ -140,7 +172,7 @@ pub struct ParamInfo {
     pub name: &'static str,
     /// Symbol in docs and plots (`α`).
     pub symbol: &'static str,
-    /// SI unit (`N/m`; `-` for none).
+    /// SI unit (`N/m`; `–` for none).
     pub unit: &'static str,
     /// Unit shown to people (`kN/m`); "" for none.
     pub display_unit: &'static str,
@@ -210,7 +242,7 @@ const B: ParamInfo = ParamInfo {
     ..info("b", "b", "N s/m", Range { lo: 0.0, lo_closed: true, hi: MAX_DAMPING, unit: "N s/m" }, Search::Viscous, Class::Viscous)
 };
 const ALPHA: ParamInfo =
-    info("alpha", "α", "-", Range { lo: 0.0, lo_closed: true, hi: 1.0, unit: "" }, Search::Within(0.0, 1.0), Class::Ratio);
+    info("alpha", "α", "–", Range { lo: 0.0, lo_closed: true, hi: 1.0, unit: "" }, Search::Within(0.0, 1.0), Class::Ratio);
 const XY: ParamInfo = ParamInfo {
     display_unit: "mm",
     to_display: |v| v * 1e3,
@@ -220,7 +252,7 @@ const XY: ParamInfo = ParamInfo {
 const N: ParamInfo = info(
     "n",
     "n",
-    "-",
+    "–",
     Range { lo: 0.0, lo_closed: false, hi: MAX_EXPONENT, unit: "(dimensionless)" },
     Search::Factor(4.0),
     Class::Exponent,
@@ -233,7 +265,7 @@ const GAMMA: ParamInfo = shape("gamma", "γ", Search::Wide, Class::Shape);
 const PHI: ParamInfo = shape("phi", "φ", Search::Wide, Class::Shape);
 const C: ParamInfo = shape("c", "c", Search::Factor(10.0), Class::ShapeScale);
 const A: ParamInfo =
-    info("A", "A", "-", Range { lo: 0.0, lo_closed: false, hi: f64::INFINITY, unit: "" }, Search::Factor(10.0), Class::Amplitude);
+    info("A", "A", "–", Range { lo: 0.0, lo_closed: false, hi: f64::INFINITY, unit: "" }, Search::Held, Class::Amplitude);
 const PSI_NAMES: [&str; 6] = ["psi_1", "psi_2", "psi_3", "psi_4", "psi_5", "psi_6"];
 const PSI_SYMBOLS: [&str; 6] = ["ψ₁", "ψ₂", "ψ₃", "ψ₄", "ψ₅", "ψ₆"];
 const PSI: [ParamInfo; 6] = {
@@ -321,6 +353,7 @@ impl Param {
         let wide = beta.abs().max(gamma.abs()).max(s.abs()).max(1.0);
         match rule {
             Search::Within(lo, hi) => (lo, hi),
+            Search::Held => (s, s),
             Search::Wide => (s - wide, s + wide),
             Search::SymmetricBeta => (-beta.abs(), beta.abs()),
             Search::Viscous if s == 0.0 => (0.0, 0.01 * k),

@@ -283,10 +283,10 @@ fn search_bound(healthy: &Element, p: Param, rule: Search) -> ParamBound {
 /// Search bounds for named parameters of a healthy element, each by its
 /// registry rule ([`Param::info`]): k, c, x_y, b, β within a factor 10 (k:
 /// 4) of the healthy value, α ∈ [0, 1], n ∈ [n/4, 4n], γ and φ within ± the
-/// larger of |β|, |γ|. Unknown names, and A, are an error.
+/// larger of |β|, |γ|. Unknown names, and A (never searched), are an error.
 pub fn free_named(healthy: &Element, names: &[String]) -> Result<Vec<ParamBound>> {
     let m = healthy.kind();
-    let allowed: Vec<Param> = m.param_list().into_iter().filter(|p| *p != Param::A).collect();
+    let allowed: Vec<Param> = m.param_list().into_iter().filter(|p| p.info().search != Search::Held).collect();
     names
         .iter()
         .map(|name| match Param::from_name(name).filter(|p| allowed.contains(p)) {
