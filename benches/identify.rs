@@ -20,7 +20,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, GeneralizedBoucWen, ModelKind};
-use hysfit::identify::response::{default_free, identify_element, locate, Response, Ride};
+use hysfit::identify::response::{default_free, identify_element, locate, Response, RideSetup};
 use hysfit::identify::synth::{synthesize, Excitation, SynthOptions};
 use hysfit::identify::{identify, identify_auto, IdentifyOptions};
 use hysfit::io::config::Config;
@@ -77,7 +77,7 @@ fn bench_response(c: &mut Criterion) {
     let speed = cfg.speed();
     // the track of the CLI: the response's duration plus 1 s
     let profile = cfg.generate_track(&speed, 121.0).unwrap();
-    let ride = Ride { vehicle, profile: &profile, speed, opts: cfg.sim_options().unwrap() };
+    let ride = RideSetup { vehicle, profile: &profile, speed, opts: cfg.sim_options().unwrap() };
 
     // the measured response: element 7 (index 6) with its alpha halved
     let mut damaged = healthy_7.clone();

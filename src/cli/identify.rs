@@ -8,15 +8,17 @@ use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
-use hysfit::identify::damage::{damage_indicators, relative_change, Damage};
-use hysfit::vehicle::Vehicle;
-use hysfit::identify::response::{default_free, free_named, identify_element, locate, best_by_bic, ElementFit, Ride, MIN_EXPLAINED, NOTHING_TO_EXPLAIN};
+use hysfit::identify::damage::{relative_change, Damage};
+use hysfit::identify::report::{identify_record, RecordReport};
+use hysfit::identify::response::{ElementFit, Response, RideSetup, MIN_EXPLAINED};
+use hysfit::identify::response_run::{check_track_covers, identify_from_ride, response_fit_options, ResponseReport, Target, TimeBase};
 use hysfit::identify::uncertainty::Estimate;
-use hysfit::identify::{identify, identify_auto, Identified, IdentifyOptions, Record};
+use hysfit::identify::{Identified, IdentifyOptions, Record};
 use hysfit::io::config::Config;
+use hysfit::io::elements::element_to_toml;
 use hysfit::io::record_csv::{parse_record_csv, RecordUnits};
 use hysfit::plot::{self, Format, Panel, Series};
-use rayon::prelude::*;
+use hysfit::track::{Profile, SpeedProfile};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -230,29 +232,23 @@ pub fn run(a: Args) -> Result<Outcome> {
     let baseline = a.baseline.as_deref().map(read_element).transpose()?;
     let opts = IdentifyOptions { fit: solver(&a, Solver::Lm)?, viscous: !a.no_viscous, ..Default::default() };
     let bar = spinner(&a, format!("fitting {} law(s) to {} samples", models.len(), record.len()));
-    let (fits, best) = if models.len() == 1 {
-        (vec![identify(&record, models[0], &opts)?], 0)
-    } else {
-        identify_auto(&record, &models, &opts)?
-    };
+    let report = identify_record(&record, &models, &opts);
     bar.finish_and_clear();
-    let chosen = &fits[best];
-    chosen.check_finite()?;
-    let x = record.max_abs_delta();
-    let amplitudes = a.amplitudes.clone().unwrap_or_else(|| vec![0.25 * x, 0.5 * x, x]);
-    let beyond: Vec<String> =
-        amplitudes.iter().filter(|&&v| v > x * (1.0 + 1e-9)).map(|v| format!("{:.3} mm", v * 1e3)).collect();
+    let report = report?;
+    let chosen = report.chosen();
+    let amplitudes = a.amplitudes.clone().unwrap_or_else(|| record.default_amplitudes());
+    let beyond = record.beyond(&amplitudes);
     if !beyond.is_empty() && (a.baseline.is_some() || a.amplitudes.is_some()) {
+        let shown: Vec<String> = beyond.iter().map(|v| format!("{:.3} mm", v * 1e3)).collect();
         eprintln!(
             "hysfit: warning: --amplitudes {}: beyond the record's largest |δ| ({:.3} mm); the damage indicators there extrapolate the fitted law",
-            beyond.join(", "),
-            x * 1e3
+            shown.join(", "),
+            record.max_abs_delta() * 1e3
         );
     }
     // the viscous part of W at the config's reference frequency
     let omega = 2.0 * std::f64::consts::PI * Config::load(a.config.as_deref())?.reference.f_ref_hz;
-    let damage = baseline.as_ref().map(|b| damage_indicators(b, &chosen.element, &amplitudes, omega)).transpose()?;
-
+    let damage = baseline.as_ref().map(|b| report.damage(b, &amplitudes, omega)).transpose()?;
     if let Some(p) = &a.out {
         let header = format!(
             "# identified by hysfit {} from {}: law {}, NRMSE {:.3} % of the force range, BIC {:.1}\n",
@@ -262,67 +258,81 @@ pub fn run(a: Args) -> Result<Outcome> {
             chosen.metrics.nrmse_pct,
             chosen.metrics.bic
         );
-        let body = hysfit::io::elements::element_to_toml(&chosen.element);
-        hysfit::io::write_output(p, (header + &body).as_bytes())?;
+        hysfit::io::write_output(p, (header + &element_to_toml(&chosen.element)).as_bytes())?;
     }
     if let Some(p) = &a.plot {
-        let fmt = Format::from_path(p)?;
-        let mm = |v: &[f64]| v.iter().map(|d| d * 1e3).collect::<Vec<f64>>();
-        let kn = |v: &[f64]| v.iter().map(|f| f / 1e3).collect::<Vec<f64>>();
-        let panel = Panel {
-            log_y: false,
-            bars: None,
-            title: format!("{}: measured and identified {} loop", file.display(), chosen.model.long_name()),
-            x_label: "deflection δ (mm)".into(),
-            y_label: "force F (kN)".into(),
-            series: vec![
-                Series { label: "measured".into(), x: mm(&record.delta), y: kn(&record.force), dashed: false, markers: false, scatter: true },
-                Series {
-                    label: format!("{} (NRMSE {:.2} %)", chosen.model, chosen.metrics.nrmse_pct),
-                    x: mm(&record.delta),
-                    y: kn(&chosen.fitted),
-                    dashed: true,
-                    markers: false,
-                    scatter: false,
-                },
-            ],
-        };
-        let bytes = plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?;
-        hysfit::io::write_output(p, &bytes).context("writing the plot")?;
+        plot_record(p, file, &record, chosen)?;
     }
-    let all_converged = fits.iter().all(|f| f.converged);
-    let trusted = hysfit::fit::trusted(chosen.starts, chosen.starts_agreeing);
     if a.json {
-        let mut doc = json!({
-            "file": file.display().to_string(),
-            "samples": record.len(),
-            "best_model": chosen.model.name(),
-            "models": fits.iter().map(fit_json).collect::<Vec<_>>(),
-        });
-        if let Some(d) = &damage {
-            doc["damage"] = damage_json(d);
-        }
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        print_record_json(file, &record, &report, damage.as_ref())?;
     } else {
-        print_fits(&record, &fits, best, file);
+        print_fits(&record, &report, file);
         if let Some(d) = &damage {
             print_damage(d);
         }
     }
-    if !trusted {
+    Ok(record_outcome(&report))
+}
+
+/// The `--json` document of a record identification.
+fn print_record_json(file: &Path, record: &Record, report: &RecordReport, damage: Option<&Damage>) -> Result<()> {
+    let mut doc = json!({
+        "file": file.display().to_string(),
+        "samples": record.len(),
+        "best_model": report.chosen().model.name(),
+        "models": report.fits.iter().map(fit_json).collect::<Vec<_>>(),
+    });
+    if let Some(d) = damage {
+        doc["damage"] = damage_json(d);
+    }
+    println!("{}", serde_json::to_string_pretty(&doc)?);
+    Ok(())
+}
+
+/// The measured loop against the identified one, written to `p`.
+fn plot_record(p: &Path, file: &Path, record: &Record, chosen: &Identified) -> Result<()> {
+    let fmt = Format::from_path(p)?;
+    let mm = |v: &[f64]| v.iter().map(|d| d * 1e3).collect::<Vec<f64>>();
+    let kn = |v: &[f64]| v.iter().map(|f| f / 1e3).collect::<Vec<f64>>();
+    let panel = Panel {
+        log_y: false,
+        bars: None,
+        title: format!("{}: measured and identified {} loop", file.display(), chosen.model.long_name()),
+        x_label: "deflection δ (mm)".into(),
+        y_label: "force F (kN)".into(),
+        series: vec![
+            Series { label: "measured".into(), x: mm(&record.delta), y: kn(&record.force), dashed: false, markers: false, scatter: true },
+            Series {
+                label: format!("{} (NRMSE {:.2} %)", chosen.model, chosen.metrics.nrmse_pct),
+                x: mm(&record.delta),
+                y: kn(&chosen.fitted),
+                dashed: true,
+                markers: false,
+                scatter: false,
+            },
+        ],
+    };
+    let bytes = plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?;
+    hysfit::io::write_output(p, &bytes).context("writing the plot")?;
+    Ok(())
+}
+
+/// Warn about an untrusted or unconverged record fit; its outcome.
+fn record_outcome(report: &RecordReport) -> Outcome {
+    let chosen = report.chosen();
+    if !report.trusted() {
         eprintln!(
             "hysfit: warning: the {} fit is not trusted: only {} of {} starts reached its best value (at least 2 must agree)",
             chosen.model, chosen.starts_agreeing, chosen.starts
         );
-        return Ok(Outcome::NotConverged);
+        return Outcome::NotConverged;
     }
-    if !all_converged {
-        for f in fits.iter().filter(|f| !f.converged) {
-            eprintln!("hysfit: warning: the {} fit did not converge ({})", f.model, f.termination);
-        }
-        return Ok(Outcome::NotConverged);
+    let mut outcome = Outcome::Converged;
+    for f in report.unconverged() {
+        eprintln!("hysfit: warning: the {} fit did not converge ({})", f.model, f.termination);
+        outcome = Outcome::NotConverged;
     }
-    Ok(Outcome::Converged)
+    outcome
 }
 
 /// (params, ci95, not_identifiable) of a fit's estimates.
@@ -397,21 +407,23 @@ fn print_params(params: &[Estimate]) {
     }
 }
 
-fn print_fits(record: &Record, fits: &[Identified], best: usize, file: &Path) {
+fn print_fits(record: &Record, report: &RecordReport, file: &Path) {
+    let ((dlo, dhi), (flo, fhi)) = (record.delta_range(), record.force_range());
     say!(
         "{}: {} samples, δ from {:.3} to {:.3} mm, F from {:.3} to {:.3} kN{}",
         file.display(),
         record.len(),
-        record.delta.iter().cloned().fold(f64::INFINITY, f64::min) * 1e3,
-        record.delta.iter().cloned().fold(f64::NEG_INFINITY, f64::max) * 1e3,
-        record.force.iter().cloned().fold(f64::INFINITY, f64::min) / 1e3,
-        record.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max) / 1e3,
+        dlo * 1e3,
+        dhi * 1e3,
+        flo / 1e3,
+        fhi / 1e3,
         if record.time.is_some() { "" } else { " (no time: no viscous part)" }
     );
     say!(
         "\n  {:<9} {:>3} {:>12} {:>9} {:>10} {:>12} {:>12} {:>8}",
         "law", "p", "RMSE (N)", "NRMSE %", "R²", "AIC", "BIC", "agree"
     );
+    let (fits, best) = (&report.fits, report.best);
     for (i, f) in fits.iter().enumerate() {
         let m = &f.metrics;
         say!(
@@ -477,90 +489,37 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let cfg = Config::load(a.config.as_deref())?;
     let healthy: ModelKind = a.healthy.parse().map_err(|e: hysfit::Error| UsageError(format!("--healthy: {e}")))?;
     let path = a.response.as_ref().expect("checked");
-    let text = hysfit::io::read_text(path)?;
-    let response = hysfit::io::response_csv::parse_response_csv(&text, &path.display().to_string(), a.channels.as_deref())?;
-    // a response from another ride fits badly and says little: its time
-    // base should be the config's
-    let (rate, duration) = (response.rate_hz, response.duration_s());
-    if (rate / cfg.output.rate_hz - 1.0).abs() > 1e-6 {
-        eprintln!(
-            "hysfit: warning: {}: sampled at {rate} Hz, but the config's rides record at [output] rate_hz = {} Hz: is it a ride of this config?",
-            path.display(),
-            cfg.output.rate_hz
-        );
-    }
-    if duration > cfg.ride.duration_s * (1.0 + 1e-9) {
-        eprintln!(
-            "hysfit: warning: {}: {duration} s long, longer than the config's ride ([ride] duration_s = {} s): is it a ride of this config?",
-            path.display(),
-            cfg.ride.duration_s
-        );
-    }
+    let response = read_response(a, path, &cfg)?;
     let speed = cfg.speed();
-    // the same track as `hysfit simulate --duration T` generated (T = the
-    // response's last time); Ride::channels rides half a sample beyond it,
-    // well inside the track's 1 m margin
-    let profile = match &a.track {
-        Some(tp) => {
-            let text = hysfit::io::read_text(tp)?;
-            let profile = hysfit::io::track_csv::parse_profile_csv(&text, &tp.display().to_string())?;
-            // the ride must stay on the measured profile (a short one is refused)
-            let wheelbase = cfg.vehicle.wheelbase();
-            let duration = response.duration_s() + 0.5 / response.rate_hz;
-            hysfit::vehicle::excitation::TrackExcitation::new(&profile, speed, wheelbase, duration)
-                .map_err(|e| hysfit::Error::Input(format!("{}: {e}", tp.display())))?;
-            profile
-        }
-        None => cfg.generate_track(&speed, response.duration_s())?,
-    };
-    let mut laws = vec![healthy];
+    let profile = ride_profile(a, &cfg, speed, &response)?;
     let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };
+    let mut laws = vec![healthy];
     laws.extend(candidate_laws.iter().copied());
     let groups = super::group_elements(a.calibrated.as_deref(), &cfg, &laws)?;
-    let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, Vehicle::group_of(i))].clone());
-    let ride = Ride { vehicle: Vehicle { params: cfg.vehicle, elements }, profile: &profile, speed, opts: cfg.sim_options()? };
-    // each start polished by Nelder–Mead (or the --solver given): the ride's
-    // output carries numerical noise at the 1e-4 level, which derivative-free
-    // polish tolerates; costs are relative to the healthy misfit, 1e-6 of it
-    // is far below any measurement's noise and 300 iterations are ample for
-    // 2–4 parameters
-    let opts = FitOptions { nm_max_iterations: 100, nm_restarts: 0, nm_sd_tolerance: 1e-6, ..solver(a, Solver::Lm)? };
-    let t0 = std::time::Instant::now();
-    let bar = spinner(
-        a,
-        if a.locate {
-            format!("locating: 8 elements screened, 2 fitted, rides of {:.0} s", response.duration_s())
-        } else {
-            format!("fitting element {} for {} law(s), rides of {:.0} s", a.element.unwrap_or(0), candidate_laws.len(), response.duration_s())
-        },
-    );
-    let (fits, located): (Vec<ElementFit>, Option<Vec<hysfit::identify::response::Screening>>) = if a.locate {
-        let loc = locate(&ride, &response, 2, &opts)?;
-        (loc.fits, Some(loc.screening))
-    } else {
-        let i = a.element.expect("checked") - 1;
-        // the laws in parallel, each from the config's calibrated element of
-        // that law for the element's group
-        let out = candidate_laws
-            .par_iter()
-            .map(|&m| -> Result<ElementFit> {
-                let base = groups[&(m, Vehicle::group_of(i))].clone();
-                let free = match &a.free {
-                    Some(names) => free_named(&base, names)?,
-                    None => default_free(&base),
-                };
-                Ok(identify_element(&ride, &response, i, &base, free, &opts)?)
-            })
-            .collect::<Result<Vec<_>>>()?;
-        (out, None)
+    let setup = RideSetup::healthy(cfg.vehicle, &groups, healthy, &profile, speed, cfg.sim_options()?)?;
+    let opts = response_fit_options(solver(a, Solver::Lm)?);
+    let (target, msg) = match a.element {
+        None => (
+            Target::Locate { refine: 2 },
+            format!("locating: 8 elements screened, 2 fitted, rides of {:.0} s", response.duration_s()),
+        ),
+        Some(n) => (
+            Target::Element { index: n - 1, laws: candidate_laws, free: a.free.clone() },
+            format!("fitting element {n} for {} law(s), rides of {:.0} s", laws.len() - 1, response.duration_s()),
+        ),
     };
+    let t0 = std::time::Instant::now();
+    let bar = spinner(a, msg.clone());
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let on_fit = |f: &ElementFit| {
+        let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        bar.set_message(format!("{msg}; {n} fitted (last: element {}, {})", f.element, f.identified.kind()));
+    };
+    let report = identify_from_ride(&setup, &groups, &response, &target, &opts, &on_fit);
     bar.finish_and_clear();
-    // with several laws for one element: the best by BIC on the normalised residuals
-    let bic = |f: &ElementFit| f.bic(&response);
-    let best = best_by_bic(&fits, &response).ok_or_else(|| UsageError("no element was fitted".into()))?;
-    let chosen = &fits[best];
-    chosen.check_finite()?;
+    let report = report?;
     let seconds = t0.elapsed().as_secs_f64();
+    let chosen = report.chosen();
     if let Some(p) = &a.out {
         let header = format!(
             "# identified by hysfit {} from the response {}: element {}, law {}, misfit {:.4e} (healthy {:.4e})\n",
@@ -571,106 +530,172 @@ fn run_response(a: &Args) -> Result<Outcome> {
             chosen.misfit,
             chosen.healthy_misfit
         );
-        let body = hysfit::io::elements::element_to_toml(&chosen.identified);
-        hysfit::io::write_output(p, (header + &body).as_bytes())?;
+        hysfit::io::write_output(p, (header + &element_to_toml(&chosen.identified)).as_bytes())?;
     }
     if let Some(p) = &a.plot {
-        let fmt = Format::from_path(p)?;
-        let sim = ride.channels(&response, Some((chosen.element - 1, &chosen.identified)))?;
-        let healthy_sim = ride.channels(&response, None)?;
-        let c = &response.channels[0];
-        let t: Vec<f64> = (0..response.samples).map(|i| i as f64 / response.rate_hz).collect();
-        let panel = Panel {
-            log_y: false,
-            bars: None,
-            title: format!("{}: measured, healthy and identified (element {})", c.name, chosen.element),
-            x_label: "time (s)".into(),
-            y_label: c.name.clone(),
-            series: vec![
-                Series { label: "measured".into(), x: t.clone(), y: c.values.clone(), dashed: false, markers: false, scatter: false },
-                Series { label: "healthy".into(), x: t.clone(), y: healthy_sim[0].clone(), dashed: true, markers: false, scatter: false },
-                Series { label: "identified".into(), x: t, y: sim[0].clone(), dashed: true, markers: false, scatter: false },
-            ],
-        };
-        let bytes = plot::render(&[panel], fmt, 1000, 500, &p.display().to_string())?;
-        hysfit::io::write_output(p, &bytes).context("writing the plot")?;
+        plot_response(p, &setup, &response, chosen)?;
     }
-    let converged = fits.iter().all(|f| f.converged);
     if a.json {
-        let one = |f: &ElementFit| {
-            let (params, ci, blind) = estimates_json(&f.params);
-            json!({
-                "element": f.element,
-                "model": f.identified.kind().name(),
-                "params": params,
-                "ci95": ci,
-                "not_identifiable": blind,
-                "misfit": f.misfit,
-                "healthy_misfit": f.healthy_misfit,
-                "explained": f.explained(),
-                "bic": bic(f),
-                "evaluations": f.evaluations,
-                "converged": f.converged,
-                "starts": f.starts,
-                "starts_agreeing": f.starts_agreeing,
-            })
-        };
-        let mut doc = json!({
-            "response": path.display().to_string(),
-            "channels": response.channels.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
-            "samples": response.samples,
-            "healthy": healthy.name(),
-            "element": chosen.element,
-            "best_model": chosen.identified.kind().name(),
-            "models": fits.iter().map(one).collect::<Vec<_>>(),
-            "seconds": seconds,
-        });
-        if let Some(s) = &located {
-            doc["screening"] = s.iter().map(|s| json!({"element": s.element, "predicted_explained": s.predicted})).collect();
-        }
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        print_response_json(path, &response, healthy, &report, seconds)?;
     } else {
-        say!(
-            "{}: {} channels × {} samples at {} Hz; healthy vehicle: {} elements",
-            path.display(),
-            response.channels.len(),
-            response.samples,
-            response.rate_hz,
-            healthy
-        );
-        if let Some(s) = &located {
-            say!("\n  screening (share of the healthy misfit a change of k, alpha, … would explain):");
-            for r in s {
-                say!("    element {}  {:>6.1} %", r.element, 100.0 * r.predicted);
-            }
-        }
-        say!("\n  {:<8} {:<9} {:>12} {:>12} {:>10} {:>6}", "element", "law", "misfit", "healthy", "explained", "agree");
-        for (i, f) in fits.iter().enumerate() {
-            say!(
-                "{} {:<8} {:<9} {:>12.4e} {:>12.4e} {:>9.2}% {:>6}",
-                if i == best { "*" } else { " " },
-                f.element,
-                f.identified.kind().name(),
-                f.misfit,
-                f.healthy_misfit,
-                100.0 * f.explained(),
-                format!("{}/{}", f.starts_agreeing, f.starts)
-            );
-        }
-        say!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
-        let base = &ride.vehicle.elements[chosen.element - 1];
-        let base_spec = hysfit::hysteresis::ElementSpec::from_element(base);
-        for e in &chosen.params {
-            let was = if chosen.identified.kind() == base.kind() {
-                base_spec.get(&e.name).map(|v| format!(" (healthy {})", show_value(&e.name, v))).unwrap_or_default()
-            } else {
-                String::new()
-            };
-            say!("    {:<30} {}{was}", show_param(&e.name, e.value), ci_text(e));
-        }
-        say!("  ({seconds:.1} s)");
+        print_response(path, &response, healthy, &setup, &report, seconds);
     }
-    if chosen.healthy_misfit > NOTHING_TO_EXPLAIN && chosen.explained() < MIN_EXPLAINED {
+    Ok(response_outcome(a, &report))
+}
+
+/// The measured response (`--response`, the `--channels` asked), with a
+/// warning when its time base is not the config's rides'.
+fn read_response(a: &Args, path: &Path, cfg: &Config) -> Result<Response> {
+    let text = hysfit::io::read_text(path)?;
+    let response = hysfit::io::response_csv::parse_response_csv(&text, &path.display().to_string(), a.channels.as_deref())?;
+    let check = TimeBase::of(&response, cfg.output.rate_hz, cfg.ride.duration_s);
+    if check.rate_differs {
+        eprintln!(
+            "hysfit: warning: {}: sampled at {} Hz, but the config's rides record at [output] rate_hz = {} Hz: is it a ride of this config?",
+            path.display(),
+            response.rate_hz,
+            cfg.output.rate_hz
+        );
+    }
+    if check.longer {
+        eprintln!(
+            "hysfit: warning: {}: {} s long, longer than the config's ride ([ride] duration_s = {} s): is it a ride of this config?",
+            path.display(),
+            response.duration_s(),
+            cfg.ride.duration_s
+        );
+    }
+    Ok(response)
+}
+
+/// The track of the ride: `--track` (which must cover the ride), or the
+/// same track as `hysfit simulate --duration T` generated (T = the
+/// response's last time; the ride goes half a sample beyond it, well inside
+/// the track's 1 m margin).
+fn ride_profile(a: &Args, cfg: &Config, speed: SpeedProfile, response: &Response) -> Result<Profile> {
+    let Some(tp) = &a.track else { return Ok(cfg.generate_track(&speed, response.duration_s())?) };
+    let text = hysfit::io::read_text(tp)?;
+    let profile = hysfit::io::track_csv::parse_profile_csv(&text, &tp.display().to_string())?;
+    check_track_covers(&profile, speed, cfg.vehicle.wheelbase(), response)
+        .map_err(|e| hysfit::Error::Input(format!("{}: {e}", tp.display())))?;
+    Ok(profile)
+}
+
+/// The measured, healthy and identified first channel against time,
+/// written to `p`.
+fn plot_response(p: &Path, setup: &RideSetup, response: &Response, chosen: &ElementFit) -> Result<()> {
+    let fmt = Format::from_path(p)?;
+    let sim = setup.channels(response, Some((chosen.element - 1, &chosen.identified)))?;
+    let healthy_sim = setup.channels(response, None)?;
+    let c = &response.channels[0];
+    let t: Vec<f64> = (0..response.samples).map(|i| i as f64 / response.rate_hz).collect();
+    let line = |label: &str, y: &[f64], dashed: bool| Series {
+        label: label.into(),
+        x: t.clone(),
+        y: y.to_vec(),
+        dashed,
+        markers: false,
+        scatter: false,
+    };
+    let panel = Panel {
+        log_y: false,
+        bars: None,
+        title: format!("{}: measured, healthy and identified (element {})", c.name, chosen.element),
+        x_label: "time (s)".into(),
+        y_label: c.name.clone(),
+        series: vec![line("measured", &c.values, false), line("healthy", &healthy_sim[0], true), line("identified", &sim[0], true)],
+    };
+    let bytes = plot::render(&[panel], fmt, 1000, 500, &p.display().to_string())?;
+    hysfit::io::write_output(p, &bytes).context("writing the plot")?;
+    Ok(())
+}
+
+/// The `--json` document of a response identification.
+fn print_response_json(path: &Path, response: &Response, healthy: ModelKind, report: &ResponseReport, seconds: f64) -> Result<()> {
+    let one = |f: &ElementFit| {
+        let (params, ci, blind) = estimates_json(&f.params);
+        json!({
+            "element": f.element,
+            "model": f.identified.kind().name(),
+            "params": params,
+            "ci95": ci,
+            "not_identifiable": blind,
+            "misfit": f.misfit,
+            "healthy_misfit": f.healthy_misfit,
+            "explained": f.explained(),
+            "bic": f.bic(response),
+            "evaluations": f.evaluations,
+            "converged": f.converged,
+            "starts": f.starts,
+            "starts_agreeing": f.starts_agreeing,
+        })
+    };
+    let chosen = report.chosen();
+    let mut doc = json!({
+        "response": path.display().to_string(),
+        "channels": response.channels.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
+        "samples": response.samples,
+        "healthy": healthy.name(),
+        "element": chosen.element,
+        "best_model": chosen.identified.kind().name(),
+        "models": report.fits.iter().map(one).collect::<Vec<_>>(),
+        "seconds": seconds,
+    });
+    if let Some(s) = &report.screening {
+        doc["screening"] = s.iter().map(|s| json!({"element": s.element, "predicted_explained": s.predicted})).collect();
+    }
+    println!("{}", serde_json::to_string_pretty(&doc)?);
+    Ok(())
+}
+
+/// The tables of a response identification.
+fn print_response(path: &Path, response: &Response, healthy: ModelKind, setup: &RideSetup, report: &ResponseReport, seconds: f64) {
+    say!(
+        "{}: {} channels × {} samples at {} Hz; healthy vehicle: {} elements",
+        path.display(),
+        response.channels.len(),
+        response.samples,
+        response.rate_hz,
+        healthy
+    );
+    if let Some(s) = &report.screening {
+        say!("\n  screening (share of the healthy misfit a change of k, alpha, … would explain):");
+        for r in s {
+            say!("    element {}  {:>6.1} %", r.element, 100.0 * r.predicted);
+        }
+    }
+    say!("\n  {:<8} {:<9} {:>12} {:>12} {:>10} {:>6}", "element", "law", "misfit", "healthy", "explained", "agree");
+    for (i, f) in report.fits.iter().enumerate() {
+        say!(
+            "{} {:<8} {:<9} {:>12.4e} {:>12.4e} {:>9.2}% {:>6}",
+            if i == report.best { "*" } else { " " },
+            f.element,
+            f.identified.kind().name(),
+            f.misfit,
+            f.healthy_misfit,
+            100.0 * f.explained(),
+            format!("{}/{}", f.starts_agreeing, f.starts)
+        );
+    }
+    let chosen = report.chosen();
+    say!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
+    let base = &setup.vehicle.elements[chosen.element - 1];
+    let base_spec = hysfit::hysteresis::ElementSpec::from_element(base);
+    for e in &chosen.params {
+        let was = if chosen.identified.kind() == base.kind() {
+            base_spec.get(&e.name).map(|v| format!(" (healthy {})", show_value(&e.name, v))).unwrap_or_default()
+        } else {
+            String::new()
+        };
+        say!("    {:<30} {}{was}", show_param(&e.name, e.value), ci_text(e));
+    }
+    say!("  ({seconds:.1} s)");
+}
+
+/// Warn about a weak, untrusted or unconverged response fit; its outcome.
+fn response_outcome(a: &Args, report: &ResponseReport) -> Outcome {
+    let chosen = report.chosen();
+    if report.weakly_explained() {
         eprintln!(
             "hysfit: warning: element {} ({}) explains only {:.1} % of the healthy misfit (less than {:.0} %): the healthy law (--healthy {}), the track or the config may not be this ride's",
             chosen.element,
@@ -680,7 +705,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
             a.healthy
         );
     }
-    if !hysfit::fit::trusted(chosen.starts, chosen.starts_agreeing) {
+    if !report.trusted() {
         eprintln!(
             "hysfit: warning: element {} ({}) is not trusted: only {} of {} starts reached its best misfit (at least 2 must agree)",
             chosen.element,
@@ -688,12 +713,13 @@ fn run_response(a: &Args) -> Result<Outcome> {
             chosen.starts_agreeing,
             chosen.starts
         );
-        return Ok(Outcome::NotConverged);
+        return Outcome::NotConverged;
     }
-    if !converged {
-        for f in fits.iter().filter(|f| !f.converged) {
-            eprintln!("hysfit: warning: the fit of element {} ({}) did not converge", f.element, f.identified.kind());
-        }
+    if report.converged() {
+        return Outcome::Converged;
     }
-    Ok(if converged { Outcome::Converged } else { Outcome::NotConverged })
+    for f in report.fits.iter().filter(|f| !f.converged) {
+        eprintln!("hysfit: warning: the fit of element {} ({}) did not converge", f.element, f.identified.kind());
+    }
+    Outcome::NotConverged
 }

@@ -27,7 +27,7 @@
 //! relative size σ, the parameters are fixed to about σ/√N of the signal:
 //! 3 % noise on 7 channels × 30 000 samples is 7·10⁻⁵. The simulation's own
 //! error must stay well below that, or it biases the estimate beyond its
-//! interval; [`Ride::for_identification`] therefore rides at
+//! interval; [`RideSetup::for_identification`] therefore rides at
 //! rtol ≤ [`IDENTIFY_RTOL`] (10⁻⁷) and atol ≤ 10⁻⁹ m inside identification,
 //! whatever the ride's configured tolerance.
 
@@ -127,7 +127,7 @@ impl Response {
     }
 
     /// Channels stacked into one vector, each divided by √Σ(y − ȳ)² of its
-    /// measured channel: the scale on which [`Ride::misfit`] counts (its
+    /// measured channel: the scale on which [`RideSetup::misfit`] counts (its
     /// squared norm over the channel count is the misfit of a residual).
     pub fn normalised(&self, channels: &[Vec<f64>]) -> Vec<f64> {
         self.channels
@@ -160,7 +160,7 @@ impl Response {
 /// The ride the response was measured on: the healthy vehicle, its track,
 /// speed profile and integrator settings.
 #[derive(Debug, Clone)]
-pub struct Ride<'a> {
+pub struct RideSetup<'a> {
     /// The healthy vehicle (the config's elements).
     pub vehicle: Vehicle,
     /// The track.
@@ -200,16 +200,16 @@ pub fn response_lm() -> LmOptions {
     LmOptions { ftol: 1e-10, xtol: 1e-8, patience: 30, fd_step: 1e-2 }
 }
 
-impl<'a> Ride<'a> {
+impl<'a> RideSetup<'a> {
     /// The same ride with the integrator tolerances tightened to
     /// [`IDENTIFY_RTOL`] and [`IDENTIFY_ATOL_M`] (see the module docs).
-    pub fn for_identification(&self) -> Ride<'a> {
+    pub fn for_identification(&self) -> RideSetup<'a> {
         let opts = SimOptions { rtol: self.opts.rtol.min(IDENTIFY_RTOL), atol_m: self.opts.atol_m.min(IDENTIFY_ATOL_M), ..self.opts };
-        Ride { opts, ..self.clone() }
+        RideSetup { opts, ..self.clone() }
     }
 }
 
-impl Ride<'_> {
+impl RideSetup<'_> {
     /// The simulated channels of `response` with element `index` (0-based)
     /// replaced by `e` (None: the healthy vehicle).
     pub fn channels(&self, response: &Response, replace: Option<(usize, &Element)>) -> Result<Vec<Vec<f64>>> {
@@ -310,7 +310,7 @@ pub fn free_named(healthy: &Element, names: &[String]) -> Result<Vec<ParamBound>
 
 /// The fit of one element's parameters to a response.
 pub struct ElementProblem<'a> {
-    ride: &'a Ride<'a>,
+    ride: &'a RideSetup<'a>,
     response: &'a Response,
     index: usize,
     base: ElementSpec,
@@ -322,7 +322,7 @@ pub struct ElementProblem<'a> {
 impl<'a> ElementProblem<'a> {
     /// Element `index` (0-based), starting from `base` (its law and fixed
     /// parameters), with `free` parameters searched.
-    pub fn new(ride: &'a Ride<'a>, response: &'a Response, index: usize, base: &Element, free: Vec<ParamBound>) -> Self {
+    pub fn new(ride: &'a RideSetup<'a>, response: &'a Response, index: usize, base: &Element, free: Vec<ParamBound>) -> Self {
         ElementProblem { ride, response, index, base: ElementSpec::from_element(base), free, scale: 1.0 }
     }
 
@@ -370,7 +370,7 @@ impl BoxProblem for ElementProblem<'_> {
     }
     fn cost(&self, u: &[f64]) -> f64 {
         match self.run(&self.theta(u)) {
-            Ok(sim) => Ride::misfit(self.response, &sim) * self.scale,
+            Ok(sim) => RideSetup::misfit(self.response, &sim) * self.scale,
             // inadmissible or a ride that fails: worse than any real misfit
             Err(_) => 1e6,
         }
@@ -454,9 +454,9 @@ impl ElementFit {
 /// fixed parameters from `base`, the `free` ones searched from their start
 /// values by the multi-start search, each start polished by `opts.solver`.
 /// The ride is taken at the identification tolerances
-/// ([`Ride::for_identification`]).
+/// ([`RideSetup::for_identification`]).
 pub fn identify_element(
-    ride: &Ride,
+    ride: &RideSetup,
     response: &Response,
     index: usize,
     base: &Element,
@@ -465,12 +465,12 @@ pub fn identify_element(
 ) -> Result<ElementFit> {
     let ride = &ride.for_identification();
     let healthy = ride.channels(response, None)?;
-    fit_element(ride, response, index, base, free, opts, Ride::misfit(response, &healthy))
+    fit_element(ride, response, index, base, free, opts, RideSetup::misfit(response, &healthy))
 }
 
 /// [`identify_element`] with the healthy vehicle's misfit already known.
 fn fit_element(
-    ride: &Ride,
+    ride: &RideSetup,
     response: &Response,
     index: usize,
     base: &Element,
@@ -519,7 +519,7 @@ fn fit_element(
     let theta = prob.theta(&r.u);
     let identified = prob.element(&theta)?;
     let sim = prob.run(&theta)?;
-    let misfit = Ride::misfit(response, &sim);
+    let misfit = RideSetup::misfit(response, &sim);
     // residuals and model on the normalised scale of the misfit
     let residual: Vec<f64> =
         response.normalised(&response.measured()).iter().zip(response.normalised(&sim)).map(|(m, f)| m - f).collect();
@@ -530,7 +530,7 @@ fn fit_element(
     // the integrator's own error at the estimate: the ride again at 100×
     // tighter tolerances; its difference, projected on the parameters, is
     // the bias the integration causes (added to the variance)
-    let tight = Ride {
+    let tight = RideSetup {
         opts: SimOptions { rtol: ride.opts.rtol / 100.0, atol_m: ride.opts.atol_m / 100.0, ..ride.opts },
         ..ride.clone()
     };
@@ -594,10 +594,22 @@ pub struct Location {
 /// 2. The `refine` best-ranked elements are fitted in full
 ///    ([`identify_element`] with `opts`, starting from the linearised
 ///    change), and ranked by their misfit.
-pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions) -> Result<Location> {
+pub fn locate(ride: &RideSetup, response: &Response, refine: usize, opts: &FitOptions) -> Result<Location> {
+    locate_with(ride, response, refine, opts, &|_| {})
+}
+
+/// [`locate`], calling `on_fit` with each full fit as it finishes (from
+/// the worker thread that ran it; the order is not fixed).
+pub fn locate_with(
+    ride: &RideSetup,
+    response: &Response,
+    refine: usize,
+    opts: &FitOptions,
+    on_fit: &(dyn Fn(&ElementFit) + Sync),
+) -> Result<Location> {
     let ride = &ride.for_identification();
     let healthy = ride.channels(response, None)?;
-    let j0 = Ride::misfit(response, &healthy);
+    let j0 = RideSetup::misfit(response, &healthy);
     let r0 = response.normalised_difference(&response.measured(), &healthy);
     let rr: f64 = r0.iter().map(|r| r * r).sum();
     let screened: Vec<(Screening, Vec<ParamBound>)> = (0..8)
@@ -646,7 +658,7 @@ pub fn locate(ride: &Ride, response: &Response, refine: usize, opts: &FitOptions
         .into_par_iter()
         .map(|&i| {
             let base = ride.vehicle.elements[i].clone();
-            fit_element(ride, response, i, &base, screened[i].1.clone(), opts, j0)
+            fit_element(ride, response, i, &base, screened[i].1.clone(), opts, j0).inspect(|f| on_fit(f))
         })
         .collect::<Result<_>>()?;
     fits.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
