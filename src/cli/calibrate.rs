@@ -90,6 +90,30 @@ struct JsonRow<'a> {
     starts_agreeing: usize,
 }
 
+impl<'a> JsonRow<'a> {
+    /// The row of one calibration.
+    fn of(r: &'a CalibrationResult) -> JsonRow<'a> {
+        JsonRow {
+            model: r.model.name(),
+            group: &r.group,
+            solver: r.solver.name(),
+            objective: r.objective.name(),
+            params: super::params_json(&r.element),
+            rms_j: r.assessment.rms_j,
+            rms_rel: r.assessment.rms_rel,
+            amplitudes_m: &r.amplitudes,
+            energy_j: &r.assessment.energy,
+            energy_ref_j: &r.assessment.energy_ref,
+            secant_stiffness: &r.assessment.secant_stiffness,
+            evaluations: r.evaluations,
+            seconds: r.seconds,
+            converged: r.converged,
+            starts: r.starts,
+            starts_agreeing: r.starts_agreeing,
+        }
+    }
+}
+
 pub fn run(a: Args) -> Result<Outcome> {
     let models: Vec<ModelKind> = parse_list(&a.model, &ModelKind::NONLINEAR)?;
     if models.contains(&ModelKind::Linear) {
@@ -118,13 +142,12 @@ pub fn run(a: Args) -> Result<Outcome> {
         &[("--out", a.out.as_deref()), ("--plot", a.plot.as_deref())],
         a.json,
     )?;
-
+    // one job per law and group, each with its own seed
     let mut jobs = Vec::new();
     for &m in &models {
         for g in &groups {
-            let cal = cfg.calibration(m, g, objective)?;
             let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(opts.seed, m, g), ..opts.clone() };
-            jobs.push((cal, o));
+            jobs.push((cfg.calibration(m, g, objective)?, o));
         }
     }
     let bar = ProgressBar::new(jobs.len() as u64);
@@ -135,46 +158,13 @@ pub fn run(a: Args) -> Result<Outcome> {
     });
     bar.finish_and_clear();
     let results: Vec<CalibrationResult> = results.into_iter().collect::<Result<_, _>>()?;
-
     if a.json {
-        let rows: Vec<JsonRow> = results
-            .iter()
-            .map(|r| JsonRow {
-                model: r.model.name(),
-                group: &r.group,
-                solver: r.solver.name(),
-                objective: r.objective.name(),
-                params: super::params_json(&r.element),
-                rms_j: r.assessment.rms_j,
-                rms_rel: r.assessment.rms_rel,
-                amplitudes_m: &r.amplitudes,
-                energy_j: &r.assessment.energy,
-                energy_ref_j: &r.assessment.energy_ref,
-                secant_stiffness: &r.assessment.secant_stiffness,
-                evaluations: r.evaluations,
-                seconds: r.seconds,
-                converged: r.converged,
-                starts: r.starts,
-                starts_agreeing: r.starts_agreeing,
-            })
-            .collect();
+        let rows: Vec<JsonRow> = results.iter().map(JsonRow::of).collect();
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         print_tables(&cfg, &groups, &results, opts.solver, objective)?;
     }
-
     if let Some(path) = &a.out {
-        let mut set = ElementSet::new();
-        for g in &groups {
-            let lin = Element::Linear(cfg.group(g)?);
-            set.entry(g.clone()).or_default().insert(ModelKind::Linear, ElementSpec::from_element(&lin));
-        }
-        for r in &results {
-            let what = format!("calibration of {} for group {}", r.model, r.group);
-            let values = r.element.params();
-            hysfit::identify::uncertainty::check_finite(&what, values)?;
-            set.entry(r.group.clone()).or_default().insert(r.model, ElementSpec::from_element(&r.element));
-        }
         let header = format!(
             "hysfit {} calibrate: solver {}, objective {}, seed {}, config {}\nSI units: k N/m, b N s/m, x_y m, beta gamma phi c m^-n",
             env!("CARGO_PKG_VERSION"),
@@ -183,14 +173,35 @@ pub fn run(a: Args) -> Result<Outcome> {
             opts.seed,
             a.config.as_ref().map(|p| p.display().to_string()).unwrap_or("configs/paper.toml (embedded)".into())
         );
-        hysfit::io::write_output(path, set_to_toml(&header, &set).as_bytes())?;
+        hysfit::io::write_output(path, set_to_toml(&header, &calibrated_set(&cfg, &groups, &results)?).as_bytes())?;
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
         let panels: Vec<Panel> = groups.iter().map(|g| hysfit::study::energy_panel(g, &results)).collect();
         let bytes = plot::render(&panels, fmt, 560 * panels.len() as u32, 460, &path.display().to_string())?;
         hysfit::io::write_output(path, &bytes).with_context(|| "writing the plot")?;
     }
+    Ok(outcome(&results))
+}
 
+/// The set `--out` writes: each group's linear reference and its
+/// calibrated elements (refused when a value is not finite).
+fn calibrated_set(cfg: &Config, groups: &[String], results: &[CalibrationResult]) -> Result<ElementSet> {
+    let mut set = ElementSet::new();
+    for g in groups {
+        let lin = Element::Linear(cfg.group(g)?);
+        set.entry(g.clone()).or_default().insert(ModelKind::Linear, ElementSpec::from_element(&lin));
+    }
+    for r in results {
+        let what = format!("calibration of {} for group {}", r.model, r.group);
+        let values = r.element.params();
+        hysfit::identify::uncertainty::check_finite(&what, values)?;
+        set.entry(r.group.clone()).or_default().insert(r.model, ElementSpec::from_element(&r.element));
+    }
+    Ok(set)
+}
+
+/// Warn about untrusted or unconverged calibrations; the outcome.
+fn outcome(results: &[CalibrationResult]) -> Outcome {
     let untrusted: Vec<String> = results
         .iter()
         .filter(|r| !hysfit::fit::trusted(r.starts, r.starts_agreeing))
@@ -201,15 +212,15 @@ pub fn run(a: Args) -> Result<Outcome> {
             "hysfit: warning: fewer than 2 starts reached the best value, so it may be a local optimum: {}",
             untrusted.join(", ")
         );
-        return Ok(Outcome::NotConverged);
+        return Outcome::NotConverged;
     }
     let unconverged: Vec<String> =
         results.iter().filter(|r| !r.converged).map(|r| format!("{}/{} ({})", r.model, r.group, r.termination)).collect();
     if unconverged.is_empty() {
-        Ok(Outcome::Converged)
+        Outcome::Converged
     } else {
         eprintln!("hysfit: warning: did not converge: {}", unconverged.join(", "));
-        Ok(Outcome::NotConverged)
+        Outcome::NotConverged
     }
 }
 

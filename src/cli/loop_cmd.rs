@@ -5,12 +5,12 @@ use super::units::parse_length;
 use super::Outcome;
 use anyhow::{Context, Result};
 use hysfit::hysteresis::energy::energy_per_cycle;
-use hysfit::hysteresis::trace::{trace_loop, Start};
-use hysfit::hysteresis::Hysteresis;
+use hysfit::hysteresis::trace::{trace_loop, LoopTrace, Start};
+use hysfit::hysteresis::{Hysteresis, ModelKind};
 use hysfit::io::config::Config;
 use hysfit::plot::{self, Format, Panel, Series};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `hysfit loop`.
 #[derive(Debug, clap::Args)]
@@ -68,11 +68,8 @@ pub fn run(a: Args) -> Result<Outcome> {
     };
     let tr = trace_loop(&e, a.amplitude, f, cycles, a.samples, start)?;
     let w = energy_per_cycle(&e, a.amplitude, 2.0 * std::f64::consts::PI * f)?;
-    let fmax = tr.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let fmin = tr.force.iter().cloned().fold(f64::INFINITY, f64::min);
-    let i_top = tr.delta.iter().enumerate().rev().max_by(|a, b| a.1.total_cmp(b.1)).map(|(i, _)| i).unwrap_or(0);
-    let secant = tr.force[i_top] / tr.delta[i_top];
-
+    let (fmin, fmax) = tr.force_range();
+    let secant = tr.secant_at_peak();
     if a.json {
         let doc = serde_json::json!({
             "model": model.name(),
@@ -100,30 +97,41 @@ pub fn run(a: Args) -> Result<Outcome> {
         );
     }
     if let Some(path) = &a.csv {
-        let mut s = String::from("time_s,displacement_m,velocity_mps,z_m,force_N\n");
-        for i in 0..tr.time.len() {
-            writeln!(s, "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", tr.time[i], tr.delta[i], tr.delta_dot[i], tr.z[i], tr.force[i])?;
-        }
-        hysfit::io::write_output(path, s.as_bytes())?;
+        hysfit::io::write_output(path, loop_csv(&tr)?.as_bytes())?;
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
-        let panel = Panel {
-            log_y: false,
-            bars: None,
-            title: format!("{} loop, X = {:.3} mm", model.long_name(), a.amplitude * 1e3),
-            x_label: "deflection δ (mm)".into(),
-            y_label: "force F (kN)".into(),
-            series: vec![Series {
-                label: format!("W = {w:.4} J per cycle"),
-                x: tr.delta.iter().map(|d| d * 1e3).collect(),
-                y: tr.force.iter().map(|f| f / 1e3).collect(),
-                dashed: false,
-                markers: false,
-                scatter: false,
-            }],
-        };
-        let bytes = plot::render(&[panel], fmt, 640, 480, &path.display().to_string())?;
-        hysfit::io::write_output(path, &bytes).context("writing the plot")?;
+        plot_loop(path, fmt, &tr, model, a.amplitude, w)?;
     }
     Ok(Outcome::Converged)
+}
+
+/// The samples as CSV: time_s, displacement_m, velocity_mps, z_m, force_N.
+fn loop_csv(tr: &LoopTrace) -> Result<String> {
+    let mut s = String::from("time_s,displacement_m,velocity_mps,z_m,force_N\n");
+    for i in 0..tr.time.len() {
+        writeln!(s, "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", tr.time[i], tr.delta[i], tr.delta_dot[i], tr.z[i], tr.force[i])?;
+    }
+    Ok(s)
+}
+
+/// The loop, force against deflection, written to `path`.
+fn plot_loop(path: &Path, fmt: Format, tr: &LoopTrace, model: ModelKind, amplitude: f64, w: f64) -> Result<()> {
+    let panel = Panel {
+        log_y: false,
+        bars: None,
+        title: format!("{} loop, X = {:.3} mm", model.long_name(), amplitude * 1e3),
+        x_label: "deflection δ (mm)".into(),
+        y_label: "force F (kN)".into(),
+        series: vec![Series {
+            label: format!("W = {w:.4} J per cycle"),
+            x: tr.delta.iter().map(|d| d * 1e3).collect(),
+            y: tr.force.iter().map(|f| f / 1e3).collect(),
+            dashed: false,
+            markers: false,
+            scatter: false,
+        }],
+    };
+    let bytes = plot::render(&[panel], fmt, 640, 480, &path.display().to_string())?;
+    hysfit::io::write_output(path, &bytes).context("writing the plot")?;
+    Ok(())
 }

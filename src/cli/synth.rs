@@ -5,8 +5,8 @@ use super::say;
 use super::units::parse_length;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
-use hysfit::hysteresis::ModelKind;
-use hysfit::identify::synth::{synthesize_full, Excitation, SynthOptions};
+use hysfit::hysteresis::{Element, ModelKind};
+use hysfit::identify::synth::{synthesize_full, Excitation, SynthOptions, Synthetic};
 use hysfit::io::config::Config;
 use hysfit::io::elements::element_to_toml;
 use hysfit::io::record_csv::record_to_csv;
@@ -113,15 +113,9 @@ fn default_truth(out: &Path) -> Result<PathBuf> {
     Ok(out.with_file_name(format!("{stem}.truth.toml")))
 }
 
-/// Smallest and largest value.
-fn range(v: &[f64]) -> (f64, f64) {
-    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
-}
-
-pub fn run(a: Args) -> Result<Outcome> {
-    // a bad --model is refused before any work
-    a.element.model()?;
-    let x = match a.excitation.as_str() {
+/// The excitation the flags describe.
+fn excitation(a: &Args) -> Result<Excitation> {
+    Ok(match a.excitation.as_str() {
         "sweep" => Excitation::Sweep { f0_hz: a.f0, f1_hz: a.f1, amplitude_m: a.amplitude },
         "random" => Excitation::Random { f_max_hz: a.f_max, rms_m: a.amplitude, seed: a.seed },
         "cycles" => Excitation::Cycles { a0_m: a.amplitude / 20.0, a1_m: a.amplitude, freq_hz: a.freq },
@@ -131,7 +125,13 @@ pub fn run(a: Args) -> Result<Outcome> {
             ))
             .into())
         }
-    };
+    })
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    // a bad --model is refused before any work
+    a.element.model()?;
+    let x = excitation(&a)?;
     let o = SynthOptions { duration_s: a.duration, rate_hz: a.rate, noise: a.noise, seed: a.seed };
     o.validate().map_err(with_flag)?;
     x.validate(&o).map_err(with_flag)?;
@@ -148,83 +148,13 @@ pub fn run(a: Args) -> Result<Outcome> {
     let e = a.element.element(&cfg)?;
     let s = synthesize_full(&e, &x, &o).map_err(with_flag)?;
     let r = &s.record;
-
-    let source = match (&a.element.params, &a.element.group) {
-        (Some(p), None) => format!("--params {}", p.display()),
-        (Some(p), Some(g)) => format!("--params {} --group {g}", p.display()),
-        (None, g) => format!(
-            "--group {} --model {} ({} {})",
-            g.as_deref().unwrap_or("?"),
-            e.kind(),
-            if e.kind() == ModelKind::Linear { "the group's reference element in" } else { "calibrated with" },
-            a.element.config
-                .as_ref()
-                .map(|c| c.display().to_string())
-                .unwrap_or_else(|| "the embedded configs/paper.toml".into())
-        ),
-    };
-    let mut toml = String::new();
-    let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let (out_name, truth_name) = (name(&a.out), name(&truth));
-    for line in [
-        format!(
-            "The element (truth) behind the synthetic record {out_name}, made by hysfit {} synth.",
-            env!("CARGO_PKG_VERSION")
-        ),
-        format!("element: {source}"),
-        format!("excitation: {x}"),
-        format!(
-            "duration {} s, rate {} Hz, {} samples (time_s, displacement_m, force_N)",
-            o.duration_s,
-            o.rate_hz,
-            r.len()
-        ),
-        format!(
-            "noise: Gaussian on the force, std {} of the clean force RMS (sigma = {} N), seed {}",
-            o.noise, s.noise_std, o.seed
-        ),
-        format!(
-            "read it with: hysfit simulate --element N={truth_name}, or hysfit loop --model {} --params {truth_name}",
-            e.kind()
-        ),
-    ] {
-        toml.push_str("# ");
-        toml.push_str(&line);
-        toml.push('\n');
-    }
-    toml.push_str(&element_to_toml(&e));
+    let toml = truth_text(&a, &truth, &e, &x, &o, &s);
     hysfit::io::write_output(&a.out, record_to_csv(r).as_bytes()).context("writing the record")?;
     hysfit::io::write_output(&truth, toml.as_bytes()).context("writing the truth file")?;
-
-    let (dlo, dhi) = range(&r.delta);
-    let (flo, fhi) = range(&r.force);
     if a.json {
-        let doc = serde_json::json!({
-            "model": e.kind().name(),
-            "params": super::params_json(&e),
-            "excitation": match x {
-                Excitation::Sweep { f0_hz, f1_hz, amplitude_m } =>
-                    serde_json::json!({"kind": "sweep", "f0_hz": f0_hz, "f1_hz": f1_hz, "amplitude_m": amplitude_m}),
-                Excitation::Random { f_max_hz, rms_m, seed } =>
-                    serde_json::json!({"kind": "random", "f_max_hz": f_max_hz, "rms_m": rms_m, "seed": seed}),
-                Excitation::Cycles { a0_m, a1_m, freq_hz } =>
-                    serde_json::json!({"kind": "cycles", "a0_m": a0_m, "a1_m": a1_m, "freq_hz": freq_hz}),
-            },
-            "duration_s": o.duration_s,
-            "rate_hz": o.rate_hz,
-            "samples": r.len(),
-            "noise": o.noise,
-            "noise_std_N": s.noise_std,
-            "seed": o.seed,
-            "delta_min_m": dlo,
-            "delta_max_m": dhi,
-            "force_min_N": flo,
-            "force_max_N": fhi,
-            "out": a.out.display().to_string(),
-            "truth": truth.display().to_string(),
-        });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        print_json(&a, &truth, &e, &x, &o, &s)?;
     } else {
+        let ((dlo, dhi), (flo, fhi)) = (r.delta_range(), r.force_range());
         say!(
             "{} samples of {} under {} excitation: δ from {:.3} to {:.3} mm, F from {:.3} to {:.3} kN, noise σ = {:.3} N; wrote {} and {}",
             r.len(),
@@ -240,4 +170,89 @@ pub fn run(a: Args) -> Result<Outcome> {
         );
     }
     Ok(Outcome::Converged)
+}
+
+/// Where the element came from, for the truth file: the flags that chose it.
+fn source(a: &Args, e: &Element) -> String {
+    match (&a.element.params, &a.element.group) {
+        (Some(p), None) => format!("--params {}", p.display()),
+        (Some(p), Some(g)) => format!("--params {} --group {g}", p.display()),
+        (None, g) => format!(
+            "--group {} --model {} ({} {})",
+            g.as_deref().unwrap_or("?"),
+            e.kind(),
+            if e.kind() == ModelKind::Linear { "the group's reference element in" } else { "calibrated with" },
+            a.element.config
+                .as_ref()
+                .map(|c| c.display().to_string())
+                .unwrap_or_else(|| "the embedded configs/paper.toml".into())
+        ),
+    }
+}
+
+/// The truth TOML: the element, after # comments on how the record was made.
+fn truth_text(a: &Args, truth: &Path, e: &Element, x: &Excitation, o: &SynthOptions, s: &Synthetic) -> String {
+    let mut toml = String::new();
+    let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let (out_name, truth_name) = (name(&a.out), name(truth));
+    for line in [
+        format!(
+            "The element (truth) behind the synthetic record {out_name}, made by hysfit {} synth.",
+            env!("CARGO_PKG_VERSION")
+        ),
+        format!("element: {}", source(a, e)),
+        format!("excitation: {x}"),
+        format!(
+            "duration {} s, rate {} Hz, {} samples (time_s, displacement_m, force_N)",
+            o.duration_s,
+            o.rate_hz,
+            s.record.len()
+        ),
+        format!(
+            "noise: Gaussian on the force, std {} of the clean force RMS (sigma = {} N), seed {}",
+            o.noise, s.noise_std, o.seed
+        ),
+        format!(
+            "read it with: hysfit simulate --element N={truth_name}, or hysfit loop --model {} --params {truth_name}",
+            e.kind()
+        ),
+    ] {
+        toml.push_str("# ");
+        toml.push_str(&line);
+        toml.push('\n');
+    }
+    toml.push_str(&element_to_toml(e));
+    toml
+}
+
+/// The `--json` summary.
+fn print_json(a: &Args, truth: &Path, e: &Element, x: &Excitation, o: &SynthOptions, s: &Synthetic) -> Result<()> {
+    let r = &s.record;
+    let ((dlo, dhi), (flo, fhi)) = (r.delta_range(), r.force_range());
+    let doc = serde_json::json!({
+        "model": e.kind().name(),
+        "params": super::params_json(e),
+        "excitation": match *x {
+            Excitation::Sweep { f0_hz, f1_hz, amplitude_m } =>
+                serde_json::json!({"kind": "sweep", "f0_hz": f0_hz, "f1_hz": f1_hz, "amplitude_m": amplitude_m}),
+            Excitation::Random { f_max_hz, rms_m, seed } =>
+                serde_json::json!({"kind": "random", "f_max_hz": f_max_hz, "rms_m": rms_m, "seed": seed}),
+            Excitation::Cycles { a0_m, a1_m, freq_hz } =>
+                serde_json::json!({"kind": "cycles", "a0_m": a0_m, "a1_m": a1_m, "freq_hz": freq_hz}),
+        },
+        "duration_s": o.duration_s,
+        "rate_hz": o.rate_hz,
+        "samples": r.len(),
+        "noise": o.noise,
+        "noise_std_N": s.noise_std,
+        "seed": o.seed,
+        "delta_min_m": dlo,
+        "delta_max_m": dhi,
+        "force_min_N": flo,
+        "force_max_N": fhi,
+        "out": a.out.display().to_string(),
+        "truth": truth.display().to_string(),
+    });
+    println!("{}", serde_json::to_string_pretty(&doc)?);
+    Ok(())
 }

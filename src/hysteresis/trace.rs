@@ -115,6 +115,22 @@ pub fn z_along<H: Hysteresis + ?Sized>(h: &H, delta: &[f64], z0: f64, z: &mut Ve
     }
 }
 
+impl LoopTrace {
+    /// Smallest and largest force (N); (+∞, −∞) for an empty trace.
+    pub fn force_range(&self) -> (f64, f64) {
+        let max = self.force.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let min = self.force.iter().cloned().fold(f64::INFINITY, f64::min);
+        (min, max)
+    }
+
+    /// Secant stiffness F/δ (N/m) at the first sample of the largest δ
+    /// (δ = X on a traced loop); NaN for an empty trace.
+    pub fn secant_at_peak(&self) -> f64 {
+        let top = self.delta.iter().enumerate().rev().max_by(|a, b| a.1.total_cmp(b.1)).map(|(i, _)| i);
+        top.map_or(f64::NAN, |i| self.force[i] / self.delta[i])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,5 +161,19 @@ mod tests {
         let tr = trace_loop(&e, x, 2.0, 1, 4000, Start::Steady).unwrap();
         let exact = PI * 1e3 * 4.0 * PI * x * x;
         assert!((area(&tr) - exact).abs() < 1e-4 * exact);
+    }
+
+    #[test]
+    fn force_range_and_secant_at_the_peak() {
+        let e = Linear { k: 2e5, b: 1e3 };
+        let x = 5e-3;
+        let tr = trace_loop(&e, x, 1.0, 1, 400, Start::Steady).unwrap();
+        // at δ = X the velocity is 0 (up to the sine's rounding): F(X)/X = k
+        assert!((tr.secant_at_peak() / 2e5 - 1.0).abs() < 1e-12, "{}", tr.secant_at_peak());
+        let (lo, hi) = tr.force_range();
+        let amp = x * (2e5f64.powi(2) + (1e3 * 2.0 * PI).powi(2)).sqrt();
+        assert!(lo < -0.999 * amp && lo >= -amp * (1.0 + 1e-12) && hi > 0.999 * amp && hi <= amp * (1.0 + 1e-12), "{lo} {hi} {amp}");
+        let empty = LoopTrace::default();
+        assert!(empty.secant_at_peak().is_nan() && empty.force_range() == (f64::INFINITY, f64::NEG_INFINITY));
     }
 }

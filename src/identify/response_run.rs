@@ -246,7 +246,7 @@ mod tests {
     fn stiffer_third<'a>(cfg: &Config, profile: &'a Profile) -> (RideSetup<'a>, Response, f64) {
         let groups = linear_groups(cfg);
         let setup = RideSetup::healthy(cfg.vehicle, &groups, ModelKind::Linear, profile, cfg.speed(), cfg.sim_options().unwrap()).unwrap();
-        let Element::Linear(l) = &setup.vehicle.elements[2] else { panic!("linear") };
+        let Element::Linear(l) = setup.vehicle.elements[2].clone() else { panic!("linear") };
         let worn = Element::Linear(Linear { k: 1.2 * l.k, b: l.b });
         let rate = cfg.output.rate_hz;
         let time: Vec<f64> = (0..=200).map(|i| i as f64 / rate).collect();
@@ -257,7 +257,8 @@ mod tests {
         let shape = Response::new(&time, dummy).unwrap();
         let sim = setup.channels(&shape, Some((2, &worn))).unwrap();
         let response = Response::new(&time, names.iter().map(|n| n.to_string()).zip(sim).collect()).unwrap();
-        (setup, response, 1.2 * l.k)
+        let k_true = 1.2 * l.k;
+        (setup, response, k_true)
     }
 
     #[test]
