@@ -7,6 +7,10 @@
 //!   [`uncertainty`] (95 % intervals).
 //! * [`synth`]: synthetic records from a known element, for identifiability
 //!   studies and tests.
+//! * [`response`]: one element of the vehicle from a measured ride response.
+//! * [`report`] and [`response_run`]: the pipelines of `hysfit identify`
+//!   (from a record; from a ride's response) as functions returning reports,
+//!   which the command line prints.
 //!
 //! Everything here works on in-memory slices; files are read and written by
 //! [`crate::io`] only.

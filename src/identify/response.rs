@@ -157,8 +157,9 @@ impl Response {
     }
 }
 
-/// The ride the response was measured on: the healthy vehicle, its track,
-/// speed profile and integrator settings.
+/// The set-up of the ride the response was measured on (what is ridden,
+/// not a result): the healthy vehicle, its track, speed profile and
+/// integrator settings.
 #[derive(Debug, Clone)]
 pub struct RideSetup<'a> {
     /// The healthy vehicle (the config's elements).
