@@ -76,7 +76,7 @@ fn bench_response(c: &mut Criterion) {
     let vehicle = Vehicle { params: cfg.vehicle, elements };
     let speed = cfg.speed();
     // the track of the CLI: the response's duration plus 1 s
-    let profile = cfg.generate_track(&speed, 121.0).unwrap();
+    let profile = cfg.track.generate(cfg.vehicle.wheelbase(), &speed, 121.0).unwrap();
     let ride = Ride { vehicle, profile: &profile, speed, opts: cfg.sim_options().unwrap() };
 
     // the measured response: element 7 (index 6) with its alpha halved

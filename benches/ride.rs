@@ -38,7 +38,7 @@ fn bench_ride(c: &mut Criterion) {
     let duration = cfg.ride.duration_s;
     let l = cfg.vehicle.wheelbase();
     let profile =
-        hysfit::track::spatial_filter(&cfg.ore().unwrap(), -l - 1.0, speed.distance(duration) + 1.0, cfg.track.ds_m, cfg.track.seed)
+        hysfit::track::spatial_filter(&cfg.track.ore().unwrap(), -l - 1.0, speed.distance(duration) + 1.0, cfg.track.ds_m, cfg.track.seed)
             .unwrap();
     let opts = cfg.sim_options().unwrap();
     let mut g = c.benchmark_group("one_hour_ride");

@@ -511,7 +511,7 @@ fn run_response(a: &Args) -> Result<Outcome> {
                 .map_err(|e| hysfit::Error::Input(format!("{}: {e}", tp.display())))?;
             profile
         }
-        None => cfg.generate_track(&speed, response.duration_s())?,
+        None => cfg.track.generate(cfg.vehicle.wheelbase(), &speed, response.duration_s())?,
     };
     let mut laws = vec![healthy];
     let candidate_laws = if a.element.is_some() { models(a)? } else { vec![] };

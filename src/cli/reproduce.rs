@@ -172,8 +172,8 @@ pub fn run(a: Args) -> Result<Outcome> {
 
     say("generating the tracks");
     let constant = SpeedProfile::constant(a.constant_speed);
-    let profile_v = cfg.generate_track(&speed, duration)?;
-    let profile_c = cfg.generate_track(&constant, duration)?;
+    let profile_v = cfg.track.generate(cfg.vehicle.wheelbase(), &speed, duration)?;
+    let profile_c = cfg.track.generate(cfg.vehicle.wheelbase(), &constant, duration)?;
     // plotting window: 10 s from the middle of the ride
     let w0 = (0.5 * duration - 5.0).max(0.0);
     let window = (w0, w0 + 10.0);
@@ -322,7 +322,7 @@ fn build_figures(
         (1400, 500),
     ));
     // Fig. 9: the profile's Welch PSD (per cycle/m → per rad/m) against S(Ω)
-    let ore = cfg.ore()?;
+    let ore = cfg.track.ore()?;
     let ds = cfg.track.ds_m;
     let mut track_panels = Vec::new();
     for (name, h) in [("left rail", profile.left()), ("right rail", profile.right())] {

@@ -215,7 +215,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             let text = hysfit::io::read_text(path)?;
             hysfit::io::track_csv::parse_profile_csv(&text, &path.display().to_string())?
         }
-        None => cfg.generate_track(&speed, duration)?,
+        None => cfg.track.generate(cfg.vehicle.wheelbase(), &speed, duration)?,
     };
     // checks coverage with a clear message (a measured profile may be short)
     TrackExcitation::new(&profile, speed, wheelbase, duration).map_err(|e| match &a.track {

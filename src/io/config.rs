@@ -38,29 +38,9 @@ pub struct Config {
     pub output: OutputCfg,
 }
 
-/// `[track]`: ORE B176 irregularity and its generator.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrackCfg {
-    /// `good` (A = 4.032e-7 m rad) or `poor` (1.08e-6), or `custom` with the three values below.
-    pub quality: String,
-    /// Custom A (m rad).
-    #[serde(rename = "A_m_rad")]
-    pub big_a: Option<f64>,
-    /// Custom a (rad/m).
-    pub a_rad_per_m: Option<f64>,
-    /// Custom b (rad/m).
-    pub b_rad_per_m: Option<f64>,
-    /// `spatial` (exact shaping filter in distance) or `kanai-tajimi` (the
-    /// paper's time-domain form, consistent version of docs/model.md §4).
-    pub generator: String,
-    /// Node spacing of the spatial generator (m).
-    pub ds_m: f64,
-    /// Time step of the time-domain generator (s).
-    pub dt_s: f64,
-    /// Seed of the rails' white noise.
-    pub seed: u64,
-}
+/// `[track]`: the ORE B176 irregularity and its generator (the settings
+/// live with the generators, in [`crate::track::TrackSettings`]).
+pub type TrackCfg = crate::track::TrackSettings;
 
 /// The config key behind a library parameter name (the speed profile's
 /// and the integrator's validators name their fields, not the file's keys).
@@ -76,8 +56,6 @@ fn config_key(name: &str) -> Option<&'static str> {
         "t2_s" => "[ride] t2_s",
         "t3_s" => "[ride] t3_s",
         "t4_s" => "[ride] t4_s",
-        "ds" => "[track] ds_m",
-        "dt" => "[track] dt_s",
         _ => return None,
     })
 }
@@ -93,24 +71,78 @@ fn in_config_terms(e: Error) -> Error {
     }
 }
 
-/// `[ride]`: docs/model.md §5 speed profile.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `[ride]`: the ride's duration and its speed profile (docs/model.md §5;
+/// the profile's keys are the fields of [`crate::track::SpeedProfile`]:
+/// `v0_mps`, `v_max_mps`, `t1_s` … `t4_s`). Every key is required and an
+/// unknown one is refused, each error at its line.
+#[derive(Debug, Clone)]
 pub struct RideCfg {
-    /// Ride duration T (s).
+    /// Ride duration T (s); paper 3600 s.
     pub duration_s: f64,
-    /// Speed v₀ (m/s).
-    pub v0_mps: f64,
-    /// Speed v_M (m/s).
-    pub v_max_mps: f64,
-    /// Start of the ramp up t₁ (s).
-    pub t1_s: f64,
-    /// End of the ramp up t₂ (s).
-    pub t2_s: f64,
-    /// Start of the ramp down t₃ (s).
-    pub t3_s: f64,
-    /// End of the ramp down t₄ (s).
-    pub t4_s: f64,
+    /// The speed profile v(t).
+    pub speed: crate::track::SpeedProfile,
+}
+
+/// The keys of `[ride]`, in order.
+fn ride_keys() -> impl Iterator<Item = &'static str> {
+    std::iter::once("duration_s").chain(crate::track::SpeedProfile::KEYS)
+}
+
+/// A key of `[ride]`, refused while it is read (so the error carries its line).
+struct RideKey(String);
+
+impl<'de> Deserialize<'de> for RideKey {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = RideKey;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a key of [ride]")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<RideKey, E> {
+                if ride_keys().any(|k| k == v) {
+                    return Ok(RideKey(v.to_string()));
+                }
+                // serde's own wording for a struct's unknown field
+                let list: Vec<String> = ride_keys().map(|k| format!("`{k}`")).collect();
+                Err(E::custom(format!("unknown field `{v}`, expected one of {}", list.join(", "))))
+            }
+        }
+        d.deserialize_identifier(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for RideCfg {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = RideCfg;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("struct RideCfg")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> std::result::Result<RideCfg, A::Error> {
+                let mut speed = crate::track::SpeedProfile::constant(f64::NAN);
+                let mut duration = None;
+                let mut seen = Vec::new();
+                while let Some(RideKey(key)) = map.next_key()? {
+                    if seen.contains(&key) {
+                        return Err(serde::de::Error::custom(format!("duplicate field `{key}`")));
+                    }
+                    let v: f64 = map.next_value()?;
+                    match speed.field_mut(&key) {
+                        Some(f) => *f = v,
+                        None => duration = Some(v),
+                    }
+                    seen.push(key);
+                }
+                if let Some(missing) = ride_keys().find(|k| !seen.iter().any(|s| s == k)) {
+                    return Err(serde::de::Error::missing_field(missing));
+                }
+                Ok(RideCfg { duration_s: duration.unwrap_or(f64::NAN), speed })
+            }
+        }
+        d.deserialize_map(V)
+    }
 }
 
 /// `[integrator]`.
@@ -350,52 +382,9 @@ impl Config {
         Ok(cal)
     }
 
-    /// The track spectrum of `[track]`.
-    pub fn ore(&self) -> Result<crate::track::OreB176> {
-        let t = &self.track;
-        let o = match t.quality.as_str() {
-            "good" => crate::track::OreB176::good(),
-            "poor" => crate::track::OreB176::poor(),
-            "custom" => crate::track::OreB176 {
-                a: t.a_rad_per_m.ok_or_else(|| Error::Spec("[track] quality = \"custom\" needs a_rad_per_m".into()))?,
-                b: t.b_rad_per_m.ok_or_else(|| Error::Spec("[track] quality = \"custom\" needs b_rad_per_m".into()))?,
-                big_a: t.big_a.ok_or_else(|| Error::Spec("[track] quality = \"custom\" needs A_m_rad".into()))?,
-            },
-            q => return Err(Error::Spec(format!("[track] quality = \"{q}\": expected good, poor or custom"))),
-        };
-        o.validate()?;
-        Ok(o)
-    }
-
-    /// The generated track of `[track]` for a ride of `duration` seconds at
-    /// `speed`: from 1 m behind the rear wheelset's start to 1 m beyond the
-    /// front one's end, with the configured generator and seed.
-    pub fn generate_track(&self, speed: &crate::track::SpeedProfile, duration: f64) -> Result<crate::track::Profile> {
-        let ore = self.ore()?;
-        let wheelbase = self.vehicle.wheelbase();
-        let s_end = speed.distance(duration);
-        let margin = 1.0;
-        let generated = if self.track.generator == "spatial" {
-            crate::track::spatial_filter(&ore, -wheelbase - margin, s_end + margin, self.track.ds_m, self.track.seed)
-        } else {
-            // start the clock L/v0 + margin early so the rear wheelset is covered
-            let lead = (wheelbase + margin) / speed.v0_mps;
-            let shifted = crate::track::SpeedProfile {
-                t1_s: speed.t1_s + lead,
-                t2_s: speed.t2_s + lead,
-                t3_s: speed.t3_s + lead,
-                t4_s: speed.t4_s + lead,
-                ..*speed
-            };
-            crate::track::kanai_tajimi_time(&ore, &shifted, -wheelbase - margin, duration + lead + 1.0, self.track.dt_s, self.track.seed)
-        };
-        generated.map_err(|e| Error::Input(format!("a ride of {duration} s over {:.1} km: {}", s_end / 1e3, in_config_terms(e))))
-    }
-
     /// The speed profile of `[ride]`.
     pub fn speed(&self) -> crate::track::SpeedProfile {
-        let r = &self.ride;
-        crate::track::SpeedProfile { v0_mps: r.v0_mps, v_max_mps: r.v_max_mps, t1_s: r.t1_s, t2_s: r.t2_s, t3_s: r.t3_s, t4_s: r.t4_s }
+        self.ride.speed
     }
 
     /// Integrator settings of `[integrator]` and `[output]`.
@@ -419,22 +408,12 @@ impl Config {
 
     fn validate(&self) -> Result<()> {
         self.vehicle.validate()?;
-        self.ore()?;
+        self.track.ore()?;
         self.speed().validate()?;
         if !(self.ride.duration_s.is_finite() && self.ride.duration_s > 0.0) {
             return Err(Error::param("ride.duration_s", self.ride.duration_s, "must be finite and > 0"));
         }
-        if !matches!(self.track.generator.as_str(), "spatial" | "kanai-tajimi") {
-            return Err(Error::Spec(format!(
-                "[track] generator = \"{}\": expected spatial or kanai-tajimi",
-                self.track.generator
-            )));
-        }
-        for (name, v) in [("track.ds_m", self.track.ds_m), ("track.dt_s", self.track.dt_s)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::param(name, v, "must be finite and > 0"));
-            }
-        }
+        self.track.validate()?;
         self.sim_options()?;
         crate::vehicle::channels::Recorder::new(&self.output.psd_channels)?;
         let r = &self.reference;

@@ -8,6 +8,8 @@
 //!   distance s(t) = ∫₀ᵗ v dτ in closed form.
 //! * [`profile`]: a two-rail profile (heights and slopes on a distance grid)
 //!   evaluated as a C¹ cubic Hermite interpolant.
+//! * [`settings`]: the `[track]` settings of a generated track and the
+//!   profile they give for a ride.
 //! * [`generate`]: random profiles from the spatial shaping filter
 //!   U'' + (a+b)U' + abU = g ξ(s), g² = π A b², and from the time-domain
 //!   Kanai–Tajimi form ü + ((a+b)v − v̇/v) u̇ + ab v² u = g v^{3/2} η(t)
@@ -22,9 +24,11 @@
 pub mod generate;
 pub mod ore;
 pub mod profile;
+pub mod settings;
 pub mod speed;
 
 pub use generate::{kanai_tajimi_time, spatial_filter};
 pub use ore::{OreB176, Quality};
 pub use profile::Profile;
+pub use settings::TrackSettings;
 pub use speed::SpeedProfile;

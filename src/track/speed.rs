@@ -23,6 +23,9 @@ use std::f64::consts::PI;
 
 /// Speed as a function of time: constant, half-cosine ramp up, constant,
 /// half-cosine ramp down, constant.
+///
+/// The configuration's `[ride]` table holds one, keyed by the field names
+/// ([`SpeedProfile::KEYS`], read by `io::config`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpeedProfile {
     /// Initial and final speed v₀ (m/s), > 0. Default 10 m/s.
@@ -53,6 +56,22 @@ enum Phase {
 }
 
 impl SpeedProfile {
+    /// The names of the fields, in order: the keys of the configuration.
+    pub const KEYS: [&'static str; 6] = ["v0_mps", "v_max_mps", "t1_s", "t2_s", "t3_s", "t4_s"];
+
+    /// The field named `key` (one of [`SpeedProfile::KEYS`]).
+    pub fn field_mut(&mut self, key: &str) -> Option<&mut f64> {
+        Some(match key {
+            "v0_mps" => &mut self.v0_mps,
+            "v_max_mps" => &mut self.v_max_mps,
+            "t1_s" => &mut self.t1_s,
+            "t2_s" => &mut self.t2_s,
+            "t3_s" => &mut self.t3_s,
+            "t4_s" => &mut self.t4_s,
+            _ => return None,
+        })
+    }
+
     /// A constant speed `v` (m/s) for all t (v₀ = v_M = v, no ramps).
     pub fn constant(v: f64) -> Self {
         SpeedProfile { v0_mps: v, v_max_mps: v, t1_s: 0.0, t2_s: 0.0, t3_s: 0.0, t4_s: 0.0 }
@@ -178,6 +197,16 @@ mod tests {
         assert_eq!(s.range_over(3600.0), (10.0, 25.0));
         assert_eq!(s.describe(3600.0), "10.000–25.000 m/s");
         assert_eq!(SpeedProfile::constant(20.0).describe(50.0), "constant 20.000 m/s");
+    }
+
+    #[test]
+    fn every_key_names_its_own_field() {
+        let mut p = SpeedProfile::constant(0.0);
+        for (i, k) in SpeedProfile::KEYS.iter().enumerate() {
+            *p.field_mut(k).unwrap() = i as f64 + 1.0;
+        }
+        assert_eq!(p, SpeedProfile { v0_mps: 1.0, v_max_mps: 2.0, t1_s: 3.0, t2_s: 4.0, t3_s: 5.0, t4_s: 6.0 });
+        assert!(p.field_mut("duration_s").is_none());
     }
 
     #[test]
