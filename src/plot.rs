@@ -24,7 +24,8 @@ fn ensure_font() {
 /// One line of a chart.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text; empty: not in the legend (a panel without a labelled
+    /// series has no legend; its title says what the line is).
     pub label: String,
     /// Abscissae.
     pub x: Vec<f64>,
@@ -116,8 +117,12 @@ fn series_color(s: &Series, i: usize) -> RGBColor {
 
 fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    p: &Panel,
     at: SeriesLabelPosition,
 ) -> std::result::Result<(), String> {
+    if p.series.iter().all(|s| s.label.is_empty()) {
+        return Ok(());
+    }
     chart
         .configure_series_labels()
         .position(at)
@@ -174,13 +179,12 @@ fn draw_bars<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel, cats:
                 Rectangle::new([(x, 0.0), (x + width * 0.9, v)], color.filled())
             })
             .collect();
-        chart
-            .draw_series(rects)
-            .map_err(|e| e.to_string())?
-            .label(&s.label)
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+        let anno = chart.draw_series(rects).map_err(|e| e.to_string())?;
+        if !s.label.is_empty() {
+            anno.label(&s.label).legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+        }
     }
-    legend(&mut chart, SeriesLabelPosition::UpperRight)
+    legend(&mut chart, p, SeriesLabelPosition::UpperRight)
 }
 
 /// The lines (dashed, solid, points only, with markers) of a panel, on a
@@ -212,12 +216,14 @@ fn draw_series<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
             ((0, 12), (12, 24), if s.markers { 3 } else { 0 })
         };
         let dot = color.filled();
-        anno.label(&s.label).legend(move |(x, y)| {
-            EmptyElement::at((x, y))
-                + PathElement::new(vec![(a.0, 0), (a.1, 0)], style)
-                + PathElement::new(vec![(b.0, 0), (b.1, 0)], style)
-                + Circle::new((12, 0), r, dot)
-        });
+        if !s.label.is_empty() {
+            anno.label(&s.label).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(a.0, 0), (a.1, 0)], style)
+                    + PathElement::new(vec![(b.0, 0), (b.1, 0)], style)
+                    + Circle::new((12, 0), r, dot)
+            });
+        }
         if s.markers {
             chart
                 .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 3, color.filled())))
@@ -255,7 +261,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
             .map_err(|e| e.to_string())?;
         draw_series(&mut chart, p, |y| y > 0.0 && y.is_finite())?;
         // spectra fall with frequency: the upper right is free
-        return legend(&mut chart, SeriesLabelPosition::UpperRight);
+        return legend(&mut chart, p, SeriesLabelPosition::UpperRight);
     }
     let (y0, y1) = range(p.series.iter().flat_map(|s| s.y.iter().copied()));
     let mut chart = ChartBuilder::on(area)
@@ -276,11 +282,20 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
         .map_err(|e| e.to_string())?;
     draw_series(&mut chart, p, |_| true)?;
     // loops and growing curves run from lower left to upper right
-    legend(&mut chart, SeriesLabelPosition::UpperLeft)
+    legend(&mut chart, p, SeriesLabelPosition::UpperLeft)
 }
 
-fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel], cols: usize) -> std::result::Result<(), String> {
+fn draw_all<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: Option<&str>,
+    panels: &[Panel],
+    cols: usize,
+) -> std::result::Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = match title {
+        Some(t) => root.titled(t, ("sans-serif", 24)).map_err(|e| e.to_string())?,
+        None => root,
+    };
     let cols = cols.clamp(1, panels.len().max(1));
     let rows = panels.len().div_ceil(cols).max(1);
     let areas = root.split_evenly((rows, cols));
@@ -298,6 +313,45 @@ pub fn render(panels: &[Panel], format: Format, width: u32, height: u32, name: &
 /// Render panels in a grid of `cols` columns (rows as needed), filled row by
 /// row; `name` only labels errors.
 pub fn render_grid(panels: &[Panel], cols: usize, format: Format, width: u32, height: u32, name: &str) -> Result<Vec<u8>> {
+    render_titled(None, panels, cols, format, width, height, name)
+}
+
+/// A figure of a report: panels in a grid under an optional title, with the
+/// file stem it is written under and its caption.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// File name without extension (`fig05_energy`).
+    pub stem: String,
+    /// Caption in the report (`Fig. 5: …`).
+    pub caption: String,
+    /// Title drawn above the panels; none: the panels' own titles only.
+    pub title: Option<String>,
+    /// The panels, filled row by row.
+    pub panels: Vec<Panel>,
+    /// Columns of the grid.
+    pub cols: usize,
+    /// Width and height (pixels).
+    pub size: (u32, u32),
+}
+
+impl Figure {
+    /// The figure as PNG or SVG bytes.
+    pub fn render(&self, format: Format) -> Result<Vec<u8>> {
+        let ext = if format == Format::Png { "png" } else { "svg" };
+        let name = format!("{}.{ext}", self.stem);
+        render_titled(self.title.as_deref(), &self.panels, self.cols, format, self.size.0, self.size.1, &name)
+    }
+}
+
+fn render_titled(
+    title: Option<&str>,
+    panels: &[Panel],
+    cols: usize,
+    format: Format,
+    width: u32,
+    height: u32,
+    name: &str,
+) -> Result<Vec<u8>> {
     ensure_font();
     let err = |msg: String| Error::Plot { path: name.to_string(), msg };
     match format {
@@ -305,7 +359,7 @@ pub fn render_grid(panels: &[Panel], cols: usize, format: Format, width: u32, he
             let mut s = String::new();
             {
                 let root = SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
-                draw_all(root, panels, cols).map_err(err)?;
+                draw_all(root, title, panels, cols).map_err(err)?;
             }
             Ok(s.into_bytes())
         }
@@ -313,7 +367,7 @@ pub fn render_grid(panels: &[Panel], cols: usize, format: Format, width: u32, he
             let mut buf = vec![0u8; (width * height * 3) as usize];
             {
                 let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-                draw_all(root, panels, cols).map_err(err)?;
+                draw_all(root, title, panels, cols).map_err(err)?;
             }
             let img = image::RgbImage::from_raw(width, height, buf).ok_or_else(|| err("bad buffer".into()))?;
             let mut out = std::io::Cursor::new(Vec::new());
@@ -356,6 +410,23 @@ mod tests {
     fn svg_contains_axis_labels() {
         let svg = String::from_utf8(render(&[panel()], Format::Svg, 400, 300, "t.svg").unwrap()).unwrap();
         assert!(svg.contains("x (mm)") && svg.contains("y (J)"));
+    }
+
+    #[test]
+    fn a_titled_figure_shows_its_title_and_unlabelled_series_no_legend() {
+        let mut p = panel();
+        p.series[0].label = String::new();
+        p.series.push(Series { label: String::new(), x: vec![0.0, 1.0], y: vec![1.0, 0.0], ..Default::default() });
+        let f = Figure { stem: "f".into(), caption: "c".into(), title: Some("Bouc-Wen loops".into()), panels: vec![p.clone()], cols: 1, size: (400, 300) };
+        let svg = String::from_utf8(f.render(Format::Svg).unwrap()).unwrap();
+        assert!(svg.contains("Bouc-Wen loops") && svg.contains("x (mm)"));
+        // a legend draws a box with a grey border; none here
+        assert!(!svg.contains("#A0A0A0"), "a legend was drawn");
+        p.series[1].label = "b".into();
+        let f = Figure { panels: vec![p], title: None, ..f };
+        let svg = String::from_utf8(f.render(Format::Svg).unwrap()).unwrap();
+        assert!(svg.contains("#A0A0A0") && svg.contains(">b<"), "the labelled series has no legend");
+        assert_eq!(&f.render(Format::Png).unwrap()[..4], b"\x89PNG");
     }
 
     #[test]

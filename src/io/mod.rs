@@ -10,6 +10,7 @@ pub mod elements;
 pub mod output;
 pub mod record_csv;
 pub mod response_csv;
+pub mod ride_csv;
 pub mod track_csv;
 
 use crate::error::{Error, Result};

@@ -1,167 +1,10 @@
-//! The paper's study (§4–6) as data: rides recorded for tables, spectra and
-//! figures, and the paper's findings (docs/model.md §6) checked against them.
-//!
-//! Pure computation on in-memory results; `hysfit reproduce` writes the
-//! figures, tables and report.
+//! The paper's findings (docs/model.md §6), checked against a calibration
+//! and the rides of the five laws.
 
-use crate::calibrate::{calibrate_many, CalibrationResult};
-use crate::hysteresis::Element;
-use crate::io::config::Config;
-use crate::io::elements::ElementSet;
-use crate::vehicle::Group;
-use crate::error::Result;
+use super::ride::RideRecord;
+use crate::calibrate::CalibrationResult;
 use crate::hysteresis::ModelKind;
-use crate::signal::peaks::dominant;
-use crate::signal::stats::Stats;
-use crate::signal::welch::{welch, Psd};
-use crate::track::{Profile, SpeedProfile};
-use crate::vehicle::channels::{channel_names, channel_values, Recorder};
-use crate::vehicle::excitation::TrackExcitation;
-use crate::vehicle::model::simulate;
-use crate::vehicle::{SimOptions, Vehicle};
-use std::collections::BTreeMap;
-
-/// The element of every (law, group) of `models`: the linear law is the
-/// group's reference element of the config; the others come from `set` (a
-/// calibrated set as `hysfit calibrate --out` writes it, with the name of
-/// its file for messages) or are calibrated now with the config's
-/// settings, all of them in parallel.
-pub fn group_laws(
-    cfg: &Config,
-    models: &[ModelKind],
-    set: Option<(&ElementSet, &str)>,
-) -> Result<BTreeMap<(ModelKind, Group), Element>> {
-    let mut out = BTreeMap::new();
-    for g in Group::ALL {
-        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
-    }
-    let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
-    if let Some((set, origin)) = set {
-        for &m in &needed {
-            for g in Group::ALL {
-                let spec = set
-                    .get(g.name())
-                    .and_then(|laws| laws.get(&m))
-                    .ok_or_else(|| crate::Error::Input(format!("{origin}: no element [{g}.{m}]")))?;
-                out.insert((m, g), spec.to_element()?);
-            }
-        }
-        return Ok(out);
-    }
-    let mut jobs = Vec::new();
-    for &m in &needed {
-        for g in Group::ALL.map(Group::name) {
-            let cal = cfg.calibration(m, g, cfg.solver.objective)?;
-            let o = crate::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
-            jobs.push((cal, o));
-        }
-    }
-    for r in calibrate_many(&jobs, &|_| {}) {
-        let r = r?;
-        out.insert((r.model, r.group.parse::<Group>()?), r.element);
-    }
-    Ok(out)
-}
-
-/// Channels whose PSD the study computes (Figs. 29–32, Table 4).
-pub const PSD_CHANNELS: [&str; 5] = ["y_C_m", "F_3_N", "F_4_N", "F_7_N", "F_8_N"];
-
-/// Channels kept over the plotting window (Figs. 10–25).
-pub const WINDOW_CHANNELS: [&str; 20] = [
-    "y_C_m",
-    "theta_C_rad",
-    "y_1_m",
-    "y_2_m",
-    "delta_3_m",
-    "delta_4_m",
-    "delta_7_m",
-    "delta_8_m",
-    "F_3_N",
-    "F_4_N",
-    "F_7_N",
-    "F_8_N",
-    "u_rear_left_m",
-    "u_rear_right_m",
-    "u_front_left_m",
-    "u_front_right_m",
-    "z_3_m",
-    "z_4_m",
-    "z_7_m",
-    "z_8_m",
-];
-
-/// One recorded ride.
-#[derive(Debug, Clone)]
-pub struct RideRecord {
-    /// Law of the elements.
-    pub model: ModelKind,
-    /// Statistics of every channel over the whole ride.
-    pub stats: BTreeMap<String, Stats>,
-    /// Welch PSD of each of [`PSD_CHANNELS`].
-    pub psd: BTreeMap<String, Psd>,
-    /// The three dominant frequencies (Hz) of each PSD channel, highest peak first.
-    pub dominant: BTreeMap<String, Vec<f64>>,
-    /// Times of the plotting window (s).
-    pub window_time: Vec<f64>,
-    /// [`WINDOW_CHANNELS`] over the window.
-    pub window: BTreeMap<String, Vec<f64>>,
-    /// Wall time of the ride (s).
-    pub seconds: f64,
-    /// Right-hand-side evaluations of the integrator (a machine-independent cost).
-    pub rhs_evaluations: u64,
-    /// Distance covered (m).
-    pub distance_m: f64,
-}
-
-/// Ride `vehicle` over `profile` for `duration` s and record it, keeping
-/// [`WINDOW_CHANNELS`] for t ∈ `window` (s).
-pub fn record_ride(
-    model: ModelKind,
-    vehicle: &Vehicle,
-    profile: &Profile,
-    speed: SpeedProfile,
-    duration: f64,
-    opts: &SimOptions,
-    window: (f64, f64),
-) -> Result<RideRecord> {
-    let mut ex = TrackExcitation::new(profile, speed, vehicle.params.wheelbase(), duration)?;
-    let keep: Vec<String> = PSD_CHANNELS.iter().map(|s| s.to_string()).collect();
-    let mut rec = Recorder::new(&keep)?;
-    let names = channel_names();
-    let idx: Vec<usize> = WINDOW_CHANNELS.iter().map(|c| names.iter().position(|n| n == c).expect("known channel")).collect();
-    let mut window_time = Vec::new();
-    let mut win: Vec<Vec<f64>> = vec![Vec::new(); idx.len()];
-    let mut distance = 0.0;
-    let summary = simulate(vehicle, &mut ex, duration, opts, &mut |s| {
-        rec.push(s);
-        distance = s.s;
-        if s.t >= window.0 && s.t <= window.1 {
-            let v = channel_values(s);
-            window_time.push(s.t);
-            for (w, &i) in win.iter_mut().zip(&idx) {
-                w.push(v[i]);
-            }
-        }
-    })?;
-    let mut psd = BTreeMap::new();
-    let mut dom = BTreeMap::new();
-    for (name, series) in rec.series() {
-        let p = welch(series, opts.rate_hz)?;
-        dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
-        psd.insert(name.to_string(), p);
-    }
-    Ok(RideRecord {
-        model,
-        stats: rec.stats(),
-        psd,
-        dominant: dom,
-        window_time,
-        window: WINDOW_CHANNELS.iter().map(|c| c.to_string()).zip(win).collect(),
-        seconds: summary.seconds,
-        rhs_evaluations: summary.stats.rhs_evaluations,
-        distance_m: distance,
-    })
-}
+use crate::signal::welch::Psd;
 
 /// One of the paper's findings, checked.
 #[derive(Debug, Clone, PartialEq)]
@@ -307,7 +150,7 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
     // 4. lower PSD at higher frequencies, dominant frequencies slightly down
     {
         let f0 = 5.0;
-        let hi = |r: &RideRecord| r.psd.get("y_C_m").map_or(f64::NAN, |p| band_power(p, f0));
+        let hi = |r: &RideRecord| r.psd_of("y_C_m").map_or(f64::NAN, |p| band_power(p, f0));
         let mut lower = true;
         let mut down = true;
         let mut sum_f = 0.0;
@@ -347,8 +190,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
     // the integrator's right-hand-side evaluations (machine-independent; the
     // wall times of rides run side by side are noisy)
     {
-        let t = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.seconds);
-        let e = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.rhs_evaluations as f64);
+        let t = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.summary.seconds);
+        let e = |m: ModelKind| ride(rides, m).map_or(f64::NAN, |r| r.summary.stats.rhs_evaluations as f64);
         let others = (e(ModelKind::Bw) + e(ModelKind::Ww)) / 2.0;
         let (rb, rg) = (e(ModelKind::Bilinear) / others, e(ModelKind::Gbw) / others);
         out.push(Finding {
@@ -373,6 +216,9 @@ ww {:.2} s, gbw {:.2} s (MATLAB: 20–30 min per hour of ride)",
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::signal::stats::Stats;
+    use std::collections::BTreeMap;
+    use crate::vehicle::SimSummary;
 
     /// A ride whose channels have the given (mean, σ); PSD of y_C flat at
     /// `hi` above 5 Hz; dominant frequency f1; `rhs` evaluations.
@@ -390,20 +236,22 @@ mod tests {
         }
         let freq: Vec<f64> = (0..100).map(|i| i as f64 * 0.1).collect();
         let density = freq.iter().map(|f| if *f >= 5.0 { hi } else { 1.0 }).collect();
-        let mut psd = BTreeMap::new();
-        psd.insert("y_C_m".to_string(), Psd { freq, density });
+        let psd = vec![("y_C_m".to_string(), Psd { freq, density })];
         let mut dominant = BTreeMap::new();
         dominant.insert("y_C_m".to_string(), vec![f1]);
+        let mut summary = SimSummary { stats: Default::default(), seconds: 1.0, samples: 0 };
+        summary.stats.rhs_evaluations = rhs;
         RideRecord {
             model,
+            summary,
             stats,
             psd,
             dominant,
             window_time: vec![],
             window: BTreeMap::new(),
-            seconds: 1.0,
-            rhs_evaluations: rhs,
+            duration_s: 0.0,
             distance_m: 0.0,
+            energy_residual: 0.0,
         }
     }
 
@@ -446,39 +294,3 @@ mod tests {
     }
 }
 
-/// The figure panel of one group's calibration: W(X) of each calibrated law
-/// against the linear reference (the paper's Fig. 5), as data.
-pub fn energy_panel(group: &str, results: &[CalibrationResult]) -> crate::plot::Panel {
-    use crate::plot::{Panel, Series};
-    let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
-    let mut series: Vec<Series> = mine
-        .iter()
-        .map(|r| Series {
-            label: format!("{} (RMS {:.3} J)", r.model.long_name(), r.assessment.rms_j),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: r.assessment.energy.clone(),
-            dashed: false,
-            markers: true,
-            scatter: false,
-        })
-        .collect();
-    if let Some(r) = mine.first() {
-        // drawn last, so the reference stays visible on top
-        series.push(Series {
-            label: "linear reference (π b ω X²)".into(),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: r.assessment.energy_ref.clone(),
-            dashed: true,
-            markers: false,
-            scatter: false,
-        });
-    }
-    Panel {
-        log_y: false,
-        bars: None,
-        title: format!("group {group}: energy dissipated per cycle"),
-        x_label: "amplitude X (mm)".into(),
-        y_label: "loop energy W (J)".into(),
-        series,
-    }
-}

@@ -1,0 +1,233 @@
+//! The paper's study (§4–6) as data: the calibration of the four nonlinear
+//! laws, the varying-speed and the constant-speed rides of all five, the
+//! figures (paper numbering), Tables 1–4 and the paper's findings
+//! (docs/model.md §6) checked against them; and the pieces `hysfit
+//! simulate` shares with it (the group laws, one recorded ride).
+//!
+//! Pure computation on in-memory results: [`run`] reports its progress
+//! through a callback and prints nothing; `hysfit reproduce` renders the
+//! figures and writes them, the tables and the report.
+//!
+//! * [`ride`]: one recorded ride ([`record_ride`]) and the finer loop window.
+//! * [`findings`]: the paper's findings, checked.
+//! * [`figures`], [`tables`], [`report`]: the study's output as data.
+
+pub mod figures;
+pub mod findings;
+pub mod report;
+pub mod ride;
+pub mod tables;
+
+pub use figures::{energy_error_panel, energy_panel};
+pub use findings::{findings, Finding};
+pub use report::report_blocks;
+pub use ride::{record_ride, Course, LoopWindow, Recording, RideRecord, PSD_CHANNELS, WINDOW_CHANNELS};
+pub use tables::Table;
+
+use crate::calibrate::{calibrate_many, CalibrationResult};
+use crate::error::{Error, Result};
+use crate::hysteresis::{Element, ModelKind};
+use crate::io::config::Config;
+use crate::io::elements::ElementSet;
+use crate::plot::Figure;
+use crate::track::SpeedProfile;
+use crate::vehicle::{Group, Vehicle};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+
+/// The calibration of each of `models` (the linear law has none) in both
+/// groups, with the config's settings and seeds
+/// ([`Config::calibration_seed`]), all of them in parallel; results in the
+/// order law by law, group A first.
+pub fn calibrate_laws(cfg: &Config, models: &[ModelKind]) -> Result<Vec<CalibrationResult>> {
+    let mut jobs = Vec::new();
+    for &m in models.iter().filter(|m| **m != ModelKind::Linear) {
+        for g in Group::ALL.map(Group::name) {
+            let cal = cfg.calibration(m, g, cfg.solver.objective)?;
+            let o = crate::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
+            jobs.push((cal, o));
+        }
+    }
+    calibrate_many(&jobs, &|_| {}).into_iter().collect()
+}
+
+/// The element of every (law, group) of `models`: the linear law is the
+/// group's reference element of the config; the others come from `set` (a
+/// calibrated set as `hysfit calibrate --out` writes it, with the name of
+/// its file for messages) or are calibrated now with the config's
+/// settings, all of them in parallel.
+pub fn group_laws(
+    cfg: &Config,
+    models: &[ModelKind],
+    set: Option<(&ElementSet, &str)>,
+) -> Result<BTreeMap<(ModelKind, Group), Element>> {
+    let mut out = BTreeMap::new();
+    for g in Group::ALL {
+        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
+    }
+    let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
+    if let Some((set, origin)) = set {
+        for &m in &needed {
+            for g in Group::ALL {
+                let spec = set
+                    .get(g.name())
+                    .and_then(|laws| laws.get(&m))
+                    .ok_or_else(|| crate::Error::Input(format!("{origin}: no element [{g}.{m}]")))?;
+                out.insert((m, g), spec.to_element()?);
+            }
+        }
+        return Ok(out);
+    }
+    for r in calibrate_laws(cfg, &needed)? {
+        out.insert((r.model, r.group.parse::<Group>()?), r.element);
+    }
+    Ok(out)
+}
+
+/// The study's settings besides the configuration.
+#[derive(Clone, Copy)]
+pub struct StudyOptions<'a> {
+    /// Duration of both rides (s), at least [`MIN_DURATION_S`]; `reproduce`
+    /// defaults to the config's `[ride] duration_s` (3600 s).
+    pub duration_s: f64,
+    /// Speed of the constant-speed ride (m/s), > 0; `reproduce` defaults to 25.
+    pub constant_speed_mps: f64,
+    /// Output rate of the finer loop figures (Hz), used when the integrator
+    /// is adaptive (see [`ride::loop_window`]); [`LOOP_RATE_HZ`].
+    pub loop_rate_hz: f64,
+    /// How the calibration table shows a parameter (`k = 219.9 kN/m`).
+    pub show_param: &'a dyn Fn(&str, f64) -> String,
+}
+
+/// Shortest ride of the study (s): the 10 s plotting window in its middle
+/// and Welch segments of a few seconds.
+pub const MIN_DURATION_S: f64 = 20.0;
+
+/// Output rate of the loop figures (Hz): 10 times the default output rate,
+/// so that a loop is drawn with 10 points per 10 ms instead of one.
+pub const LOOP_RATE_HZ: f64 = 1000.0;
+
+/// The whole study, as data.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// Duration of each ride (s).
+    pub duration_s: f64,
+    /// Speed of the constant-speed ride (m/s).
+    pub constant_speed_mps: f64,
+    /// The 4 × 2 calibrations (law by law, group A first).
+    pub calibration: Vec<CalibrationResult>,
+    /// The rides of the config's speed profile, one per law ([`ModelKind::ALL`] order).
+    pub varying: Vec<RideRecord>,
+    /// The constant-speed rides, same order.
+    pub constant: Vec<RideRecord>,
+    /// The paper's findings, checked on the calibration and the varying rides.
+    pub findings: Vec<Finding>,
+    /// Figures 5–32, in the report's order.
+    pub figures: Vec<Figure>,
+    /// The calibration table and Tables 1–4.
+    pub tables: Vec<Table>,
+}
+
+impl Study {
+    /// Whether every calibration converged.
+    pub fn converged(&self) -> bool {
+        self.calibration.iter().all(|c| c.converged)
+    }
+}
+
+/// A ride's error, naming the ride.
+fn in_ride(m: ModelKind, e: Error) -> Error {
+    match e {
+        Error::NoConvergence { what, detail } => Error::NoConvergence { what: format!("{m} ride: {what}"), detail },
+        Error::Input(msg) => Error::Input(format!("{m} ride: {msg}")),
+        e => e,
+    }
+}
+
+/// The plotting window: 10 s from the middle of a ride of `duration` s.
+pub fn plot_window(duration: f64) -> (f64, f64) {
+    let w0 = (0.5 * duration - 5.0).max(0.0);
+    (w0, w0 + 10.0)
+}
+
+/// Run the study on `cfg`: calibrate, generate both tracks, ride the five
+/// laws at varying and at constant speed (in parallel), check the
+/// findings, and assemble figures and tables. `progress` hears each stage
+/// as it starts (`"riding 5 laws × 2 rides of 3600 s"`).
+pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<Study> {
+    let duration = o.duration_s;
+    if !(duration.is_finite() && duration >= MIN_DURATION_S) {
+        return Err(Error::param("duration_s", duration, format!("must be at least {MIN_DURATION_S} s")));
+    }
+    if !(o.constant_speed_mps.is_finite() && o.constant_speed_mps > 0.0) {
+        return Err(Error::param("constant_speed_mps", o.constant_speed_mps, "must be a positive speed in m/s"));
+    }
+    let speed = cfg.speed();
+    speed.validate()?;
+    let opts = cfg.sim_options()?;
+    progress("calibrating 4 laws × 2 groups");
+    let calibration = calibrate_laws(cfg, &ModelKind::NONLINEAR)?;
+    let mut elements: BTreeMap<(ModelKind, Group), Element> = BTreeMap::new();
+    for g in Group::ALL {
+        elements.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
+    }
+    for r in &calibration {
+        elements.insert((r.model, r.group.parse::<Group>()?), r.element.clone());
+    }
+    let vehicle = |m: ModelKind| Vehicle { params: cfg.vehicle, elements: std::array::from_fn(|i| elements[&(m, Vehicle::group_of(i))].clone()) };
+
+    progress("generating the tracks");
+    let constant = SpeedProfile::constant(o.constant_speed_mps);
+    let wheelbase = cfg.vehicle.wheelbase();
+    let profile_v = cfg.track.generate(wheelbase, &speed, duration)?;
+    let profile_c = cfg.track.generate(wheelbase, &constant, duration)?;
+    let course_v = Course { profile: &profile_v, speed, duration_s: duration };
+    let course_c = Course { profile: &profile_c, speed: constant, duration_s: duration };
+    let window = plot_window(duration);
+    let recording = Recording { psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(), window: Some(window) };
+
+    progress(&format!("riding 5 laws × 2 rides of {duration} s"));
+    let loop_rate = o.loop_rate_hz;
+    let rides: Vec<(RideRecord, RideRecord, Option<LoopWindow>)> = ModelKind::ALL
+        .par_iter()
+        .map(|&m| -> Result<_> {
+            let v = vehicle(m);
+            let ride = |c: &Course| record_ride(m, &v, c, &opts, &recording, &mut |_| {}).map_err(|e| in_ride(m, e));
+            let (varying, steady) = rayon::join(|| ride(&course_v), || ride(&course_c));
+            let fine = if opts.adaptive { Some(ride::loop_window(&v, &course_v, &opts, window, loop_rate).map_err(|e| in_ride(m, e))?) } else { None };
+            Ok((varying?, steady?, fine))
+        })
+        .collect::<Result<_>>()?;
+    let (varying, constant_rides, loops) = rides.into_iter().fold((vec![], vec![], vec![]), |(mut a, mut b, mut c), (x, y, z)| {
+        a.push(x);
+        b.push(y);
+        c.push(z);
+        (a, b, c)
+    });
+    let found = findings(&calibration, &varying);
+
+    progress("drawing the figures");
+    let data = figures::FigureData {
+        cfg,
+        calibration: &calibration,
+        varying: &varying,
+        constant: &constant_rides,
+        loops: &loops,
+        profile: &profile_v,
+        speed: &speed,
+        duration_s: duration,
+        constant_speed_mps: o.constant_speed_mps,
+    };
+    let figures = figures::figures(&data)?;
+    let tables = tables::tables(&calibration, &varying, &constant_rides, o.show_param);
+    Ok(Study {
+        duration_s: duration,
+        constant_speed_mps: o.constant_speed_mps,
+        calibration,
+        varying,
+        constant: constant_rides,
+        findings: found,
+        figures,
+        tables,
+    })
+}
