@@ -6,19 +6,14 @@ use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::Config;
-use hysfit::io::OutputFile;
-use hysfit::signal::peaks::dominant;
-use hysfit::signal::stats::Stats;
-use hysfit::signal::welch::welch;
+use hysfit::io::ride_csv::{dominant_csv, psd_csv, stats_csv, TimeseriesWriter};
+use hysfit::study::{record_ride, Course, Recording, RideRecord};
 use hysfit::track::{Profile, SpeedProfile};
-use hysfit::vehicle::channels::{channel_names, channel_values, Recorder};
+use hysfit::vehicle::channels::Recorder;
 use hysfit::vehicle::excitation::TrackExcitation;
-use hysfit::vehicle::model::simulate;
-use hysfit::vehicle::{SimSummary, Vehicle};
+use hysfit::vehicle::{SimOptions, Vehicle};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hysfit simulate`.
@@ -82,22 +77,6 @@ pub struct Args {
     json: bool,
 }
 
-/// The result of one ride.
-struct Ride {
-    model: ModelKind,
-    /// The law's name, with `+N=FILE` for a vehicle with replaced elements,
-    /// or `healthy` for the comparison ride without them.
-    label: String,
-    summary: SimSummary,
-    stats: BTreeMap<String, Stats>,
-    #[allow(dead_code)] // kept for the coming report (issue 5)
-    psd: Vec<(String, hysfit::signal::welch::Psd)>,
-    dominant: BTreeMap<String, Vec<f64>>,
-    duration: f64,
-    distance: f64,
-    energy_residual: f64,
-}
-
 /// A ride whose energy balance residual (work in − dissipated − stored
 /// change, over the work in) exceeds this is warned about (–): 0.1 %.
 /// Dormand–Prince at the default tolerances stays below 10⁻⁵ on the paper's
@@ -132,11 +111,34 @@ pub(crate) fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Ele
     Ok(out)
 }
 
-fn header_line() -> String {
-    channel_names().join(",") + "\n"
+/// One vehicle to ride: its law, its name in the tables and JSON
+/// (`vehicle`), its folder under --out, and the vehicle.
+struct Rider {
+    model: ModelKind,
+    label: String,
+    folder: String,
+    vehicle: Vehicle,
 }
 
-pub fn run(a: Args) -> Result<Outcome> {
+/// A recorded ride with the name of its vehicle.
+struct Ridden {
+    label: String,
+    record: RideRecord,
+}
+
+/// The ride's settings from the config and the flags.
+struct Setup {
+    models: Vec<ModelKind>,
+    cfg: Config,
+    duration: f64,
+    speed: SpeedProfile,
+    opts: SimOptions,
+    psd_channels: Vec<String>,
+    overrides: Vec<(usize, Element)>,
+}
+
+/// The config with the flags applied, each flag checked.
+fn setup(a: &Args) -> Result<Setup> {
     let models: Vec<ModelKind> = if a.model == "all" {
         ModelKind::ALL.to_vec()
     } else {
@@ -173,31 +175,36 @@ pub fn run(a: Args) -> Result<Outcome> {
     psd_channels.extend(a.psd.iter().cloned());
     Recorder::new(&psd_channels).map_err(|e| UsageError(format!("--psd: {e}")))?;
     let overrides = parse_element_overrides(&a.element)?;
-    // the series kept for the PSDs, per ride (each law, and its healthy
-    // comparison when elements are replaced), 8 bytes a sample
-    let rides = models.len() * if overrides.is_empty() { 1 } else { 2 };
-    let samples = duration * opts.rate_hz + 1.0;
+    Ok(Setup { models, cfg, duration, speed, opts, psd_channels, overrides })
+}
+
+/// The samples the rides keep (each law, and its healthy comparison when
+/// elements are replaced; 8 bytes a sample) within the limits.
+fn check_size(s: &Setup) -> Result<()> {
+    let (duration, rate) = (s.duration, s.opts.rate_hz);
+    let rides = s.models.len() * if s.overrides.is_empty() { 1 } else { 2 };
+    let samples = duration * rate + 1.0;
     if samples < MIN_RIDE_SAMPLES as f64 {
         return Err(UsageError(format!(
-            "--duration {duration} s: gives {} sample(s) at {} Hz; the statistics and Welch PSDs need at least {MIN_RIDE_SAMPLES} ({} s)",
+            "--duration {duration} s: gives {} sample(s) at {rate} Hz; the statistics and Welch PSDs need at least {MIN_RIDE_SAMPLES} ({} s)",
             samples.floor(),
-            opts.rate_hz,
-            (MIN_RIDE_SAMPLES - 1) as f64 / opts.rate_hz
+            (MIN_RIDE_SAMPLES - 1) as f64 / rate
         ))
         .into());
     }
     hysfit::limits::check_memory(
-        &format!("--duration {duration} s at --rate {} Hz", opts.rate_hz),
+        &format!("--duration {duration} s at --rate {rate} Hz"),
         "kept samples",
-        samples * psd_channels.len() as f64 * rides as f64,
+        samples * s.psd_channels.len() as f64 * rides as f64,
         8.0,
     )?;
+    Ok(())
+}
+
+/// No output is an input, and the output folder can be written.
+fn check_files(a: &Args) -> Result<()> {
     let element_files: Vec<&Path> = a.element.iter().filter_map(|s| s.split_once('=')).map(|(_, f)| Path::new(f)).collect();
-    let mut inputs = vec![
-        ("--config", a.config.as_deref()),
-        ("--calibrated", a.calibrated.as_deref()),
-        ("--track", a.track.as_deref()),
-    ];
+    let mut inputs = vec![("--config", a.config.as_deref()), ("--calibrated", a.calibrated.as_deref()), ("--track", a.track.as_deref())];
     inputs.extend(element_files.iter().map(|&p| ("--element", Some(p))));
     super::check_outputs(&inputs, &[("--export-track", a.export_track.as_deref())], a.json)?;
     if let Some(dir) = &a.out {
@@ -207,28 +214,36 @@ pub fn run(a: Args) -> Result<Outcome> {
         let probe = if dir.is_dir() { dir.join("summary.json") } else { dir.clone() };
         hysfit::io::check_writable(&probe)?;
     }
+    Ok(())
+}
 
-    // the track
-    let wheelbase = cfg.vehicle.wheelbase();
+/// The track: read (--track) or generated, checked to cover the ride, and
+/// exported when asked.
+fn track(a: &Args, s: &Setup) -> Result<Profile> {
+    let wheelbase = s.cfg.vehicle.wheelbase();
     let profile: Profile = match &a.track {
         Some(path) => {
             let text = hysfit::io::read_text(path)?;
             hysfit::io::track_csv::parse_profile_csv(&text, &path.display().to_string())?
         }
-        None => cfg.track.generate(cfg.vehicle.wheelbase(), &speed, duration)?,
+        None => s.cfg.track.generate(wheelbase, &s.speed, s.duration)?,
     };
     // checks coverage with a clear message (a measured profile may be short)
-    TrackExcitation::new(&profile, speed, wheelbase, duration).map_err(|e| match &a.track {
+    TrackExcitation::new(&profile, s.speed, wheelbase, s.duration).map_err(|e| match &a.track {
         Some(p) => anyhow::Error::from(hysfit::Error::Input(format!("{}: {e}", p.display()))),
         None => anyhow::Error::from(e),
     })?;
     if let Some(p) = &a.export_track {
         hysfit::io::write_output(p, hysfit::io::track_csv::profile_to_csv(&profile).as_bytes())?;
     }
+    Ok(profile)
+}
 
-    let groups = super::group_elements(a.calibrated.as_deref(), &cfg, &models)?;
-    // with replaced elements (an identified or worn one), each law also
-    // rides healthy, and the tables set the two side by side
+/// The vehicles to ride: one per law; with replaced elements (an identified
+/// or worn one), each law also rides healthy, and the tables set the two
+/// side by side.
+fn riders(a: &Args, s: &Setup) -> Result<Vec<Rider>> {
+    let groups = super::group_elements(a.calibrated.as_deref(), &s.cfg, &s.models)?;
     let replaced: Vec<String> = a
         .element
         .iter()
@@ -237,53 +252,95 @@ pub fn run(a: Args) -> Result<Outcome> {
             None => e.clone(),
         })
         .collect();
-    // (law, label in the tables, folder under --out, vehicle)
-    let mut vehicles: Vec<(ModelKind, String, String, Vehicle)> = Vec::new();
-    for &m in &models {
-        let el = |i: usize| groups[&(m, Vehicle::group_of(i))].clone();
-        let healthy: [Element; 8] = std::array::from_fn(el);
-        if overrides.is_empty() {
-            vehicles.push((m, m.name().to_string(), m.name().to_string(), Vehicle { params: cfg.vehicle, elements: healthy }));
+    let params = s.cfg.vehicle;
+    let mut out = Vec::new();
+    for &m in &s.models {
+        let healthy: [Element; 8] = std::array::from_fn(|i| groups[&(m, Vehicle::group_of(i))].clone());
+        let name = m.name().to_string();
+        if s.overrides.is_empty() {
+            out.push(Rider { model: m, label: name.clone(), folder: name, vehicle: Vehicle { params, elements: healthy } });
             continue;
         }
         let mut elements = healthy.clone();
-        for (i, e) in &overrides {
+        for (i, e) in &s.overrides {
             elements[*i] = e.clone();
         }
-        let healthy_name = format!("{}_healthy", m.name());
-        vehicles.push((m, healthy_name.clone(), healthy_name, Vehicle { params: cfg.vehicle, elements: healthy }));
-        vehicles.push((m, format!("{}+{}", m.name(), replaced.join("+")), m.name().to_string(), Vehicle { params: cfg.vehicle, elements }));
+        let healthy_name = format!("{name}_healthy");
+        out.push(Rider { model: m, label: healthy_name.clone(), folder: healthy_name, vehicle: Vehicle { params, elements: healthy } });
+        let label = format!("{name}+{}", replaced.join("+"));
+        out.push(Rider { model: m, label, folder: name, vehicle: Vehicle { params, elements } });
     }
+    Ok(out)
+}
 
-    if let Some(dir) = &a.out {
-        hysfit::io::create_dir(dir)?;
+/// One ride, its time series written as it runs and its files after it
+/// when `out` is given; `bar` advances by simulated seconds.
+fn ride(r: &Rider, s: &Setup, profile: &Profile, out: Option<&Path>, bar: &ProgressBar) -> Result<Ridden> {
+    let dir = out.map(|d| d.join(&r.folder));
+    let mut csv = match &dir {
+        Some(d) => {
+            hysfit::io::create_dir(d)?;
+            Some(TimeseriesWriter::create(&d.join("timeseries.csv"))?)
+        }
+        None => None,
+    };
+    let course = Course { profile, speed: s.speed, duration_s: s.duration };
+    let recording = Recording { psd_channels: s.psd_channels.clone(), window: None };
+    let mut last_tick = 0u64;
+    let record = record_ride(r.model, &r.vehicle, &course, &s.opts, &recording, &mut |sample| {
+        if let Some(w) = csv.as_mut() {
+            w.push(sample);
+        }
+        let tick = sample.t as u64;
+        if tick > last_tick {
+            bar.inc(tick - last_tick);
+            last_tick = tick;
+        }
+    })
+    .with_context(|| format!("{} ride", r.model))?;
+    if let (Some(d), Some(w)) = (&dir, csv) {
+        w.finish()?;
+        hysfit::io::write_output(&d.join("stats.csv"), stats_csv(&record.stats).as_bytes())?;
+        hysfit::io::write_output(&d.join("psd.csv"), psd_csv(&record.psd).as_bytes())?;
+        hysfit::io::write_output(&d.join("dominant.csv"), dominant_csv(&record.dominant).as_bytes())?;
     }
-    let show_bar = !a.json && duration >= 60.0;
-    let bar = ProgressBar::new((duration * vehicles.len() as f64) as u64);
-    if show_bar {
+    Ok(Ridden { label: r.label.clone(), record })
+}
+
+/// Every ride in parallel, under a progress bar (rides of a minute or more,
+/// not with --json).
+fn ride_all(a: &Args, s: &Setup, profile: &Profile, riders: &[Rider]) -> Result<Vec<Ridden>> {
+    let bar = ProgressBar::new((s.duration * riders.len() as f64) as u64);
+    if !a.json && s.duration >= 60.0 {
         bar.set_style(
             ProgressStyle::with_template("{spinner} riding [{bar:30}] {pos}/{len} simulated s ({elapsed}, eta {eta})").unwrap(),
         );
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let rides: Vec<Result<Ride>> = vehicles
-        .par_iter()
-        .map(|(m, label, folder, v)| {
-            ride(*m, label, folder, v, &profile, speed, wheelbase, duration, &opts, &psd_channels, a.out.as_deref(), &bar)
-        })
-        .collect();
+    let rides: Vec<Result<Ridden>> = riders.par_iter().map(|r| ride(r, s, profile, a.out.as_deref(), &bar)).collect();
     bar.finish_and_clear();
-    let rides: Vec<Ride> = rides.into_iter().collect::<Result<_>>()?;
-    for r in rides.iter().filter(|r| !(r.energy_residual.abs() <= ENERGY_RESIDUAL_WARN)) {
+    rides.into_iter().collect()
+}
+
+pub fn run(a: Args) -> Result<Outcome> {
+    let s = setup(&a)?;
+    check_size(&s)?;
+    check_files(&a)?;
+    let profile = track(&a, &s)?;
+    let riders = riders(&a, &s)?;
+    if let Some(dir) = &a.out {
+        hysfit::io::create_dir(dir)?;
+    }
+    let rides = ride_all(&a, &s, &profile, &riders)?;
+    for r in rides.iter().filter(|r| !(r.record.energy_residual.abs() <= ENERGY_RESIDUAL_WARN)) {
         eprintln!(
             "hysfit: warning: {}: the energy balance is off by {:.2} % of the work done (above {} %): the integrator ([integrator] method, rtol) is too coarse for this ride",
             r.label,
-            100.0 * r.energy_residual,
+            100.0 * r.record.energy_residual,
             100.0 * ENERGY_RESIDUAL_WARN
         );
     }
-
     let json = summary_json(&rides);
     if let Some(dir) = &a.out {
         hysfit::io::write_output(&dir.join("summary.json"), serde_json::to_string_pretty(&json)?.as_bytes())?;
@@ -291,133 +348,27 @@ pub fn run(a: Args) -> Result<Outcome> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print_tables(&rides, duration, &speed);
+        print_tables(&rides, s.duration, &s.speed);
     }
     Ok(Outcome::Converged)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn ride(
-    model: ModelKind,
-    label: &str,
-    folder: &str,
-    v: &Vehicle,
-    profile: &Profile,
-    speed: SpeedProfile,
-    wheelbase: f64,
-    duration: f64,
-    opts: &hysfit::vehicle::SimOptions,
-    psd_channels: &[String],
-    out: Option<&Path>,
-    bar: &ProgressBar,
-) -> Result<Ride> {
-    let mut ex = TrackExcitation::new(profile, speed, wheelbase, duration)?;
-    let mut rec = Recorder::new(psd_channels)?;
-    let dir = out.map(|d| d.join(folder));
-    let mut csv = match &dir {
-        Some(d) => {
-            hysfit::io::create_dir(d)?;
-            let mut w = OutputFile::create(&d.join("timeseries.csv"))?;
-            w.write(header_line().as_bytes())?;
-            Some(w)
-        }
-        None => None,
-    };
-    let mut line = String::with_capacity(1024);
-    let mut io_err: Option<hysfit::Error> = None;
-    let mut last_tick = 0u64;
-    let summary = simulate(v, &mut ex, duration, opts, &mut |s| {
-        rec.push(s);
-        if let Some(w) = csv.as_mut() {
-            line.clear();
-            for (i, x) in channel_values(s).iter().enumerate() {
-                if i > 0 {
-                    line.push(',');
-                }
-                let _ = write!(line, "{x:.9e}");
-            }
-            line.push('\n');
-            if let Err(e) = w.write(line.as_bytes()) {
-                io_err.get_or_insert(e);
-            }
-        }
-        let tick = s.t as u64;
-        if tick > last_tick {
-            bar.inc(tick - last_tick);
-            last_tick = tick;
-        }
-    })
-    .with_context(|| format!("{model} ride"))?;
-    if let Some(e) = io_err {
-        return Err(e.into());
-    }
-    let mut psd = Vec::new();
-    let mut dom: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for (name, series) in rec.series() {
-        let p = welch(series, opts.rate_hz)?;
-        dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
-        psd.push((name.to_string(), p));
-    }
-    let last = rec.last.clone().expect("at least one sample");
-    let stats = rec.stats();
-    if let (Some(d), Some(w)) = (&dir, csv) {
-        w.commit()?;
-        let mut s = String::from("channel,mean,std,min,max,rms\n");
-        for (n, st) in &stats {
-            let _ = writeln!(s, "{n},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", st.mean, st.std, st.min, st.max, st.rms);
-        }
-        hysfit::io::write_output(&d.join("stats.csv"), s.as_bytes())?;
-        let mut s = String::from("frequency_hz");
-        for (n, _) in &psd {
-            let _ = write!(s, ",{n}_per_hz");
-        }
-        s.push('\n');
-        if let Some((_, p0)) = psd.first() {
-            for k in 0..p0.freq.len() {
-                let _ = write!(s, "{:.9e}", p0.freq[k]);
-                for (_, p) in &psd {
-                    let _ = write!(s, ",{:.9e}", p.density[k]);
-                }
-                s.push('\n');
-            }
-        }
-        hysfit::io::write_output(&d.join("psd.csv"), s.as_bytes())?;
-        let mut s = String::from("channel,f1_hz,f2_hz,f3_hz\n");
-        for (n, f) in &dom {
-            let cells: Vec<String> = f.iter().map(|x: &f64| format!("{x:.6}")).collect();
-            let _ = writeln!(s, "{n},{}", cells.join(","));
-        }
-        hysfit::io::write_output(&d.join("dominant.csv"), s.as_bytes())?;
-    }
-    let residual = (last.work_in - last.dissipated - last.stored_change) / last.work_in.abs().max(1e-300);
-    Ok(Ride {
-        model,
-        label: label.to_string(),
-        summary,
-        stats,
-        psd,
-        dominant: dom,
-        duration,
-        distance: last.s,
-        energy_residual: residual,
-    })
-}
-
-fn summary_json(rides: &[Ride]) -> serde_json::Value {
-    let one = |r: &Ride| {
+fn summary_json(rides: &[Ridden]) -> serde_json::Value {
+    let one = |r: &Ridden| {
+        let (rec, st) = (&r.record, &r.record.summary.stats);
         serde_json::json!({
-            "model": r.model.name(),
+            "model": rec.model.name(),
             "vehicle": r.label,
-            "duration_s": r.duration,
-            "distance_m": r.distance,
-            "seconds": r.summary.seconds,
-            "rhs_evaluations": r.summary.stats.rhs_evaluations,
-            "steps_accepted": r.summary.stats.accepted,
-            "steps_rejected": r.summary.stats.rejected,
-            "events": r.summary.stats.events,
-            "energy_balance_residual": r.energy_residual,
-            "stats": r.stats,
-            "dominant_hz": r.dominant,
+            "duration_s": rec.duration_s,
+            "distance_m": rec.distance_m,
+            "seconds": rec.summary.seconds,
+            "rhs_evaluations": st.rhs_evaluations,
+            "steps_accepted": st.accepted,
+            "steps_rejected": st.rejected,
+            "events": st.events,
+            "energy_balance_residual": rec.energy_residual,
+            "stats": rec.stats,
+            "dominant_hz": rec.dominant,
         })
     };
     if rides.len() == 1 {
@@ -427,11 +378,11 @@ fn summary_json(rides: &[Ride]) -> serde_json::Value {
     }
 }
 
-fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
-    let r0 = &rides[0];
+fn print_tables(rides: &[Ridden], duration: f64, speed: &SpeedProfile) {
+    let r0 = &rides[0].record;
     say!(
         "ride: {duration} s, {:.3} km, speed {}; {} samples per law",
-        r0.distance / 1e3,
+        r0.distance_m / 1e3,
         speed.describe(duration),
         r0.summary.samples
     );
@@ -443,7 +394,7 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
             let cells: Vec<String> = rides
                 .iter()
                 .map(|r| {
-                    let s = r.stats[*ch];
+                    let s = r.record.stats[*ch];
                     format!("{:>w$}", format!("{:.4} / {:.4}", s.mean * scale, s.std * scale))
                 })
                 .collect();
@@ -465,7 +416,7 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
         let cells: Vec<String> = rides
             .iter()
             .map(|r| {
-                let f: Vec<String> = r.dominant[n].iter().map(|x| format!("{x:.2}")).collect();
+                let f: Vec<String> = r.record.dominant[n].iter().map(|x| format!("{x:.2}")).collect();
                 format!("{:>w$}", f.join(" "))
             })
             .collect();
@@ -476,12 +427,12 @@ fn print_tables(rides: &[Ride], duration: f64, speed: &SpeedProfile) {
         say!(
             "  {:<9} {:.2} s wall, {} steps ({} rejected), {} events, {} RHS evaluations; energy balance residual {:.1e}",
             r.label,
-            r.summary.seconds,
-            r.summary.stats.accepted,
-            r.summary.stats.rejected,
-            r.summary.stats.events,
-            r.summary.stats.rhs_evaluations,
-            r.energy_residual
+            r.record.summary.seconds,
+            r.record.summary.stats.accepted,
+            r.record.summary.stats.rejected,
+            r.record.summary.stats.events,
+            r.record.summary.stats.rhs_evaluations,
+            r.record.energy_residual
         );
     }
 }
