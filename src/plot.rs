@@ -422,10 +422,13 @@ mod tests {
         assert!(svg.contains("Bouc-Wen loops") && svg.contains("x (mm)"));
         // a legend draws a box with a grey border; none here
         assert!(!svg.contains("#A0A0A0"), "a legend was drawn");
+        let texts = svg.matches("<text").count();
         p.series[1].label = "b".into();
         let f = Figure { panels: vec![p], title: None, ..f };
         let svg = String::from_utf8(f.render(Format::Svg).unwrap()).unwrap();
-        assert!(svg.contains("#A0A0A0") && svg.contains(">b<"), "the labelled series has no legend");
+        // the legend's box, and one label more than the title less
+        assert!(svg.contains("#A0A0A0"), "the labelled series has no legend");
+        assert_eq!(svg.matches("<text").count(), texts, "{svg}");
         assert_eq!(&f.render(Format::Png).unwrap()[..4], b"\x89PNG");
     }
 

@@ -387,4 +387,23 @@ mod tests {
         all.sort();
         assert_eq!(all, (11..=25).collect::<Vec<u32>>());
     }
+
+    #[test]
+    fn the_error_panel_is_zero_for_the_reference_and_the_relative_error_for_a_law() {
+        let cfg = Config::paper();
+        let cal = super::super::calibrate_laws(&cfg, &[ModelKind::Bw]).unwrap();
+        assert_eq!(cal.len(), 2);
+        for g in ["A", "B"] {
+            let p = energy_error_panel(g, &cal);
+            let r = cal.iter().find(|c| c.group == g).unwrap();
+            assert_eq!(p.series.len(), 2);
+            let reference = &p.series[1];
+            assert!(reference.dashed && reference.y.iter().all(|y| *y == 0.0), "{:?}", reference.y);
+            for (j, y) in p.series[0].y.iter().enumerate() {
+                let (w, w_ref) = (r.assessment.energy[j], r.assessment.energy_ref[j]);
+                assert!((y - 100.0 * (w - w_ref) / w_ref).abs() < 1e-9, "{y}");
+            }
+            assert_eq!(p.series[0].x, energy_panel(g, &cal).series[0].x);
+        }
+    }
 }

@@ -231,3 +231,58 @@ pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<St
         tables,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_short_study_gives_every_figure_table_and_finding() {
+        let cfg = Config::paper();
+        let show = |n: &str, v: f64| format!("{n} = {v}");
+        let o = StudyOptions { duration_s: 20.0, constant_speed_mps: 25.0, loop_rate_hz: 500.0, show_param: &show };
+        let stages = std::cell::RefCell::new(Vec::new());
+        let s = run(&cfg, &o, &|m| stages.borrow_mut().push(m.to_string())).unwrap();
+        assert_eq!(stages.borrow().len(), 4, "{:?}", stages.borrow());
+        let stems: Vec<&str> = s.figures.iter().map(|f| f.stem.as_str()).collect();
+        let mut expected = vec!["fig05_energy", "fig07_speed", "fig09_track_psd", "fig10_excitation"];
+        let laws: Vec<String> = ModelKind::ALL
+            .iter()
+            .flat_map(|&m| {
+                let (a, b, c) = figures::law_figures(m);
+                [format!("fig{a}_{m}_body"), format!("fig{b}_{m}_loops"), format!("fig{c}_{m}_forces")]
+            })
+            .collect();
+        expected.extend(laws.iter().map(String::as_str));
+        expected.extend(["fig26_stats_body", "fig27_stats_deflections", "fig28_stats_forces", "fig29_psd_yC", "fig30_psd_F3_F4", "fig31_psd_F7_F8", "fig32_dominant"]);
+        assert_eq!(stems, expected);
+        // Fig. 5: energy and relative error per group; Fig. 26: mm and mrad apart
+        assert_eq!(s.figures[0].panels.len(), 4);
+        let fig26 = s.figures.iter().find(|f| f.stem == "fig26_stats_body").unwrap();
+        let cats: Vec<usize> = fig26.panels.iter().map(|p| p.bars.as_ref().unwrap().len()).collect();
+        assert_eq!(cats, [3, 1]);
+        // the loops: titled with law and element, one unlabelled line each,
+        // sampled at the loop rate over the 10 s window
+        let loops = s.figures.iter().find(|f| f.stem == "fig18_bw_loops").unwrap();
+        assert!(loops.title.as_deref().unwrap().contains("Bouc-Wen"));
+        assert_eq!(loops.panels[0].title, "Bouc-Wen, element 3 (front left, body–bogie)");
+        assert!(loops.panels.iter().all(|p| p.series.len() == 1 && p.series[0].label.is_empty()));
+        assert_eq!(loops.panels[0].series[0].x.len(), 5001);
+        // tables: the 8 calibrations, 5 laws × 2 rides, three dominant frequencies each
+        let rows: Vec<(&str, usize)> = s.tables.iter().map(|t| (t.stem.as_str(), t.rows.len())).collect();
+        assert_eq!(
+            rows,
+            [("calibration", 8), ("table1_body", 10), ("table2_deflections", 10), ("table3_forces", 10), ("table4_dominant", 10)]
+        );
+        assert!(s.tables.iter().all(|t| t.rows.iter().all(|r| r.len() == t.header.len())));
+        assert_eq!(s.tables[4].header.len(), 2 + 3 * PSD_CHANNELS.len());
+        for n in 1..=5 {
+            assert!(s.findings.iter().any(|f| f.number == n), "finding {n}");
+        }
+        assert_eq!(s.varying.len(), 5);
+        assert!(s.constant.iter().all(|r| r.stats["v_mps"].mean == 25.0));
+        // and bad settings are refused before any work
+        let short = StudyOptions { duration_s: 19.0, ..o };
+        assert!(run(&cfg, &short, &|_| {}).unwrap_err().to_string().contains("at least 20 s"));
+    }
+}
