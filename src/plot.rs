@@ -205,7 +205,25 @@ fn draw_series<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
                 .draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 1, color.filled())))
                 .map_err(|e| e.to_string())?
         } else {
-            chart.draw_series(LineSeries::new(pts.clone(), style)).map_err(|e| e.to_string())?
+            // points less than 2 pixels from the last one drawn add nothing
+            // but a stair of sub-pixel segments, which a 2-pixel stroke
+            // renders ragged (a densely sampled loop)
+            let mut last: Option<(i32, i32)> = None;
+            let line: Vec<(f64, f64)> = pts
+                .iter()
+                .copied()
+                .enumerate()
+                .filter(|&(i, p)| {
+                    let px = chart.backend_coord(&p);
+                    let far = last.is_none_or(|l| (px.0 - l.0).abs().max((px.1 - l.1).abs()) >= 2);
+                    if far || i + 1 == pts.len() {
+                        last = Some(px);
+                    }
+                    far || i + 1 == pts.len()
+                })
+                .map(|(_, p)| p)
+                .collect();
+            chart.draw_series(LineSeries::new(line, style)).map_err(|e| e.to_string())?
         };
         // the swatch draws as the series does: dashed, solid, or points
         let (a, b, r) = if s.dashed {
@@ -281,8 +299,29 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> s
         .draw()
         .map_err(|e| e.to_string())?;
     draw_series(&mut chart, p, |_| true)?;
-    // loops and growing curves run from lower left to upper right
-    legend(&mut chart, p, SeriesLabelPosition::UpperLeft)
+    let at = emptiest_corner(p, (x0, x1), (y0, y1));
+    legend(&mut chart, p, at)
+}
+
+/// The corner of a linear chart over x ∈ [x0, x1], y ∈ [y0, y1] with the
+/// fewest points under a legend (taken as 45 % of the width, 40 % of the
+/// height): upper left first on a tie (loops and growing curves run from
+/// lower left to upper right), then upper right, lower right, lower left.
+fn emptiest_corner(p: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    let (w, h) = (0.45 * (x1 - x0), 0.4 * (y1 - y0));
+    let corners = [(x0, y1 - h), (x1 - w, y1 - h), (x1 - w, y0), (x0, y0)];
+    let count = |(cx, cy): (f64, f64)| {
+        p.series
+            .iter()
+            .flat_map(|s| s.x.iter().zip(&s.y))
+            .filter(|(x, y)| **x >= cx && **x <= cx + w && **y >= cy && **y <= cy + h)
+            .count()
+    };
+    let counts = corners.map(count);
+    let best = (0..4).min_by_key(|&i| (counts[i], i)).unwrap_or(0);
+    [SeriesLabelPosition::UpperLeft, SeriesLabelPosition::UpperRight, SeriesLabelPosition::LowerRight, SeriesLabelPosition::LowerLeft]
+        [best]
+        .clone()
 }
 
 fn draw_all<DB: DrawingBackend>(
@@ -430,6 +469,17 @@ mod tests {
         assert!(svg.contains("#A0A0A0"), "the labelled series has no legend");
         assert_eq!(svg.matches("<text").count(), texts, "{svg}");
         assert_eq!(&f.render(Format::Png).unwrap()[..4], b"\x89PNG");
+    }
+
+    #[test]
+    fn the_legend_goes_to_the_emptiest_corner() {
+        let mut p = panel();
+        // a relative error rising from −100 % to 0 and staying there: the lower right is free
+        p.series[0].x = (0..50).map(|i| i as f64).collect();
+        p.series[0].y = p.series[0].x.iter().map(|x| (10.0 * x - 100.0).min(0.0)).collect();
+        assert!(matches!(emptiest_corner(&p, (0.0, 49.0), (-100.0, 0.0)), SeriesLabelPosition::LowerRight));
+        p.series[0].y = p.series[0].x.clone();
+        assert!(matches!(emptiest_corner(&p, (0.0, 49.0), (0.0, 49.0)), SeriesLabelPosition::UpperLeft));
     }
 
     #[test]
