@@ -169,8 +169,8 @@ pub fn energy_error_panel(group: &str, results: &[CalibrationResult]) -> Panel {
 /// Fig. 7: speed and distance of the varying-speed ride.
 fn fig07(speed: &SpeedProfile, duration: f64) -> Figure {
     let t: Vec<f64> = (0..=600).map(|i| duration * i as f64 / 600.0).collect();
-    let v = panel("speed", "time t (s)", "speed v (m/s)", vec![series("v(t)", t.clone(), t.iter().map(|&t| speed.v(t)).collect())]);
-    let s = panel("distance", "time t (s)", "distance s (km)", vec![series("s(t)", t.clone(), t.iter().map(|&t| speed.distance(t) / 1e3).collect())]);
+    let v = panel("speed", "time t (s)", "speed v (m/s)", vec![series("", t.clone(), t.iter().map(|&t| speed.v(t)).collect())]);
+    let s = panel("distance", "time t (s)", "distance s (km)", vec![series("", t.clone(), t.iter().map(|&t| speed.distance(t) / 1e3).collect())]);
     figure("fig07_speed", "Fig. 7: speed and distance of the varying-speed ride", vec![v, s], 2, (1400, 500))
 }
 
@@ -239,7 +239,7 @@ fn law_figures_of(r: &RideRecord, fine: Option<&LoopWindow>, vl: &str) -> [Figur
     let body: Vec<Panel> = CHANNEL_TABLES[0]
         .2
         .iter()
-        .map(|(c, s, u, short)| panel(&format!("{short}, {name}"), "time t (s)", &format!("{short} ({u})"), vec![series(short, tw.clone(), scaled(&r.window[*c], *s))]))
+        .map(|(c, s, u, short)| panel(&format!("{short}, {name}"), "time t (s)", &format!("{short} ({u})"), vec![series("", tw.clone(), scaled(&r.window[*c], *s))]))
         .collect();
     let mut loops = Vec::new();
     let mut forces = Vec::new();
@@ -251,7 +251,7 @@ fn law_figures_of(r: &RideRecord, fine: Option<&LoopWindow>, vl: &str) -> [Figur
         };
         let title = format!("{name}, element {e} ({})", element_place(e));
         loops.push(panel(&title, "deflection δ (mm)", "force F (kN)", vec![series("", d, fl_)]));
-        forces.push(panel(&format!("element {e}"), "time t (s)", "force F (kN)", vec![series(&format!("F_{e}"), tw.clone(), f)]));
+        forces.push(panel(&title, "time t (s)", &format!("force F_{e} (kN)"), vec![series("", tw.clone(), f)]));
     }
     let body = figure(&format!("fig{fb}_{}_body", r.model.name()), &format!("Fig. {fb}: body and bogie responses, {name} elements (10 s window, {vl})"), body, 2, (1400, 900));
     let rate = match fine {

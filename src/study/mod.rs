@@ -103,9 +103,10 @@ pub struct StudyOptions<'a> {
 /// and Welch segments of a few seconds.
 pub const MIN_DURATION_S: f64 = 20.0;
 
-/// Output rate of the loop figures (Hz): 10 times the default output rate,
-/// so that a loop is drawn with 10 points per 10 ms instead of one.
-pub const LOOP_RATE_HZ: f64 = 1000.0;
+/// Output rate of the loop figures (Hz): 5 times the default output rate,
+/// so that a loop is drawn with 5 points per 10 ms instead of one (50 a
+/// cycle of the bogie–wheel forces' 10 Hz).
+pub const LOOP_RATE_HZ: f64 = 500.0;
 
 /// The whole study, as data.
 #[derive(Debug, Clone)]
