@@ -9,7 +9,7 @@
 //! figures and writes them, the tables and the report.
 //!
 //! * [`ride`]: one recorded ride ([`record_ride`]) and the finer loop window.
-//! * [`findings`]: the paper's findings, checked.
+//! * [`findings`](mod@findings): the paper's findings, checked.
 //! * [`figures`], [`tables`], [`report`]: the study's output as data.
 
 pub mod figures;
