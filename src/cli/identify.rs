@@ -574,7 +574,7 @@ fn read_response(a: &Args, path: &Path, cfg: &Config) -> Result<Response> {
 /// response's last time; the ride goes half a sample beyond it, well inside
 /// the track's 1 m margin).
 fn ride_profile(a: &Args, cfg: &Config, speed: SpeedProfile, response: &Response) -> Result<Profile> {
-    let Some(tp) = &a.track else { return Ok(cfg.generate_track(&speed, response.duration_s())?) };
+    let Some(tp) = &a.track else { return Ok(cfg.track.generate(cfg.vehicle.wheelbase(), &speed, response.duration_s())?) };
     let text = hysfit::io::read_text(tp)?;
     let profile = hysfit::io::track_csv::parse_profile_csv(&text, &tp.display().to_string())?;
     check_track_covers(&profile, speed, cfg.vehicle.wheelbase(), response)

@@ -264,7 +264,7 @@ mod tests {
     #[test]
     fn one_element_is_fitted_and_reported_through_the_callback() {
         let cfg = Config::load(None).unwrap();
-        let profile = cfg.generate_track(&cfg.speed(), 2.0).unwrap();
+        let profile = cfg.track.generate(cfg.vehicle.wheelbase(), &cfg.speed(), 2.0).unwrap();
         let (setup, response, k_true) = stiffer_third(&cfg, &profile);
         let groups = linear_groups(&cfg);
         let target = Target::Element { index: 2, laws: vec![ModelKind::Linear], free: Some(vec!["k".into()]) };
@@ -296,9 +296,9 @@ mod tests {
         assert_eq!(TimeBase::of(&response, 200.0, 3.9), TimeBase { rate_differs: true, longer: true });
         let speed = cfg.speed();
         let wheelbase = cfg.vehicle.wheelbase();
-        let long = cfg.generate_track(&speed, 4.0).unwrap();
+        let long = cfg.track.generate(cfg.vehicle.wheelbase(), &speed, 4.0).unwrap();
         check_track_covers(&long, speed, wheelbase, &response).unwrap();
-        let short = cfg.generate_track(&speed, 0.5).unwrap();
+        let short = cfg.track.generate(cfg.vehicle.wheelbase(), &speed, 0.5).unwrap();
         assert!(check_track_covers(&short, speed, wheelbase, &response).is_err());
         // a healthy set-up needs its law for both groups
         let mut groups = linear_groups(&cfg);
