@@ -11,12 +11,13 @@ use hysfit::calibrate::calibrate_many;
 use hysfit::hysteresis::ModelKind;
 use hysfit::io::config::Config;
 use std::time::Duration;
+use hysfit::vehicle::Group;
 
 fn bench_calibrate(c: &mut Criterion) {
     let cfg = Config::paper();
     let mut jobs = Vec::new();
     for m in ModelKind::NONLINEAR {
-        for g in ["A", "B"] {
+        for g in Group::ALL {
             let cal = cfg.calibration(m, g, cfg.solver.objective).unwrap();
             let mut o = cfg.fit_options();
             o.seed = Config::calibration_seed(o.seed, m, g);

@@ -24,7 +24,7 @@ use hysfit::identify::response::{default_free, identify_element, locate, Respons
 use hysfit::identify::synth::{synthesize, Excitation, SynthOptions};
 use hysfit::identify::{identify, identify_auto, IdentifyOptions};
 use hysfit::io::config::Config;
-use hysfit::vehicle::Vehicle;
+use hysfit::vehicle::{Group, Vehicle};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -62,8 +62,8 @@ fn bench_force(c: &mut Criterion) {
 fn bench_response(c: &mut Criterion) {
     let cfg = Config::paper();
     // the paper's gbw elements of groups A and B, calibrated as the CLI does
-    let group: Vec<Element> = ["A", "B"]
-        .iter()
+    let group: Vec<Element> = Group::ALL
+        .into_iter()
         .map(|g| {
             let cal = cfg.calibration(ModelKind::Gbw, g, cfg.solver.objective).unwrap();
             let o =

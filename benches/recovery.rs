@@ -30,6 +30,7 @@ use hysfit::hysteresis::ModelKind;
 use hysfit::identify::recovery::{failures_markdown, markdown_table, run_study_with, LawReport, Trial};
 use hysfit::io::config::Config;
 use std::time::Instant;
+use hysfit::vehicle::Group;
 
 /// Seeds of the calibration spread.
 const CALIBRATION_SEEDS: std::ops::RangeInclusive<u64> = 1..=20;
@@ -97,7 +98,7 @@ fn calibration_spread() -> String {
          |---|---|---:|---:|---:|---:|---:|\n",
     );
     for model in ModelKind::NONLINEAR {
-        for group in ["A", "B"] {
+        for group in Group::ALL {
             let cal = cfg
                 .calibration(model, group, cfg.solver.objective)
                 .unwrap_or_else(|e| panic!("calibration of {model} {group}: {e}"));

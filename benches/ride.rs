@@ -12,7 +12,7 @@ use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::Config;
 use hysfit::vehicle::excitation::TrackExcitation;
 use hysfit::vehicle::model::simulate;
-use hysfit::vehicle::Vehicle;
+use hysfit::vehicle::{Group, Vehicle};
 use std::collections::BTreeMap;
 use std::time::Duration;
 
@@ -20,19 +20,19 @@ fn bench_ride(c: &mut Criterion) {
     let cfg = Config::paper();
     let mut jobs = Vec::new();
     for m in ModelKind::NONLINEAR {
-        for g in ["A", "B"] {
+        for g in Group::ALL {
             let cal = cfg.calibration(m, g, cfg.solver.objective).unwrap();
             let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
             jobs.push((cal, o));
         }
     }
-    let mut el: BTreeMap<(ModelKind, String), Element> = BTreeMap::new();
+    let mut el: BTreeMap<(ModelKind, Group), Element> = BTreeMap::new();
     for r in calibrate_many(&jobs, &|_| {}) {
         let r = r.unwrap();
-        el.insert((r.model, r.group.clone()), r.element);
+        el.insert((r.model, r.group), r.element);
     }
-    for g in ["A", "B"] {
-        el.insert((ModelKind::Linear, g.into()), Element::Linear(cfg.group(g).unwrap()));
+    for g in Group::ALL {
+        el.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g).unwrap()));
     }
     let speed = cfg.speed();
     let duration = cfg.ride.duration_s;
@@ -44,7 +44,7 @@ fn bench_ride(c: &mut Criterion) {
     let mut g = c.benchmark_group("one_hour_ride");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     for m in ModelKind::ALL {
-        let elements: [Element; 8] = std::array::from_fn(|i| el[&(m, if i < 4 { "A".into() } else { "B".into() })].clone());
+        let elements: [Element; 8] = std::array::from_fn(|i| el[&(m, Vehicle::group_of(i))].clone());
         let v = Vehicle { params: cfg.vehicle, elements };
         g.bench_function(m.name(), |b| {
             b.iter(|| {

@@ -22,6 +22,7 @@ use crate::fit::{self, BoxProblem, FitOptions, LmOptions, MultiStartOptions, Res
 use crate::hysteresis::energy::{cycle_energy, steady_cycles, SteadyCycle};
 use crate::fit::linear_ls::{constrained_least_squares, Constraint};
 use crate::hysteresis::{Element, ElementSpec, Hysteresis, Linear, ModelKind, Param};
+use crate::vehicle::Group;
 use std::f64::consts::PI;
 use std::fmt;
 use std::str::FromStr;
@@ -139,8 +140,8 @@ fn is_linear(p: Param) -> bool {
 pub struct Calibration {
     /// The law calibrated.
     pub model: ModelKind,
-    /// Suspension group label (`A`, `B`).
-    pub group: String,
+    /// Suspension group.
+    pub group: Group,
     /// The linear reference element (k N/m, b N s/m).
     pub reference: Linear,
     /// Reference frequency f_ref (Hz) of W_lin = π b ω X², ω = 2π f_ref.
@@ -469,8 +470,8 @@ impl ResidualProblem for Calibration {
 pub struct CalibrationResult {
     /// The law.
     pub model: ModelKind,
-    /// The group label.
-    pub group: String,
+    /// The group.
+    pub group: Group,
     /// Solver used.
     pub solver: fit::Solver,
     /// Objective used.
@@ -527,7 +528,7 @@ pub fn calibrate_with(cal: &Calibration, opts: &FitOptions, search: &MultiStartO
     let assessment = cal.assess(&element)?;
     Ok(CalibrationResult {
         model: cal.model,
-        group: cal.group.clone(),
+        group: cal.group,
         solver: opts.solver,
         objective: cal.objective,
         element,

@@ -7,12 +7,13 @@ use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::ModelKind;
 use hysfit::io::config::Config;
 use std::sync::OnceLock;
+use hysfit::vehicle::Group;
 
 fn jobs(solver: Solver, seed: u64) -> Vec<(hysfit::calibrate::Calibration, FitOptions)> {
     let cfg = Config::paper();
     let mut out = Vec::new();
     for m in ModelKind::NONLINEAR {
-        for g in ["A", "B"] {
+        for g in Group::ALL {
             let cal = cfg.calibration(m, g, cfg.solver.objective).unwrap();
             let o = FitOptions { solver, seed: Config::calibration_seed(seed, m, g), ..cfg.fit_options() };
             out.push((cal, o));
@@ -34,7 +35,7 @@ fn default_results() -> &'static [CalibrationResult] {
 }
 
 fn find<'a>(rs: &'a [CalibrationResult], m: ModelKind, g: &str) -> &'a CalibrationResult {
-    rs.iter().find(|r| r.model == m && r.group == g).unwrap()
+    rs.iter().find(|r| r.model == m && r.group.name() == g).unwrap()
 }
 
 /// RMS loop-area error (J) of every law and group. Source of the figures:
@@ -90,12 +91,12 @@ fn bilinear_is_worst_in_both_groups() {
 /// starts agree on it every time.
 #[test]
 fn ten_seeds_give_the_same_rms_within_one_percent() {
-    let mut best: std::collections::BTreeMap<(String, String), (f64, f64)> = Default::default();
+    let mut best: std::collections::BTreeMap<(String, Group), (f64, f64)> = Default::default();
     for seed in 1..=10 {
         for r in calibrate_many(&jobs(default_solver(), seed), &|_| {}) {
             let r = r.unwrap();
             assert!(r.starts_agreeing >= 2, "{}/{} seed {seed}: {} of {} starts agree", r.model, r.group, r.starts_agreeing, r.starts);
-            let e = best.entry((r.model.name().to_string(), r.group.clone())).or_insert((f64::INFINITY, 0.0));
+            let e = best.entry((r.model.name().to_string(), r.group)).or_insert((f64::INFINITY, 0.0));
             e.0 = e.0.min(r.assessment.rms_j);
             e.1 = e.1.max(r.assessment.rms_j);
         }
@@ -113,7 +114,7 @@ fn same_seed_same_bits_on_one_and_two_threads() {
     let all = jobs(default_solver(), 2026);
     let pick: Vec<_> = all
         .iter()
-        .filter(|(c, _)| (c.model == ModelKind::Gbw && c.group == "A") || (c.model == ModelKind::Ww && c.group == "B"))
+        .filter(|(c, _)| (c.model == ModelKind::Gbw && c.group == Group::A) || (c.model == ModelKind::Ww && c.group == Group::B))
         .cloned()
         .collect();
     let run = |threads: usize| -> Vec<(Vec<(&'static str, f64)>, f64, u64)> {
@@ -146,9 +147,9 @@ fn same_seed_same_bits_on_one_and_two_threads() {
 fn stiffness_objective_pulls_secant_stiffness_towards_k() {
     let cfg = Config::paper();
     let m = ModelKind::Bw;
-    let cal_e = cfg.calibration(m, "A", hysfit::calibrate::Objective::Energy).unwrap();
-    let cal_s = cfg.calibration(m, "A", hysfit::calibrate::Objective::EnergyStiffness).unwrap();
-    let o = FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, "A"), ..cfg.fit_options() };
+    let cal_e = cfg.calibration(m, Group::A, hysfit::calibrate::Objective::Energy).unwrap();
+    let cal_s = cfg.calibration(m, Group::A, hysfit::calibrate::Objective::EnergyStiffness).unwrap();
+    let o = FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, Group::A), ..cfg.fit_options() };
     let re = calibrate(&cal_e, &o).unwrap();
     let rs = calibrate(&cal_s, &o).unwrap();
     let k = cal_e.reference.k;

@@ -151,9 +151,9 @@ fn locate_finds_the_damaged_element_from_a_ride() {
     // 120 s; only body and bogie displacements are "measured".
     let dir = tempfile::tempdir().unwrap();
     let cfg = hysfit::io::config::Config::paper();
-    let cal = cfg.calibration(ModelKind::Gbw, "B", cfg.solver.objective).unwrap();
+    let cal = cfg.calibration(ModelKind::Gbw, hysfit::vehicle::Group::B, cfg.solver.objective).unwrap();
     let o = hysfit::fit::FitOptions {
-        seed: hysfit::io::config::Config::calibration_seed(cfg.solver.seed, ModelKind::Gbw, "B"),
+        seed: hysfit::io::config::Config::calibration_seed(cfg.solver.seed, ModelKind::Gbw, hysfit::vehicle::Group::B),
         ..cfg.fit_options()
     };
     let healthy = hysfit::calibrate::calibrate(&cal, &o).unwrap().element;

@@ -19,14 +19,15 @@ use std::path::Path;
 
 mod util;
 use util::*;
+use hysfit::vehicle::Group;
 
 const KEEP: [&str; 8] = ["time_s", "y_C_m", "theta_C_rad", "phi_C_rad", "y_1_m", "phi_1_rad", "y_2_m", "phi_2_rad"];
 
 /// The calibrated bw element of group A (elements 1–4) and the worn one.
 fn healthy_and_worn() -> (Element, Element) {
     let cfg = Config::paper();
-    let cal = cfg.calibration(ModelKind::Bw, "A", cfg.solver.objective).unwrap();
-    let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, ModelKind::Bw, "A"), ..cfg.fit_options() };
+    let cal = cfg.calibration(ModelKind::Bw, Group::A, cfg.solver.objective).unwrap();
+    let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, ModelKind::Bw, Group::A), ..cfg.fit_options() };
     let healthy = hysfit::calibrate::calibrate(&cal, &o).unwrap().element;
     let Element::Bw(mut worn) = healthy.clone() else { panic!("bw expected") };
     worn.k *= 0.7;

@@ -14,6 +14,7 @@ use hysfit::identify::recovery::{
 use hysfit::identify::synth::synthesize_full;
 use hysfit::identify::{identify, IdentifyOptions};
 use hysfit::io::config::Config;
+use hysfit::vehicle::Group;
 
 /// The study's seed, as the bench's default (`RECOVERY_SEED` unset).
 const STUDY_SEED: u64 = 1;
@@ -141,10 +142,10 @@ fn ww_calibration_does_not_depend_on_the_seed() {
     // the RMS); 1 % across seeds allows different polishing ends of one
     // optimum but not a seed that settles in a worse basin.
     let cfg = Config::paper();
-    let cal = cfg.calibration(ModelKind::Ww, "A", cfg.solver.objective).unwrap();
+    let cal = cfg.calibration(ModelKind::Ww, Group::A, cfg.solver.objective).unwrap();
     let rms: Vec<f64> = (1..=10u64)
         .map(|seed| {
-            let o = FitOptions { seed: Config::calibration_seed(seed, ModelKind::Ww, "A"), ..cfg.fit_options() };
+            let o = FitOptions { seed: Config::calibration_seed(seed, ModelKind::Ww, Group::A), ..cfg.fit_options() };
             calibrate(&cal, &o).unwrap().assessment.rms_j
         })
         .collect();

@@ -10,6 +10,7 @@ use hysfit::hysteresis::{Element, ElementSpec, ModelKind};
 use hysfit::io::config::Config;
 use hysfit::io::elements::{set_to_toml, ElementSet};
 use hysfit::plot::{self, Format, Panel};
+use hysfit::vehicle::Group;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -95,7 +96,7 @@ impl<'a> JsonRow<'a> {
     fn of(r: &'a CalibrationResult) -> JsonRow<'a> {
         JsonRow {
             model: r.model.name(),
-            group: &r.group,
+            group: r.group.name(),
             solver: r.solver.name(),
             objective: r.objective.name(),
             params: super::params_json(&r.element),
@@ -119,10 +120,9 @@ pub fn run(a: Args) -> Result<Outcome> {
     if models.contains(&ModelKind::Linear) {
         return Err(UsageError("--model linear: the linear law is the reference; nothing to calibrate".into()).into());
     }
-    let groups: Vec<String> = match a.group.as_str() {
-        "all" => vec!["A".into(), "B".into()],
-        "A" | "B" => vec![a.group.clone()],
-        g => return Err(UsageError(format!("--group {g}: expected A, B or all")).into()),
+    let groups: Vec<Group> = match a.group.as_str() {
+        "all" => Group::ALL.to_vec(),
+        g => vec![g.parse().map_err(|_| UsageError(format!("--group {g}: expected A, B or all")))?],
     };
     let cfg = Config::load(a.config.as_deref())?;
     let mut opts = cfg.fit_options();
@@ -145,7 +145,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     // one job per law and group, each with its own seed
     let mut jobs = Vec::new();
     for &m in &models {
-        for g in &groups {
+        for &g in &groups {
             let o = hysfit::fit::FitOptions { seed: Config::calibration_seed(opts.seed, m, g), ..opts.clone() };
             jobs.push((cfg.calibration(m, g, objective)?, o));
         }
@@ -176,7 +176,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         hysfit::io::write_output(path, set_to_toml(&header, &calibrated_set(&cfg, &groups, &results)?).as_bytes())?;
     }
     if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
-        let panels: Vec<Panel> = groups.iter().map(|g| hysfit::study::energy_panel(g, &results)).collect();
+        let panels: Vec<Panel> = groups.iter().map(|&g| hysfit::study::energy_panel(g, &results)).collect();
         let bytes = plot::render(&panels, fmt, 560 * panels.len() as u32, 460, &path.display().to_string())?;
         hysfit::io::write_output(path, &bytes).with_context(|| "writing the plot")?;
     }
@@ -185,17 +185,17 @@ pub fn run(a: Args) -> Result<Outcome> {
 
 /// The set `--out` writes: each group's linear reference and its
 /// calibrated elements (refused when a value is not finite).
-fn calibrated_set(cfg: &Config, groups: &[String], results: &[CalibrationResult]) -> Result<ElementSet> {
+fn calibrated_set(cfg: &Config, groups: &[Group], results: &[CalibrationResult]) -> Result<ElementSet> {
     let mut set = ElementSet::new();
-    for g in groups {
+    for &g in groups {
         let lin = Element::Linear(cfg.group(g)?);
-        set.entry(g.clone()).or_default().insert(ModelKind::Linear, ElementSpec::from_element(&lin));
+        set.entry(g).or_default().insert(ModelKind::Linear, ElementSpec::from_element(&lin));
     }
     for r in results {
         let what = format!("calibration of {} for group {}", r.model, r.group);
         let values = r.element.params();
         hysfit::identify::uncertainty::check_finite(&what, values)?;
-        set.entry(r.group.clone()).or_default().insert(r.model, ElementSpec::from_element(&r.element));
+        set.entry(r.group).or_default().insert(r.model, ElementSpec::from_element(&r.element));
     }
     Ok(set)
 }
@@ -227,14 +227,14 @@ fn outcome(results: &[CalibrationResult]) -> Outcome {
 /// Fig. 5: W against X for each law and the reference, one group.
 fn print_tables(
     cfg: &Config,
-    groups: &[String],
+    groups: &[Group],
     results: &[CalibrationResult],
     solver: Solver,
     objective: Objective,
 ) -> Result<()> {
     let amps = cfg.amplitudes();
     say!("K_sec/k: secant stiffness F(X)/X of the steady loop at the largest amplitude, over the linear k\n");
-    for g in groups {
+    for &g in groups {
         let lin = cfg.group(g)?;
         say!(
             "group {g}: linear reference k = {:.1} kN/m, b = {:.1} kN s/m, f_ref = {} Hz; {} amplitudes {}–{} mm; solver {solver}, objective {objective}",
@@ -249,7 +249,7 @@ fn print_tables(
             "  {:<9} {:>10} {:>9} {:>9} {:>7} {:>6} {:>8}  parameters",
             "law", "RMS (J)", "RMS (%)", "K_sec/k", "evals", "agree", "time (s)"
         );
-        for r in results.iter().filter(|r| &r.group == g) {
+        for r in results.iter().filter(|r| r.group == g) {
             let shown: Vec<String> =
                 r.model.calibrated().into_iter().map(|p| show_param(p.name(), r.element.get(p))).collect();
             let k_sec = r.assessment.secant_stiffness.last().copied().unwrap_or(f64::NAN);

@@ -127,6 +127,11 @@ impl ElementArgs {
     }
 }
 
+/// A `--group` value: `A` or `B` (a usage error otherwise).
+fn parse_group(g: &str) -> anyhow::Result<hysfit::vehicle::Group> {
+    Ok(g.parse().map_err(|e: hysfit::Error| UsageError(e.to_string()))?)
+}
+
 /// The element chosen by `--params`, `--group` and `--model` (shared by
 /// `loop` and `synth`).
 ///
@@ -148,12 +153,12 @@ pub(crate) fn element_from_flags(
         let e = match hysfit::io::elements::parse_element(&text, &origin) {
             Ok(e) => e,
             Err(single) => {
-                let group = group.unwrap_or("A");
+                let group = group.map_or(Ok(hysfit::vehicle::Group::A), parse_group)?;
                 let set = hysfit::io::elements::parse_set(&text, &origin).map_err(|_| single)?;
                 let model = model.ok_or_else(|| {
                     UsageError(format!("{origin}: a calibrated set; give --model (and --group, default A)"))
                 })?;
-                let spec = set.get(group).and_then(|g| g.get(&model)).ok_or_else(|| {
+                let spec = set.get(&group).and_then(|g| g.get(&model)).ok_or_else(|| {
                     UsageError(format!("{origin}: no element [{group}.{model}] in this calibrated set"))
                 })?;
                 spec.to_element()?
@@ -166,9 +171,8 @@ pub(crate) fn element_from_flags(
         }
         return Ok(e);
     }
-    let group = group.ok_or_else(|| UsageError("give --params FILE.toml or --group A|B".into()))?;
+    let group = parse_group(group.ok_or_else(|| UsageError("give --params FILE.toml or --group A|B".into()))?)?;
     let model = model.ok_or_else(|| UsageError(format!("--group {group}: give --model LAW too")))?;
-    cfg.group(group).map_err(|e| UsageError(e.to_string()))?;
     if model == ModelKind::Linear {
         return Ok(Element::Linear(cfg.group(group)?));
     }

@@ -5,7 +5,6 @@
 //! findings (docs/model.md §6).
 
 use super::say;
-use super::units::show_param;
 use super::Outcome;
 use anyhow::{Context, Result};
 use hysfit::io::config::Config;
@@ -145,7 +144,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             eprintln!("[{:5.1} s] {msg}", t0.elapsed().as_secs_f64());
         }
     };
-    let options = StudyOptions { duration_s: duration, constant_speed_mps: a.constant_speed, loop_rate_hz: LOOP_RATE_HZ, show_param: &show_param };
+    let options = StudyOptions { duration_s: duration, constant_speed_mps: a.constant_speed, loop_rate_hz: LOOP_RATE_HZ };
     let study = hysfit::study::run(&cfg, &options, &say)?;
     say("writing the figures, the tables and the report");
     let files = write_study(&a, &cfg, &study, t0.elapsed().as_secs_f64())?;

@@ -338,6 +338,11 @@ impl Param {
         format!("{}{unit}", fmt_num((i.to_display)(v), i.scientific, i.digits))
     }
 
+    /// Name and value in the unit people read (`k = 219.9000 kN/m`).
+    pub fn show_named(self, v: f64) -> String {
+        format!("{} = {}", self.name(), self.show(v))
+    }
+
     /// An interval in the unit people read (`[215.3000, 224.1000] kN/m`).
     pub fn show_interval(self, lo: f64, hi: f64) -> String {
         let i = self.info();
@@ -478,6 +483,7 @@ mod tests {
         assert_eq!(Param::Beta.show(250.0), "2.50000e2 m^-n");
         assert_eq!(Param::Psi(3).show(-1.5), "-1.5000 m^-n");
         assert_eq!(Param::Alpha.show(0.2), "0.20000");
+        assert_eq!(Param::K.show_named(1.5e5), "k = 150.0000 kN/m");
         assert_eq!(Param::K.show_interval(1e3, 2e3), "[1.0000, 2.0000] kN/m");
     }
 

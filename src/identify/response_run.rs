@@ -206,7 +206,7 @@ mod tests {
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     fn linear_groups(cfg: &Config) -> GroupLaws {
-        Group::ALL.iter().map(|&g| ((ModelKind::Linear, g), Element::Linear(cfg.group(g.name()).unwrap()))).collect()
+        Group::ALL.iter().map(|&g| ((ModelKind::Linear, g), Element::Linear(cfg.group(g).unwrap()))).collect()
     }
 
     fn fit(misfit: f64, healthy: f64, starts: usize, agreeing: usize) -> ElementFit {

@@ -472,10 +472,10 @@ mod tests {
         for model in ModelKind::ALL {
             let cfg = crate::io::config::Config::paper();
             let e = if model == ModelKind::Linear {
-                Element::Linear(cfg.group("A").unwrap())
+                Element::Linear(cfg.group(crate::vehicle::Group::A).unwrap())
             } else {
                 use crate::fit::BoxProblem;
-                let c = cfg.calibration(model, "A", crate::calibrate::Objective::Energy).unwrap();
+                let c = cfg.calibration(model, crate::vehicle::Group::A, crate::calibrate::Objective::Energy).unwrap();
                 c.element_at(&c.start()).unwrap()
             };
             let theta = natural_of(&e, true);

@@ -7,6 +7,7 @@ use crate::calibrate::{Calibration, Objective, ParamBound};
 use crate::error::{Error, Result};
 use crate::fit::{FitOptions, Solver};
 use crate::hysteresis::{ElementSpec, Linear, ModelKind, Param};
+use crate::vehicle::Group;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -302,11 +303,11 @@ impl Config {
         (0..n).map(|j| r.amplitude_min_m + (r.amplitude_max_m - r.amplitude_min_m) * j as f64 / (n - 1) as f64).collect()
     }
 
-    /// The linear element of a group (`A` or `B`).
-    pub fn group(&self, group: &str) -> Result<Linear> {
-        let g = match group.parse::<crate::vehicle::Group>()? {
-            crate::vehicle::Group::A => &self.groups.a,
-            crate::vehicle::Group::B => &self.groups.b,
+    /// The linear element of a group.
+    pub fn group(&self, group: Group) -> Result<Linear> {
+        let g = match group {
+            Group::A => &self.groups.a,
+            Group::B => &self.groups.b,
         };
         Ok(Linear { k: g.k, b: g.b })
     }
@@ -327,20 +328,26 @@ impl Config {
 
     /// The seed of one calibration: the base seed plus a fixed offset per
     /// law and group, so a single calibration reproduces its part of `all`.
-    pub fn calibration_seed(base: u64, model: ModelKind, group: &str) -> u64 {
+    pub fn calibration_seed(base: u64, model: ModelKind, group: Group) -> u64 {
         let m = ModelKind::ALL.iter().position(|&k| k == model).unwrap_or(0) as u64;
-        let g = if group == "B" { 1 } else { 0 };
+        let g = match group {
+            Group::A => 0,
+            Group::B => 1,
+        };
         base.wrapping_add(100 * m + g)
     }
 
     /// The calibration problem of a law and group.
-    pub fn calibration(&self, model: ModelKind, group: &str, objective: Objective) -> Result<Calibration> {
+    pub fn calibration(&self, model: ModelKind, group: Group, objective: Objective) -> Result<Calibration> {
         let table = format!("calibration.{model}");
         let mc = self
             .calibration
             .get(&model)
             .ok_or_else(|| Error::Spec(format!("no [{table}] table")))?;
-        let bounds = if group == "B" { &mc.group_b } else { &mc.group_a };
+        let bounds = match group {
+            Group::A => &mc.group_a,
+            Group::B => &mc.group_b,
+        };
         let mut base = ElementSpec::new(model);
         let in_table = |e: Error| Error::Spec(format!("[{table}.{group}]: {e}"));
         for (p, v) in [(Param::A, mc.fixed.a), (Param::B, mc.fixed.b)] {
@@ -362,7 +369,7 @@ impl Config {
         }
         let cal = Calibration {
             model,
-            group: group.to_string(),
+            group,
             reference: self.group(group)?,
             f_ref_hz: self.reference.f_ref_hz,
             amplitudes: self.amplitudes(),
@@ -429,12 +436,12 @@ impl Config {
         check_count("[solver] pso_iterations", s.pso_iterations, MAX_ITERATIONS)?;
         check_count("[solver] nm_max_iterations", s.nm_max_iterations, MAX_ITERATIONS)?;
         check_count("[solver] nm_restarts", s.nm_restarts as u64, MAX_RESTARTS as u64)?;
-        for g in crate::vehicle::Group::ALL.map(|g| g.name()) {
+        for g in Group::ALL {
             self.group(g)?.validate().map_err(|e| Error::Spec(format!("[groups.{g}]: {e}")))?;
         }
         self.fit_options().validate().map_err(|e| Error::Spec(format!("[solver]: {e}")))?;
         for &model in self.calibration.keys() {
-            for g in crate::vehicle::Group::ALL.map(|g| g.name()) {
+            for g in Group::ALL {
                 self.calibration(model, g, self.solver.objective)?;
             }
         }

@@ -5,10 +5,11 @@
 use super::toml_error;
 use crate::error::{Error, Result};
 use crate::hysteresis::{Element, ElementSpec, ModelKind};
+use crate::vehicle::Group;
 use std::collections::BTreeMap;
 
 /// Calibrated elements by group (`A`, `B`) and law.
-pub type ElementSet = BTreeMap<String, BTreeMap<ModelKind, ElementSpec>>;
+pub type ElementSet = BTreeMap<Group, BTreeMap<ModelKind, ElementSpec>>;
 
 /// TOML of one element.
 pub fn element_to_toml(e: &Element) -> String {
@@ -49,9 +50,6 @@ pub fn parse_element(text: &str, origin: &str) -> Result<Element> {
 pub fn parse_set(text: &str, origin: &str) -> Result<ElementSet> {
     let set: ElementSet = toml::from_str(text).map_err(|e| toml_error(origin, text, &e))?;
     for (g, laws) in &set {
-        if g != "A" && g != "B" {
-            return Err(Error::Input(format!("{origin}: unknown group `{g}`: expected A or B")));
-        }
         for (m, spec) in laws {
             if spec.model != *m {
                 return Err(Error::Input(format!("{origin}: [{g}.{m}] has model = \"{}\"", spec.model)));
@@ -70,7 +68,7 @@ mod tests {
     #[test]
     fn a_set_where_an_element_is_expected_is_named_as_such() {
         let mut set = ElementSet::new();
-        set.entry("A".into()).or_default().insert(ModelKind::Gbw, ElementSpec::from_element(&Element::Gbw(GeneralizedBoucWen::default())));
+        set.entry(Group::A).or_default().insert(ModelKind::Gbw, ElementSpec::from_element(&Element::Gbw(GeneralizedBoucWen::default())));
         let e = parse_element(&set_to_toml("h", &set), "cal.toml").unwrap_err().to_string();
         assert!(e.starts_with("cal.toml: a calibrated set (tables [A]), where a single element is expected"), "{e}");
     }
@@ -86,7 +84,7 @@ mod tests {
     fn set_round_trips_and_checks_model_key() {
         let mut set = ElementSet::new();
         let e = Element::Gbw(GeneralizedBoucWen::default());
-        set.entry("A".into()).or_default().insert(ModelKind::Gbw, ElementSpec::from_element(&e));
+        set.entry(Group::A).or_default().insert(ModelKind::Gbw, ElementSpec::from_element(&e));
         let text = set_to_toml("test", &set);
         assert_eq!(parse_set(&text, "s.toml").unwrap(), set);
         let bad = text.replace("model = \"gbw\"", "model = \"bw\"");

@@ -10,6 +10,7 @@ use crate::io::config::Config;
 use crate::plot::{Figure, Panel, Series};
 use crate::signal::welch::welch;
 use crate::track::{Profile, SpeedProfile};
+use crate::vehicle::Group;
 
 const MM: f64 = 1e3;
 const KN: f64 = 1e-3;
@@ -83,7 +84,7 @@ pub(crate) fn figures(d: &FigureData) -> Result<Vec<Figure>> {
 
 /// Fig. 5: per group, W(X) against the reference and the relative error.
 fn fig05(calibration: &[CalibrationResult]) -> Figure {
-    let panels = ["A", "B"].iter().flat_map(|g| [energy_panel(g, calibration), energy_error_panel(g, calibration)]).collect();
+    let panels = Group::ALL.iter().flat_map(|&g| [energy_panel(g, calibration), energy_error_panel(g, calibration)]).collect();
     figure(
         "fig05_energy",
         "Fig. 5: energy dissipated per cycle against amplitude, calibrated laws and the linear reference (left), and their \
@@ -96,7 +97,7 @@ relative error W/W_ref − 1 (right)",
 
 /// The figure panel of one group's calibration: W(X) of each calibrated law
 /// against the linear reference (the paper's Fig. 5), as data.
-pub fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
+pub fn energy_panel(group: Group, results: &[CalibrationResult]) -> Panel {
     let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
     let mut series: Vec<Series> = mine
         .iter()
@@ -133,7 +134,7 @@ pub fn energy_panel(group: &str, results: &[CalibrationResult]) -> Panel {
 /// The relative error 100 (W/W_ref − 1) (%) of each calibrated law of one
 /// group against amplitude, with the reference's 0 % dashed: what the
 /// calibration minimises, at a scale where the laws part.
-pub fn energy_error_panel(group: &str, results: &[CalibrationResult]) -> Panel {
+pub fn energy_error_panel(group: Group, results: &[CalibrationResult]) -> Panel {
     let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
     let rel = |w: &[f64], w_ref: &[f64]| w.iter().zip(w_ref).map(|(w, r)| 100.0 * (w / r - 1.0)).collect::<Vec<f64>>();
     let mut series: Vec<Series> = mine
@@ -393,7 +394,7 @@ mod tests {
         let cfg = Config::paper();
         let cal = super::super::calibrate_laws(&cfg, &[ModelKind::Bw]).unwrap();
         assert_eq!(cal.len(), 2);
-        for g in ["A", "B"] {
+        for g in Group::ALL {
             let p = energy_error_panel(g, &cal);
             let r = cal.iter().find(|c| c.group == g).unwrap();
             assert_eq!(p.series.len(), 2);

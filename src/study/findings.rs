@@ -49,7 +49,7 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         let mut ok_gbw = true;
         let mut seen = false;
         let mut ev = Vec::new();
-        for g in crate::vehicle::Group::ALL.map(|g| g.name()) {
+        for g in crate::vehicle::Group::ALL {
             let rows: Vec<(ModelKind, f64)> =
                 calibration.iter().filter(|c| c.group == g).map(|c| (c.model, c.assessment.rms_j)).collect();
             if rows.is_empty() {

@@ -42,7 +42,7 @@ use std::collections::BTreeMap;
 pub fn calibrate_laws(cfg: &Config, models: &[ModelKind]) -> Result<Vec<CalibrationResult>> {
     let mut jobs = Vec::new();
     for &m in models.iter().filter(|m| **m != ModelKind::Linear) {
-        for g in Group::ALL.map(Group::name) {
+        for g in Group::ALL {
             let cal = cfg.calibration(m, g, cfg.solver.objective)?;
             let o = crate::fit::FitOptions { seed: Config::calibration_seed(cfg.solver.seed, m, g), ..cfg.fit_options() };
             jobs.push((cal, o));
@@ -63,14 +63,14 @@ pub fn group_laws(
 ) -> Result<BTreeMap<(ModelKind, Group), Element>> {
     let mut out = BTreeMap::new();
     for g in Group::ALL {
-        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
+        out.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g)?));
     }
     let needed: Vec<ModelKind> = models.iter().copied().filter(|m| *m != ModelKind::Linear).collect();
     if let Some((set, origin)) = set {
         for &m in &needed {
             for g in Group::ALL {
                 let spec = set
-                    .get(g.name())
+                    .get(&g)
                     .and_then(|laws| laws.get(&m))
                     .ok_or_else(|| crate::Error::Input(format!("{origin}: no element [{g}.{m}]")))?;
                 out.insert((m, g), spec.to_element()?);
@@ -79,14 +79,14 @@ pub fn group_laws(
         return Ok(out);
     }
     for r in calibrate_laws(cfg, &needed)? {
-        out.insert((r.model, r.group.parse::<Group>()?), r.element);
+        out.insert((r.model, r.group), r.element);
     }
     Ok(out)
 }
 
 /// The study's settings besides the configuration.
-#[derive(Clone, Copy)]
-pub struct StudyOptions<'a> {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyOptions {
     /// Duration of both rides (s), at least [`MIN_DURATION_S`]; `reproduce`
     /// defaults to the config's `[ride] duration_s` (3600 s).
     pub duration_s: f64,
@@ -95,8 +95,6 @@ pub struct StudyOptions<'a> {
     /// Output rate of the finer loop figures (Hz), used when the integrator
     /// is adaptive (see [`ride::loop_window`]); [`LOOP_RATE_HZ`].
     pub loop_rate_hz: f64,
-    /// How the calibration table shows a parameter (`k = 219.9 kN/m`).
-    pub show_param: &'a dyn Fn(&str, f64) -> String,
 }
 
 /// Shortest ride of the study (s): the 10 s plotting window in its middle
@@ -170,10 +168,10 @@ pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<St
     let calibration = calibrate_laws(cfg, &ModelKind::NONLINEAR)?;
     let mut elements: BTreeMap<(ModelKind, Group), Element> = BTreeMap::new();
     for g in Group::ALL {
-        elements.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g.name())?));
+        elements.insert((ModelKind::Linear, g), Element::Linear(cfg.group(g)?));
     }
     for r in &calibration {
-        elements.insert((r.model, r.group.parse::<Group>()?), r.element.clone());
+        elements.insert((r.model, r.group), r.element.clone());
     }
     let vehicle = |m: ModelKind| Vehicle { params: cfg.vehicle, elements: std::array::from_fn(|i| elements[&(m, Vehicle::group_of(i))].clone()) };
 
@@ -220,7 +218,7 @@ pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<St
         constant_speed_mps: o.constant_speed_mps,
     };
     let figures = figures::figures(&data)?;
-    let tables = tables::tables(&calibration, &varying, &constant_rides, o.show_param);
+    let tables = tables::tables(&calibration, &varying, &constant_rides, );
     Ok(Study {
         duration_s: duration,
         constant_speed_mps: o.constant_speed_mps,
@@ -240,8 +238,7 @@ mod tests {
     #[test]
     fn a_short_study_gives_every_figure_table_and_finding() {
         let cfg = Config::paper();
-        let show = |n: &str, v: f64| format!("{n} = {v}");
-        let o = StudyOptions { duration_s: 20.0, constant_speed_mps: 25.0, loop_rate_hz: 500.0, show_param: &show };
+        let o = StudyOptions { duration_s: 20.0, constant_speed_mps: 25.0, loop_rate_hz: 500.0 };
         let stages = std::cell::RefCell::new(Vec::new());
         let s = run(&cfg, &o, &|m| stages.borrow_mut().push(m.to_string())).unwrap();
         assert_eq!(stages.borrow().len(), 4, "{:?}", stages.borrow());

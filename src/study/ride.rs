@@ -206,7 +206,7 @@ mod tests {
     fn linear(cfg: &Config) -> Vehicle {
         Vehicle {
             params: cfg.vehicle,
-            elements: std::array::from_fn(|i| Element::Linear(cfg.group(Vehicle::group_of(i).name()).unwrap())),
+            elements: std::array::from_fn(|i| Element::Linear(cfg.group(Vehicle::group_of(i)).unwrap())),
         }
     }
 

@@ -51,15 +51,15 @@ impl Table {
     }
 }
 
-/// The calibration table: RMS errors and the parameters, each shown by
-/// `show_param` (`k = 219.9 kN/m`).
-fn calibration_table(calibration: &[CalibrationResult], show_param: &dyn Fn(&str, f64) -> String) -> Table {
+/// The calibration table: RMS errors and the parameters, each in the unit
+/// people read ([`crate::hysteresis::Param::show_named`]: `k = 219.9000 kN/m`).
+fn calibration_table(calibration: &[CalibrationResult]) -> Table {
     let rows = calibration
         .iter()
         .map(|c| {
-            let params: Vec<String> = c.element.params().iter().map(|(n, v)| show_param(n, *v)).collect();
+            let params: Vec<String> = c.model.params().iter().map(|l| l.param.show_named(c.element.get(l.param))).collect();
             vec![
-                c.group.clone(),
+                c.group.to_string(),
                 c.model.name().into(),
                 format!("{:.4}", c.assessment.rms_j),
                 format!("{:.3}", 100.0 * c.assessment.rms_rel),
@@ -129,10 +129,9 @@ pub fn tables(
     calibration: &[CalibrationResult],
     varying: &[RideRecord],
     constant: &[RideRecord],
-    show_param: &dyn Fn(&str, f64) -> String,
 ) -> Vec<Table> {
     let rides = [("varying", varying), ("constant", constant)];
-    let mut out = vec![calibration_table(calibration, show_param)];
+    let mut out = vec![calibration_table(calibration)];
     out.extend(CHANNEL_TABLES.iter().map(|(stem, title, chans)| channel_table(stem, title, chans, rides)));
     out.push(dominant_table(rides));
     out
