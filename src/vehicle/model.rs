@@ -3,7 +3,7 @@
 use super::VehicleParams;
 use crate::error::{Error, Result};
 use crate::hysteresis::{Element, Hysteresis};
-use crate::ode::{dp5_integrate, rk4_step, Dp5Options, Dp5Stats, Rhs, Switched};
+use crate::ode::{integrate, DormandPrince5, DriverOptions, Rhs, Rk4, Stats, Switched};
 use std::time::Instant;
 
 /// Number of generalised coordinates.
@@ -210,7 +210,7 @@ impl SimOptions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimSummary {
     /// Integrator counters.
-    pub stats: Dp5Stats,
+    pub stats: Stats,
     /// Wall time (s).
     pub seconds: f64,
     /// Samples delivered.
@@ -336,7 +336,6 @@ pub fn simulate<E: Excitation>(
     let mut samples = 0u64;
     let dt_out = 1.0 / opts.rate_hz;
     let mut out_iter = (0..=n_out).map(|k| k as f64 * dt_out);
-    let stats;
     let atol = {
         // displacements, angles (per metre of lever arm) and z: atol_m;
         // velocities: 10 s⁻¹ times it
@@ -349,45 +348,23 @@ pub fn simulate<E: Excitation>(
         a[IW + 1] = ENERGY_ATOL;
         a
     };
-    if opts.adaptive {
+    let mut obs = |sys: &mut System<'_, E>, t: f64, y: &[f64; NS]| {
+        observe(&sample(sys, t, y));
+        samples += 1;
+    };
+    let ride = if opts.adaptive {
         // a budget of 20 000 steps per simulated second (a smooth ride needs ~50)
         let max_steps = (20_000.0 * duration).max(1e6) as u64;
-        let dp = Dp5Options { rtol: opts.rtol, atol, h_max: opts.h_max_s, max_steps };
-        let mut obs = |sys: &mut System<'_, E>, t: f64, y: &[f64; NS]| {
-            observe(&sample(sys, t, y));
-            samples += 1;
-        };
-        let (_, st) = dp5_integrate(&mut sys, 0.0, y0, duration, &dp, &mut out_iter, &mut obs)
-            .map_err(|e| Error::NoConvergence { what: "vehicle integration".into(), detail: e })?;
-        stats = st;
+        let mut dp5 = DormandPrince5::new(opts.rtol, atol);
+        let drive = DriverOptions::adaptive(opts.h_max_s, max_steps);
+        integrate(&mut dp5, &mut sys, 0.0, y0, duration, &drive, &mut out_iter, &mut obs)
     } else {
-        let h = opts.h_max_s;
-        let mut y = y0;
-        let mut t = 0.0;
-        let mut st = Dp5Stats::default();
-        let mut next = out_iter.next();
-        let mut g = [0.0; NE];
-        while let Some(to) = next {
-            while t + 1e-12 < to {
-                let hh = h.min(to - t);
-                y = rk4_step(&mut sys, t, &y, hh);
-                t += hh;
-                st.accepted += 1;
-                st.rhs_evaluations += 4;
-                sys.guards(t, &y, &mut g);
-                for i in 0..NE {
-                    if g[i] < 0.0 {
-                        sys.switch(t, &mut y, i);
-                        st.events += 1;
-                    }
-                }
-            }
-            observe(&sample(&mut sys, to, &y));
-            samples += 1;
-            next = out_iter.next();
-        }
-        stats = st;
-    }
+        // the comparison method: steps of h_max_s landing on the samples,
+        // switches where a step ends; the ride ends on its last sample
+        let t_end = n_out as f64 * dt_out;
+        integrate(&mut Rk4::new(), &mut sys, 0.0, y0, t_end, &DriverOptions::fixed(opts.h_max_s), &mut out_iter, &mut obs)
+    };
+    let (_, stats) = ride.map_err(|e| Error::NoConvergence { what: "vehicle integration".into(), detail: e })?;
     Ok(SimSummary { stats, seconds: t0.elapsed().as_secs_f64(), samples })
 }
 
