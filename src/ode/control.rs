@@ -47,7 +47,9 @@ impl PiController {
     /// the largest factor.
     #[inline]
     pub fn next_step(&self, h: f64, err: f64, err_prev: f64, cap: f64) -> f64 {
-        let fac = self.safety * err.powf(-self.alpha) * err_prev.powf(self.beta);
+        // err_prev^0 = 1 exactly: the elementary law skips the power
+        let memory = if self.beta == 0.0 { 1.0 } else { err_prev.powf(self.beta) };
+        let fac = self.safety * err.powf(-self.alpha) * memory;
         h * fac.clamp(self.fac_min, self.fac_max.min(cap))
     }
 }

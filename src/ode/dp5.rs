@@ -70,8 +70,24 @@ pub fn dp5_step<const N: usize, F: Rhs<N>>(
     rtol: f64,
     atol: &[f64; N],
 ) -> Dp5<N> {
-    let mut k = [[0.0; N]; 7];
-    k[0] = *k1;
+    let mut step = Dp5 { y: [0.0; N], k: [[0.0; N]; 7], err: 0.0 };
+    step.k[0] = *k1;
+    dp5_stages(f, t, y, h, rtol, atol, &mut step);
+    step
+}
+
+/// [`dp5_step`] in place: k1 in `step.k[0]`, the rest of `step` written.
+#[inline]
+fn dp5_stages<const N: usize, F: Rhs<N>>(
+    f: &mut F,
+    t: f64,
+    y: &[f64; N],
+    h: f64,
+    rtol: f64,
+    atol: &[f64; N],
+    step: &mut Dp5<N>,
+) {
+    let k = &mut step.k;
     let y2 = comb(y, h, &[(A21, &k[0])]);
     f.eval(t + C2 * h, &y2, &mut k[1]);
     let y3 = comb(y, h, &[(A31, &k[0]), (A32, &k[1])]);
@@ -91,7 +107,8 @@ pub fn dp5_step<const N: usize, F: Rhs<N>>(
         let sc = atol[i] + rtol * y[i].abs().max(y7[i].abs());
         acc += (e / sc) * (e / sc);
     }
-    Dp5 { y: y7, k, err: (acc / N as f64).sqrt() }
+    step.y = y7;
+    step.err = (acc / N as f64).sqrt();
 }
 
 /// Hairer's continuous extension of a DOPRI5 step: the solution at
@@ -120,9 +137,8 @@ pub struct DormandPrince5<const N: usize> {
     pub rtol: f64,
     /// Absolute tolerance per component (units of each state).
     pub atol: [f64; N],
-    /// f at the start of the next step.
-    k1: [f64; N],
-    /// The last attempted step and its size (s).
+    /// The last attempted step (its k[0]: f at the start of the next
+    /// attempt) and its size (s).
     step: Dp5<N>,
     h: f64,
 }
@@ -130,17 +146,17 @@ pub struct DormandPrince5<const N: usize> {
 impl<const N: usize> DormandPrince5<N> {
     /// A stepper with these tolerances (the error norm of [`Dp5::err`]).
     pub fn new(rtol: f64, atol: [f64; N]) -> Self {
-        DormandPrince5 { rtol, atol, k1: [0.0; N], step: Dp5 { y: [0.0; N], k: [[0.0; N]; 7], err: 0.0 }, h: 0.0 }
+        DormandPrince5 { rtol, atol, step: Dp5 { y: [0.0; N], k: [[0.0; N]; 7], err: 0.0 }, h: 0.0 }
     }
 }
 
 impl<const N: usize> Stepper<N> for DormandPrince5<N> {
     fn restart<F: Rhs<N>>(&mut self, f: &mut F, t: f64, y: &[f64; N]) {
-        f.eval(t, y, &mut self.k1);
+        f.eval(t, y, &mut self.step.k[0]);
     }
 
     fn attempt<F: Rhs<N>>(&mut self, f: &mut F, t: f64, y: &[f64; N], h: f64) -> f64 {
-        self.step = dp5_step(f, t, y, &self.k1, h, self.rtol, &self.atol);
+        dp5_stages(f, t, y, h, self.rtol, &self.atol, &mut self.step);
         self.h = h;
         self.step.err
     }
@@ -150,7 +166,7 @@ impl<const N: usize> Stepper<N> for DormandPrince5<N> {
     }
 
     fn accept(&mut self) {
-        self.k1 = self.step.k[6];
+        self.step.k[0] = self.step.k[6];
     }
 
     fn dense<F: Rhs<N>>(&mut self, _f: &mut F, y0: &[f64; N], theta: f64) -> [f64; N] {
@@ -237,6 +253,6 @@ mod tests {
         assert_eq!(*s.end(), want.y);
         assert_eq!(s.dense(&mut f, &y0, 0.3), dp5_dense(&y0, &want, 0.2, 0.3));
         s.accept();
-        assert_eq!(s.k1, want.k[6]);
+        assert_eq!(s.step.k[0], want.k[6]);
     }
 }

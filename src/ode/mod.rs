@@ -55,8 +55,9 @@ impl<const N: usize, F: FnMut(f64, &[f64; N], &mut [f64; N])> Rhs<N> for F {
 
 /// A system with switching regimes: the right-hand side is smooth while
 /// every guard is positive; a guard crossing zero is an event, located on
-/// the dense output and handled by [`Switched::switch`] before integration
-/// goes on. This is how discontinuities (a bilinear yield, a sign change of
+/// the dense output ([`Events::Locate`]; or found at the end of a step,
+/// [`Events::AtStepEnd`]) and handled by [`Switched::switch`] before
+/// integration goes on. This is how discontinuities (a bilinear yield, a sign change of
 /// δ in the generalised Bouc–Wen law) are stepped over exactly instead of
 /// being left to the error control, which would reject step after step.
 pub trait Switched<const N: usize>: Rhs<N> {
