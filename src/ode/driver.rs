@@ -115,14 +115,14 @@ impl<const N: usize, S: Rhs<N>> Rhs<N> for Counted<'_, S> {
 /// Returns the state at t1 and the counters, or an error message when the
 /// step size collapses or `max_steps` is exceeded.
 #[allow(clippy::too_many_arguments)]
-pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>>(
+pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item = f64> + ?Sized>(
     stepper: &mut M,
     sys: &mut S,
     t0: f64,
     y0: [f64; N],
     t1: f64,
     opts: &DriverOptions,
-    out_times: &mut dyn Iterator<Item = f64>,
+    out_times: &mut I,
     observe: &mut dyn FnMut(&mut S, f64, &[f64; N]),
 ) -> Result<([f64; N], Stats), String> {
     // time resolution: breakpoints and outputs this close are reached
@@ -201,9 +201,9 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>>(
                 }
             }
         }
-        let (t_new, mut y_new) = match first {
-            Some((_, th)) => (t + th * hh, stepper.dense(&mut f, &y, th)),
-            None => (t + hh, *stepper.end()),
+        let t_new = match first {
+            Some((_, th)) => t + th * hh,
+            None => t + hh,
         };
         // outputs inside the accepted (possibly truncated) step
         if !land {
@@ -218,32 +218,38 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>>(
             }
         }
         st.accepted += 1;
+        // the new state (y is the step's start until here, for the dense output)
+        t = t_new;
+        y = match first {
+            Some((_, th)) => stepper.dense(&mut f, &y, th),
+            None => *stepper.end(),
+        };
         let mut switched = false;
         if let Some((i, _)) = first {
             st.events += 1;
-            f.sys.switch(t_new, &mut y_new, i);
+            f.sys.switch(t, &mut y, i);
             // every other guard that crossed at the same instant (e.g.
             // symmetric elements on identical rails) switches too
-            f.sys.guards(t_new, &y_new, &mut g1);
+            f.sys.guards(t, &y, &mut g1);
             for j in 0..ng {
                 if j != i && g0[j] >= 0.0 && g1[j] <= 0.0 {
                     st.events += 1;
-                    f.sys.switch(t_new, &mut y_new, j);
+                    f.sys.switch(t, &mut y, j);
                 }
             }
             switched = true;
         } else if !locate {
-            for i in 0..ng {
-                if g1[i] < 0.0 {
+            for (i, g) in g1.iter().enumerate() {
+                if *g < 0.0 {
                     st.events += 1;
-                    f.sys.switch(t_new, &mut y_new, i);
+                    f.sys.switch(t, &mut y, i);
                     switched = true;
                 }
             }
         }
         // a switch changes the right-hand side: nothing carries over
         if switched {
-            stepper.restart(&mut f, t_new, &y_new);
+            stepper.restart(&mut f, t, &y);
         } else {
             stepper.accept();
         }
@@ -252,8 +258,6 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>>(
         } else {
             ctl.accepted(hh, err);
         }
-        t = t_new;
-        y = y_new;
         if locate {
             f.sys.guards(t, &y, &mut g0);
         }
