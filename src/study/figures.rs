@@ -95,31 +95,21 @@ relative error W/W_ref − 1 (right)",
     )
 }
 
+/// A curve over the calibration's amplitudes (mm): a law's with markers, the
+/// reference's dashed.
+fn amplitude_curve(label: String, r: &CalibrationResult, y: Vec<f64>, reference: bool) -> Series {
+    Series { label, x: r.amplitudes.iter().map(|x| x * 1e3).collect(), y, dashed: reference, markers: !reference, scatter: false }
+}
+
 /// The figure panel of one group's calibration: W(X) of each calibrated law
 /// against the linear reference (the paper's Fig. 5), as data.
 pub fn energy_panel(group: Group, results: &[CalibrationResult]) -> Panel {
     let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
-    let mut series: Vec<Series> = mine
-        .iter()
-        .map(|r| Series {
-            label: format!("{} (RMS {:.3} J)", r.model.long_name(), r.assessment.rms_j),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: r.assessment.energy.clone(),
-            dashed: false,
-            markers: true,
-            scatter: false,
-        })
-        .collect();
+    let label = |r: &CalibrationResult| format!("{} (RMS {:.3} J)", r.model.long_name(), r.assessment.rms_j);
+    let mut series: Vec<Series> = mine.iter().map(|r| amplitude_curve(label(r), r, r.assessment.energy.clone(), false)).collect();
     if let Some(r) = mine.first() {
         // drawn last, so the reference stays visible on top
-        series.push(Series {
-            label: "linear reference (π b ω X²)".into(),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: r.assessment.energy_ref.clone(),
-            dashed: true,
-            markers: false,
-            scatter: false,
-        });
+        series.push(amplitude_curve("linear reference (π b ω X²)".into(), r, r.assessment.energy_ref.clone(), true));
     }
     Panel {
         log_y: false,
@@ -137,26 +127,12 @@ pub fn energy_panel(group: Group, results: &[CalibrationResult]) -> Panel {
 pub fn energy_error_panel(group: Group, results: &[CalibrationResult]) -> Panel {
     let mine: Vec<&CalibrationResult> = results.iter().filter(|r| r.group == group).collect();
     let rel = |w: &[f64], w_ref: &[f64]| w.iter().zip(w_ref).map(|(w, r)| 100.0 * (w / r - 1.0)).collect::<Vec<f64>>();
-    let mut series: Vec<Series> = mine
-        .iter()
-        .map(|r| Series {
-            label: format!("{} (RMS {:.2} %)", r.model.long_name(), 100.0 * r.assessment.rms_rel),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: rel(&r.assessment.energy, &r.assessment.energy_ref),
-            dashed: false,
-            markers: true,
-            scatter: false,
-        })
-        .collect();
+    let label = |r: &CalibrationResult| format!("{} (RMS {:.2} %)", r.model.long_name(), 100.0 * r.assessment.rms_rel);
+    let mut series: Vec<Series> =
+        mine.iter().map(|r| amplitude_curve(label(r), r, rel(&r.assessment.energy, &r.assessment.energy_ref), false)).collect();
     if let Some(r) = mine.first() {
-        series.push(Series {
-            label: "linear reference".into(),
-            x: r.amplitudes.iter().map(|x| x * 1e3).collect(),
-            y: rel(&r.assessment.energy_ref, &r.assessment.energy_ref),
-            dashed: true,
-            markers: false,
-            scatter: false,
-        });
+        let zero = rel(&r.assessment.energy_ref, &r.assessment.energy_ref);
+        series.push(amplitude_curve("linear reference".into(), r, zero, true));
     }
     Panel {
         title: format!("group {group}: relative error of the loop energy"),
