@@ -8,6 +8,7 @@ use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
+use hysfit::identify::cycles::{cycle_table, Cycle, CycleOptions};
 use hysfit::identify::damage::{relative_change, Damage};
 use hysfit::identify::report::{identify_record, RecordReport};
 use hysfit::identify::response::{ElementFit, Response, RideSetup, MIN_EXPLAINED};
@@ -16,7 +17,6 @@ use hysfit::identify::uncertainty::Estimate;
 use hysfit::identify::{Identified, IdentifyOptions, Record};
 use hysfit::io::config::Config;
 use hysfit::io::elements::element_to_toml;
-use hysfit::io::record_csv::{parse_record_csv, RecordUnits};
 use hysfit::plot::{self, Format, Panel, Series};
 use hysfit::track::{Profile, SpeedProfile};
 use serde_json::{json, Value};
@@ -35,14 +35,8 @@ pub struct Args {
     /// --columns. Not used with --response.
     #[arg(value_name = "FILE.csv")]
     file: Option<PathBuf>,
-    /// Columns displacement,force[,time]: header names or 1-based positions
-    /// (e.g. `1,2` for a file without a header).
-    #[arg(long, value_delimiter = ',', value_name = "D,F[,T]")]
-    columns: Option<Vec<String>>,
-    /// Units of the columns displacement,force[,time]: m, mm, um, in; N, kN,
-    /// lbf, kip; s, ms. Default: SI, or the unit suffix of the header name.
-    #[arg(long, value_name = "D,F[,T]")]
-    units: Option<String>,
+    #[command(flatten)]
+    record: super::RecordColumns,
     /// Law to identify: linear, bilinear, bw, ww, gbw, or auto (all five;
     /// the best by BIC is chosen). With --element: the element's law (auto:
     /// all five, each from the config's calibrated element of that law).
@@ -172,8 +166,8 @@ fn warn_unused(a: &Args) -> Result<()> {
         }
     };
     if response {
-        flag(a.columns.is_some(), "--columns", None);
-        flag(a.units.is_some(), "--units", None);
+        flag(a.record.columns.is_some(), "--columns", None);
+        flag(a.record.units.is_some(), "--units", None);
         flag(a.no_viscous, "--no-viscous", None);
         flag(a.baseline.is_some(), "--baseline", a.baseline.as_deref());
         flag(a.amplitudes.is_some(), "--amplitudes (needs a record and --baseline)", None);
@@ -222,12 +216,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     if a.locate || a.element.is_some() {
         return Err(UsageError("--locate and --element need --response FILE.csv".into()).into());
     }
-    let units = match &a.units {
-        Some(u) => RecordUnits::parse(u)?,
-        None => RecordUnits::default(),
-    };
-    let text = hysfit::io::read_text(file)?;
-    let record = parse_record_csv(&text, &file.display().to_string(), a.columns.as_deref(), &units)?;
+    let record = a.record.read(file)?;
     let models = models(&a)?;
     let baseline = a.baseline.as_deref().map(read_element).transpose()?;
     let opts = IdentifyOptions { fit: solver(&a, Solver::Lm)?, viscous: !a.no_viscous, ..Default::default() };
@@ -263,10 +252,12 @@ pub fn run(a: Args) -> Result<Outcome> {
     if let Some(p) = &a.plot {
         plot_record(p, file, &record, chosen)?;
     }
+    let cycles = cycle_table(&record.delta, &record.force, &CycleOptions::default())?;
     if a.json {
-        print_record_json(file, &record, &report, damage.as_ref())?;
+        print_record_json(file, &record, &report, damage.as_ref(), &cycles)?;
     } else {
         print_fits(&record, &report, file);
+        print_cycles_summary(&cycles, file);
         if let Some(d) = &damage {
             print_damage(d);
         }
@@ -275,18 +266,38 @@ pub fn run(a: Args) -> Result<Outcome> {
 }
 
 /// The `--json` document of a record identification.
-fn print_record_json(file: &Path, record: &Record, report: &RecordReport, damage: Option<&Damage>) -> Result<()> {
+fn print_record_json(file: &Path, record: &Record, report: &RecordReport, damage: Option<&Damage>, cycles: &[Cycle]) -> Result<()> {
     let mut doc = json!({
         "file": file.display().to_string(),
         "samples": record.len(),
         "best_model": report.chosen().model.name(),
         "models": report.fits.iter().map(fit_json).collect::<Vec<_>>(),
+        "cycles": super::cycles_json(cycles),
     });
     if let Some(d) = damage {
         doc["damage"] = damage_json(d);
     }
     println!("{}", serde_json::to_string_pretty(&doc)?);
     Ok(())
+}
+
+/// One line on the record's cycle table (the table itself: `hysfit cycles`).
+fn print_cycles_summary(cycles: &[Cycle], file: &Path) {
+    let (Some(first), Some(last)) = (cycles.first(), cycles.last()) else {
+        say!("\n  cycle table: no full cycle in the record");
+        return;
+    };
+    let (wmin, wmax) = cycles.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| (a.min(c.energy_j), b.max(c.energy_j)));
+    say!(
+        "\n  cycle table: {} full cycles, amplitude {:.3} mm (first) to {:.3} mm (last), W {:.4}–{:.4} J per cycle \
+         (`hysfit cycles {}` for the table)",
+        cycles.len(),
+        first.amplitude() * 1e3,
+        last.amplitude() * 1e3,
+        wmin,
+        wmax,
+        file.display()
+    );
 }
 
 /// The measured loop against the identified one, written to `p`.

@@ -7,6 +7,7 @@
 //! stderr naming the problem.
 
 mod calibrate;
+mod cycles;
 mod identify;
 mod loop_cmd;
 mod reproduce;
@@ -49,6 +50,10 @@ enum Command {
     /// from a measured force–displacement record, or one element of the
     /// vehicle from a measured ride response (--response).
     Identify(identify::Args),
+    /// The cycle table of a force–displacement record: reversals, per-cycle
+    /// amplitude, peak forces, secant stiffness, energy dissipated, and the
+    /// backbone; what a test engineer reads before any fit.
+    Cycles(cycles::Args),
     /// The paper's whole study in one command: calibration, the varying-speed
     /// and the constant-speed rides of all five laws, figures (PNG and SVG),
     /// Tables 1–4 (CSV and Markdown) and a report (Markdown and HTML) that
@@ -125,6 +130,56 @@ impl ElementArgs {
     pub fn element(&self, cfg: &Config) -> anyhow::Result<Element> {
         element_from_flags(self.params.as_deref(), self.group.as_deref(), self.model()?, cfg)
     }
+}
+
+/// How a force–displacement record's columns are read (`identify`, `cycles`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct RecordColumns {
+    /// Columns displacement,force[,time]: header names or 1-based positions
+    /// (e.g. `1,2` for a file without a header).
+    #[arg(long, value_delimiter = ',', value_name = "D,F[,T]")]
+    pub columns: Option<Vec<String>>,
+    /// Units of the columns displacement,force[,time]: m, mm, um, in; N, kN,
+    /// lbf, kip; s, ms. Default: SI, or the unit suffix of the header name.
+    #[arg(long, value_name = "D,F[,T]")]
+    pub units: Option<String>,
+}
+
+impl RecordColumns {
+    /// Read and validate the record `file` (SI inside).
+    pub fn read(&self, file: &Path) -> anyhow::Result<hysfit::identify::Record> {
+        let units = match &self.units {
+            Some(u) => hysfit::io::record_csv::RecordUnits::parse(u)?,
+            None => hysfit::io::record_csv::RecordUnits::default(),
+        };
+        let text = hysfit::io::read_text(file)?;
+        Ok(hysfit::io::record_csv::parse_record_csv(&text, &file.display().to_string(), self.columns.as_deref(), &units)?)
+    }
+}
+
+/// The table and the backbone as JSON (SI, unit in each key).
+pub(crate) fn cycles_json(cycles: &[hysfit::identify::cycles::Cycle]) -> serde_json::Value {
+    let rows: Vec<serde_json::Value> = cycles
+        .iter()
+        .enumerate()
+        .map(|(j, c)| {
+            serde_json::json!({
+                "cycle": j + 1,
+                "samples": [c.samples.0 + 1, c.samples.1 + 1],
+                "amplitude_m": c.amplitude(),
+                "delta_max_m": c.delta_max,
+                "delta_min_m": c.delta_min,
+                "force_max_N": c.force_max,
+                "force_min_N": c.force_min,
+                "force_at_delta_max_N": c.force_at_delta_max,
+                "force_at_delta_min_N": c.force_at_delta_min,
+                "secant_stiffness_N_per_m": c.secant_stiffness(),
+                "energy_J": c.energy_j,
+            })
+        })
+        .collect();
+    let bb: Vec<serde_json::Value> = hysfit::identify::cycles::backbone(cycles).iter().map(|(d, f)| serde_json::json!({"delta_m": d, "force_N": f})).collect();
+    serde_json::json!({ "cycles": rows, "backbone": bb })
 }
 
 /// A `--group` value: `A` or `B` (a usage error otherwise).
@@ -325,6 +380,7 @@ pub fn run() -> ExitCode {
         Command::Identify(a) => identify::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Synth(a) => synth::run(a),
+        Command::Cycles(a) => cycles::run(a),
     };
     match result {
         Ok(Outcome::Converged) => ExitCode::SUCCESS,

@@ -16,6 +16,7 @@
 //! Everything here works on in-memory slices; files are read and written by
 //! [`crate::io`] only.
 
+pub mod cycles;
 pub mod damage;
 pub mod force;
 pub mod recovery;

@@ -6,6 +6,7 @@
 //! never leaves half a file, and write `-`, FIFOs and devices directly.
 
 pub mod config;
+pub mod cycles_csv;
 pub mod elements;
 pub mod output;
 pub mod record_csv;
