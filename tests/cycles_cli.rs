@@ -27,8 +27,10 @@ fn a_linear_record_gives_the_closed_forms_in_the_csv_and_the_json() {
     let d = tempfile::tempdir().unwrap();
     let (k, b, x) = (2e5, 2e3, 4e-3);
     write_linear(d.path(), k, b, x);
-    let r = hysfit(d.path(), &["cycles", "lin.csv", "--csv", "cycles.csv", "--json"]);
+    let r = hysfit(d.path(), &["cycles", "lin.csv", "--csv", "cycles.csv", "--plot", "cycles.png", "--json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+    let png = std::fs::read(d.path().join("cycles.png")).unwrap();
+    assert!(png.starts_with(&[0x89, b'P', b'N', b'G']), "cycles.png is not a PNG");
     let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     let rows = j["cycles"].as_array().unwrap();
     // 12 peaks, the first at sample 51: 5 full cycles

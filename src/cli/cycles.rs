@@ -32,17 +32,44 @@ pub struct Args {
     /// energy_J); `-` for standard output.
     #[arg(long, value_name = "FILE.csv")]
     csv: Option<PathBuf>,
+    /// Draw the record's loop and the table's per-cycle peak forces, secant
+    /// stiffness and energy; .svg or .png.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// Print the table and the backbone as one JSON document on stdout.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(a: Args) -> Result<Outcome> {
-    super::check_outputs(&[("FILE.csv", Some(a.file.as_path()))], &[("--csv", a.csv.as_deref())], a.json)?;
+    super::check_outputs(&[("FILE.csv", Some(a.file.as_path()))], &[("--csv", a.csv.as_deref()), ("--plot", a.plot.as_deref())], a.json)?;
+    let plot_format = a.plot.as_deref().map(hysfit::plot::Format::from_path).transpose()?;
     let record = a.record.read(&a.file)?;
     let cycles = cycle_table(&record.delta, &record.force, &CycleOptions { threshold: a.threshold })?;
     if let Some(path) = &a.csv {
         hysfit::io::write_output(path, hysfit::io::cycles_csv::cycles_to_csv(&cycles).as_bytes())?;
+    }
+    if let (Some(path), Some(fmt)) = (&a.plot, plot_format) {
+        let mm = |v: &[f64]| v.iter().map(|d| d * 1e3).collect::<Vec<f64>>();
+        let kn = |v: &[f64]| v.iter().map(|f| f / 1e3).collect::<Vec<f64>>();
+        let record_loop = hysfit::plot::Panel {
+            log_y: false,
+            bars: None,
+            title: format!("{}: the record", a.file.display()),
+            x_label: "deflection δ (mm)".into(),
+            y_label: "force F (kN)".into(),
+            series: vec![hysfit::plot::Series {
+                label: String::new(),
+                x: mm(&record.delta),
+                y: kn(&record.force),
+                dashed: false,
+                markers: false,
+                scatter: false,
+            }],
+        };
+        let panels: Vec<_> = std::iter::once(record_loop).chain(super::cycle_panels(&cycles)).collect();
+        let bytes = hysfit::plot::render_grid(&panels, 2, fmt, 1400, 1000, &path.display().to_string())?;
+        hysfit::io::write_output(path, &bytes)?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&cycles_json(&cycles))?);

@@ -323,7 +323,14 @@ fn plot_record(p: &Path, file: &Path, record: &Record, chosen: &Identified) -> R
             },
         ],
     };
-    let bytes = plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?;
+    // with two or more cycles, the cycle table's panels beside the loop
+    let cycles = cycle_table(&record.delta, &record.force, &CycleOptions::default())?;
+    let bytes = if cycles.len() >= 2 {
+        let panels: Vec<Panel> = std::iter::once(panel).chain(super::cycle_panels(&cycles)).collect();
+        plot::render_grid(&panels, 2, fmt, 1400, 1000, &p.display().to_string())?
+    } else {
+        plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?
+    };
     hysfit::io::write_output(p, &bytes).context("writing the plot")?;
     Ok(())
 }

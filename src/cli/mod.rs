@@ -182,6 +182,47 @@ pub(crate) fn cycles_json(cycles: &[hysfit::identify::cycles::Cycle]) -> serde_j
     serde_json::json!({ "cycles": rows, "backbone": bb })
 }
 
+/// Panels of a cycle table against the cycle number: the peak forces
+/// F_max and −F_min (kN), the peak-to-peak secant stiffness (kN/m) and the
+/// energy dissipated W (J); a degrading specimen shows its lost strength
+/// and stiffness here (`identify --plot`, `cycles --plot`).
+pub(crate) fn cycle_panels(cycles: &[hysfit::identify::cycles::Cycle]) -> Vec<hysfit::plot::Panel> {
+    use hysfit::plot::{Panel, Series};
+    let n: Vec<f64> = (1..=cycles.len()).map(|j| j as f64).collect();
+    let line = |label: &str, y: Vec<f64>, dashed: bool| Series {
+        label: label.into(),
+        x: n.clone(),
+        y,
+        dashed,
+        markers: true,
+        scatter: false,
+    };
+    let panel = |title: &str, y_label: &str, series: Vec<Series>| Panel {
+        log_y: false,
+        bars: None,
+        title: title.into(),
+        x_label: "cycle".into(),
+        y_label: y_label.into(),
+        series,
+    };
+    vec![
+        panel(
+            "peak forces per cycle",
+            "force (kN)",
+            vec![
+                line("F_max", cycles.iter().map(|c| c.force_max / 1e3).collect(), false),
+                line("−F_min", cycles.iter().map(|c| -c.force_min / 1e3).collect(), true),
+            ],
+        ),
+        panel(
+            "peak-to-peak secant stiffness per cycle",
+            "K_sec (kN/m)",
+            vec![line("", cycles.iter().map(|c| c.secant_stiffness() / 1e3).collect(), false)],
+        ),
+        panel("energy dissipated per cycle", "W (J)", vec![line("", cycles.iter().map(|c| c.energy_j).collect(), false)]),
+    ]
+}
+
 /// A `--group` value: `A` or `B` (a usage error otherwise).
 fn parse_group(g: &str) -> anyhow::Result<hysfit::vehicle::Group> {
     Ok(g.parse().map_err(|e: hysfit::Error| UsageError(e.to_string()))?)
