@@ -24,7 +24,7 @@ pub struct Args {
     /// Reversal threshold: δ must come back by more than this fraction of
     /// the record's δ range for a reversal (noise below it makes none); in
     /// (0, 0.5).
-    #[arg(long, default_value_t = CycleOptions::default().threshold, value_name = "FRACTION")]
+    #[arg(long, default_value_t = CycleOptions::default().threshold, value_parser = parse_threshold, value_name = "FRACTION")]
     threshold: f64,
     /// Write the table as CSV (cycle, first_sample, last_sample,
     /// amplitude_m, delta_max_m, delta_min_m, force_max_N, force_min_N,
@@ -39,6 +39,15 @@ pub struct Args {
     /// Print the table and the backbone as one JSON document on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// A reversal threshold: a fraction in (0, 0.5).
+fn parse_threshold(s: &str) -> std::result::Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v < 0.5 => Ok(v),
+        Ok(_) => Err(format!("`{s}`: must lie in (0, 0.5) (a fraction of the record's δ range)")),
+        Err(_) => Err(format!("`{s}` is not a number: give a fraction such as 0.02")),
+    }
 }
 
 pub fn run(a: Args) -> Result<Outcome> {
