@@ -27,6 +27,7 @@
 
 pub mod bilinear;
 pub mod bouc_wen;
+pub mod bwbn;
 pub mod energy;
 pub mod generalized;
 pub mod linear;

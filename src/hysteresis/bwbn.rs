@@ -1,0 +1,318 @@
+//! Bouc–Wen–Baber–Noori element: Bouc–Wen with degradation and pinching
+//! (docs/model.md §8):
+//!
+//! ```text
+//! F  = α k δ + (1 − α) k z + b δ̇
+//! ż  = h(z, ε) δ̇ [A(ε) − ν(ε) |z|ⁿ (γ + β sgn(δ̇ z))] / η(ε)
+//! ε̇  = (1 − α) k z δ̇                       hysteretic energy dissipated (J)
+//! A(ε) = A − δ_A ε,  ν(ε) = 1 + δ_ν ε,  η(ε) = 1 + δ_η ε
+//! z_u = (1 / (ν(ε) (β + γ)))^(1/n)         ultimate z (m)
+//! ζ₁(ε) = ζ_s (1 − e^(−p ε)),  ζ₂(ε) = (ψ_p + δ_ψ ε)(λ + ζ₁(ε))
+//! h(z, ε) = 1 − ζ₁ exp(−(z sgn δ̇ − q z_u)² / ζ₂²)
+//! ```
+//!
+//! With every δ and ζ_s zero it is [`BoucWen`] exactly. ε falls during
+//! part of each unloading (z δ̇ < 0) and grows from cycle to cycle; with
+//! any δ or ζ_s p non-zero there is no steady cycle, only the W of the j-th.
+//! The state is (z, ε), two numbers, so this law is not yet an [`Element`]
+//! (whose laws carry one z): it is ridden along a deflection path by
+//! [`BoucWenBaberNoori::along`]. References: Baber & Noori, J. Eng. Mech.
+//! 111(8) (1985); Foliente, J. Struct. Eng. 121(6) (1995); Ortiz, Alvarez &
+//! Bedoya-Ruíz, Comput. Struct. 146 (2015).
+//!
+//! [`Element`]: super::Element
+
+use super::{hysteretic_force, sgn, BoucWen};
+use crate::error::{Error, Result};
+
+/// Parameters of the Bouc–Wen–Baber–Noori element (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoucWenBaberNoori {
+    /// The Bouc–Wen part: k (N/m), α, n, β, γ (m⁻ⁿ), A, b (N s/m), as [`BoucWen`].
+    pub bw: BoucWen,
+    /// Degradation of A, δ_A (1/J), ≥ 0. Default 0.
+    pub delta_a: f64,
+    /// Strength degradation δ_ν (1/J), ≥ 0. Default 0.
+    pub delta_nu: f64,
+    /// Stiffness degradation δ_η (1/J), ≥ 0. Default 0.
+    pub delta_eta: f64,
+    /// Pinching severity ζ_s (–), in [0, 1). Default 0 (no pinching).
+    pub zeta_s: f64,
+    /// Rate of the pinching's onset p (1/J), ≥ 0. Default 0.
+    pub p: f64,
+    /// Where the pinch sits, as a fraction of z_u, q (–). Default 0.
+    pub q: f64,
+    /// Width of the pinch ψ_p (m), ≥ 0. Default 0.
+    pub psi_p: f64,
+    /// Growth of the pinch's width δ_ψ (m/J), ≥ 0. Default 0.
+    pub delta_psi: f64,
+    /// Pinch width scale λ (–), ≥ 0. Default 0.
+    pub lambda: f64,
+}
+
+impl Default for BoucWenBaberNoori {
+    /// [`BoucWen::default`] with no degradation and no pinching.
+    fn default() -> Self {
+        BoucWenBaberNoori {
+            bw: BoucWen::default(),
+            delta_a: 0.0,
+            delta_nu: 0.0,
+            delta_eta: 0.0,
+            zeta_s: 0.0,
+            p: 0.0,
+            q: 0.0,
+            psi_p: 0.0,
+            delta_psi: 0.0,
+            lambda: 0.0,
+        }
+    }
+}
+
+/// The state of the element along a path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Hysteretic displacement z (m).
+    pub z: f64,
+    /// Hysteretic energy dissipated ε (J).
+    pub eps: f64,
+}
+
+impl BoucWenBaberNoori {
+    /// The Bouc–Wen part valid, every δ, p, ψ_p, δ_ψ, λ finite and ≥ 0,
+    /// ζ_s ∈ [0, 1), and β + γ > 0 when ζ_s > 0 (z_u must exist).
+    pub fn validate(&self) -> Result<()> {
+        self.bw.validate()?;
+        let nonneg = [
+            ("delta_A", self.delta_a),
+            ("delta_nu", self.delta_nu),
+            ("delta_eta", self.delta_eta),
+            ("p", self.p),
+            ("psi_p", self.psi_p),
+            ("delta_psi", self.delta_psi),
+            ("lambda", self.lambda),
+        ];
+        for (name, v) in nonneg {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::param(name, v, "must be finite and >= 0"));
+            }
+        }
+        if !(self.q.is_finite()) {
+            return Err(Error::param("q", self.q, "must be finite"));
+        }
+        if !(0.0..1.0).contains(&self.zeta_s) {
+            return Err(Error::param("zeta_s", self.zeta_s, "must lie in [0, 1)"));
+        }
+        if self.zeta_s > 0.0 && !(self.bw.beta + self.bw.gamma > 0.0) {
+            return Err(Error::param("beta+gamma", self.bw.beta + self.bw.gamma, "must be > 0 with pinching (zeta_s > 0)"));
+        }
+        Ok(())
+    }
+
+    /// Whether degradation and pinching are both off: the law is [`BoucWen`].
+    pub fn is_bouc_wen(&self) -> bool {
+        self.delta_a == 0.0 && self.delta_nu == 0.0 && self.delta_eta == 0.0 && self.zeta_s == 0.0
+    }
+
+    /// A(ε), ν(ε), η(ε).
+    pub fn degradation(&self, eps: f64) -> (f64, f64, f64) {
+        (self.bw.a - self.delta_a * eps, 1.0 + self.delta_nu * eps, 1.0 + self.delta_eta * eps)
+    }
+
+    /// The pinching function h(z, ε) at direction sgn δ̇ = `dir`.
+    pub fn pinching(&self, dir: f64, z: f64, eps: f64) -> f64 {
+        let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
+        if zeta1 == 0.0 {
+            return 1.0;
+        }
+        let (_, nu, _) = self.degradation(eps);
+        let zu = (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(1.0 / self.bw.n);
+        let zeta2 = (self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1);
+        if zeta2 == 0.0 {
+            return 1.0;
+        }
+        let u = (z * dir - self.q * zu) / zeta2;
+        1.0 - zeta1 * (-u * u).exp()
+    }
+
+    /// (dz/dδ, dε/dδ) moving in direction `dir` = sgn δ̇: the law is rate
+    /// independent, ż = (dz/dδ) δ̇ and ε̇ = (dε/dδ) δ̇.
+    pub fn slopes(&self, dir: f64, s: State) -> (f64, f64) {
+        let w = &self.bw;
+        let (a, nu, eta) = self.degradation(s.eps);
+        let psi = w.gamma + w.beta * sgn(dir * s.z);
+        let dz = self.pinching(dir, s.z, s.eps) * (a - nu * s.z.abs().powf(w.n) * psi) / eta;
+        (dz, (1.0 - w.alpha) * w.k * s.z)
+    }
+
+    /// (ż, ε̇) at deflection rate `delta_dot` (m/s).
+    pub fn rates(&self, delta_dot: f64, s: State) -> (f64, f64) {
+        let (dz, de) = self.slopes(sgn(delta_dot), s);
+        (dz * delta_dot, de * delta_dot)
+    }
+
+    /// The force F = α k δ + (1 − α) k z + b δ̇ (N).
+    pub fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        hysteretic_force(self.bw.k, self.bw.alpha, self.bw.b, delta, delta_dot, z)
+    }
+
+    /// The state at each sample of the deflection path `delta` (m), from
+    /// `start` at the first: classic RK4 in δ with `substeps` equal steps
+    /// between samples (at least 1), the direction frozen per interval.
+    pub fn along(&self, delta: &[f64], start: State, substeps: usize) -> Vec<State> {
+        let mut out = Vec::with_capacity(delta.len());
+        let Some(&d0) = delta.first() else { return out };
+        let m = substeps.max(1);
+        let (mut s, mut prev) = (start, d0);
+        out.push(s);
+        for &d in &delta[1..] {
+            let dir = sgn(d - prev);
+            let h = (d - prev) / m as f64;
+            for _ in 0..m {
+                let f = |s: State| self.slopes(dir, s);
+                let add = |s: State, (dz, de): (f64, f64), c: f64| State { z: s.z + c * dz, eps: s.eps + c * de };
+                let k1 = f(s);
+                let k2 = f(add(s, k1, 0.5 * h));
+                let k3 = f(add(s, k2, 0.5 * h));
+                let k4 = f(add(s, k3, h));
+                s = State {
+                    z: s.z + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+                    eps: s.eps + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+                };
+            }
+            prev = d;
+            out.push(s);
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::{Element, Hysteresis};
+    use crate::identify::cycles::{cycle_table, CycleOptions};
+    use std::f64::consts::PI;
+
+    /// Growing cycles δ = a(t) sin 2πt, a from 2 to 10 mm over 6 cycles,
+    /// 400 samples a cycle.
+    fn growing() -> Vec<f64> {
+        (0..=2400)
+            .map(|i| {
+                let t = i as f64 / 400.0;
+                (2e-3 + 8e-3 * t / 6.0) * (2.0 * PI * t).sin()
+            })
+            .collect()
+    }
+
+    fn degrading() -> BoucWenBaberNoori {
+        BoucWenBaberNoori { delta_a: 0.0, delta_nu: 0.02, delta_eta: 0.03, ..Default::default() }
+    }
+
+    #[test]
+    fn with_degradation_and_pinching_off_it_is_bouc_wen() {
+        // the rates: the same expression, to round-off (1e-12 relative)
+        let e = BoucWenBaberNoori::default();
+        let bw = Element::Bw(e.bw);
+        for (i, &z) in [-4e-3, -1e-3, 0.0, 2e-3, 3.9e-3].iter().enumerate() {
+            for dd in [-0.03, 0.02] {
+                let (zd, _) = e.rates(dd, State { z, eps: 0.5 * i as f64 });
+                let want = bw.z_rate(0.0, dd, z);
+                assert!((zd - want).abs() <= 1e-12 * want.abs().max(1e-300), "z {z}, δ̇ {dd}: {zd} vs {want}");
+            }
+        }
+        // the path: RK4 in δ against Bouc–Wen's own sweep (its exact master
+        // curves) along the same path. ψ jumps where z crosses 0 inside a
+        // substep, so RK4 converges there at about h²: measured 5.4e-9,
+        // 1.7e-10, 1.4e-11, 1.3e-12 m at 4, 16, 64, 256 substeps (z up to
+        // 2 mm). Asserted: within 5e-11 m at 64, and at least 4× better for
+        // 4× the substeps.
+        let path = growing();
+        let (mut exact, mut prev) = (vec![0.0], path[0]);
+        for &d in &path[1..] {
+            let z = bw.sweep(prev, d, *exact.last().unwrap()).z1;
+            exact.push(z);
+            prev = d;
+        }
+        let err = |m: usize| {
+            let s = e.along(&path, State { z: 0.0, eps: 0.0 }, m);
+            s.iter().zip(&exact).map(|(s, z)| (s.z - z).abs()).fold(0.0f64, f64::max)
+        };
+        let (e16, e64) = (err(16), err(64));
+        assert!(e64 < 5e-11 && e16 > 4.0 * e64, "max |Δz| {e16:e} at 16 substeps, {e64:e} at 64");
+    }
+
+    #[test]
+    fn the_energy_state_is_the_integral_of_the_hysteretic_force() {
+        // ε against ∫ (1 − α) k z dδ by the trapezoid rule on the ridden
+        // z, computed apart: they agree to the trapezoid's O(h²) ≈ 1e-4
+        // relative on 400 samples a cycle
+        let e = degrading();
+        let path = growing();
+        let s = e.along(&path, State { z: 0.0, eps: 0.0 }, 8);
+        let ck = (1.0 - e.bw.alpha) * e.bw.k;
+        let mut integral = 0.0;
+        for i in 1..path.len() {
+            integral += ck * 0.5 * (s[i].z + s[i - 1].z) * (path[i] - path[i - 1]);
+        }
+        let eps = s.last().unwrap().eps;
+        assert!(eps > 0.0 && (eps - integral).abs() < 1e-4 * eps, "ε {eps} vs ∫ {integral}");
+        // within a cycle ε dips while z δ̇ < 0 (unloading), and grows from
+        // cycle to cycle; so ν and η rise and the loops lose strength
+        let mut dipped = false;
+        for i in 1..path.len() {
+            if s[i - 1].z * (path[i] - path[i - 1]) < 0.0 && s[i].eps < s[i - 1].eps {
+                dipped = true;
+            }
+        }
+        assert!(dipped);
+        let at_cycle_ends: Vec<f64> = (0..=6).map(|j| s[400 * j].eps).collect();
+        assert!(at_cycle_ends.windows(2).all(|w| w[1] > w[0]), "{at_cycle_ends:?}");
+        let (_, nu0, eta0) = e.degradation(at_cycle_ends[1]);
+        let (_, nu1, eta1) = e.degradation(at_cycle_ends[6]);
+        assert!(nu1 > nu0 && eta1 > eta0);
+    }
+
+    #[test]
+    fn degradation_lowers_the_peak_force_against_bouc_wen() {
+        // the same path: the degrading element's peak force of the last
+        // cycle falls below the Bouc–Wen one
+        let path = growing();
+        let force = |e: &BoucWenBaberNoori| {
+            let s = e.along(&path, State { z: 0.0, eps: 0.0 }, 8);
+            path.iter().zip(&s).map(|(d, s)| e.force(*d, 0.0, s.z)).collect::<Vec<f64>>()
+        };
+        let peak = |f: &[f64]| f[2000..].iter().fold(0.0f64, |m, v| m.max(*v));
+        let (plain, worn) = (force(&BoucWenBaberNoori::default()), force(&degrading()));
+        assert!(peak(&worn) < peak(&plain), "{} vs {}", peak(&worn), peak(&plain));
+    }
+
+    #[test]
+    fn pinching_thins_the_loop_and_its_energy_falls_as_zeta_s_rises() {
+        // pinching only (δ's zero), p > 0: W of the last full cycle, from the
+        // cycle table, falls monotonically over a grid of ζ_s; and at ζ_s > 0
+        // the slope dz/dδ near z = q z_u is below the unpinched one
+        let path = growing();
+        let pinched = |zeta_s: f64| BoucWenBaberNoori { zeta_s, p: 1.0, q: 0.1, psi_p: 1e-3, lambda: 0.5, ..Default::default() };
+        let mut energies = Vec::new();
+        for zeta_s in [0.0, 0.2, 0.4, 0.6, 0.8] {
+            let e = pinched(zeta_s);
+            e.validate().unwrap();
+            let s = e.along(&path, State { z: 0.0, eps: 0.0 }, 8);
+            let f: Vec<f64> = path.iter().zip(&s).map(|(d, s)| e.force(*d, 0.0, s.z)).collect();
+            let cycles = cycle_table(&path, &f, &CycleOptions::default()).unwrap();
+            energies.push(cycles.last().unwrap().energy_j);
+        }
+        assert!(energies.windows(2).all(|w| w[1] < w[0]), "{energies:?}");
+        let e = pinched(0.6);
+        let at = State { z: 0.1 * (1.0 / (e.bw.beta + e.bw.gamma)).powf(1.0 / e.bw.n), eps: 5.0 };
+        assert!(e.slopes(1.0, at).0 < BoucWenBaberNoori::default().slopes(1.0, at).0);
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let e = BoucWenBaberNoori { zeta_s: 1.0, ..Default::default() };
+        assert!(e.validate().unwrap_err().to_string().contains("zeta_s"));
+        let e = BoucWenBaberNoori { delta_nu: -1.0, ..Default::default() };
+        assert!(e.validate().unwrap_err().to_string().contains("delta_nu"));
+    }
+}
