@@ -249,10 +249,10 @@ pub fn run(a: Args) -> Result<Outcome> {
         );
         hysfit::io::write_output(p, (header + &element_to_toml(&chosen.element)).as_bytes())?;
     }
-    if let Some(p) = &a.plot {
-        plot_record(p, file, &record, chosen)?;
-    }
     let cycles = cycle_table(&record.delta, &record.force, &CycleOptions::default())?;
+    if let Some(p) = &a.plot {
+        plot_record(p, file, &record, chosen, &cycles)?;
+    }
     if a.json {
         print_record_json(file, &record, &report, damage.as_ref(), &cycles)?;
     } else {
@@ -300,8 +300,9 @@ fn print_cycles_summary(cycles: &[Cycle], file: &Path) {
     );
 }
 
-/// The measured loop against the identified one, written to `p`.
-fn plot_record(p: &Path, file: &Path, record: &Record, chosen: &Identified) -> Result<()> {
+/// The measured loop against the identified one, and the panels of the
+/// record's `cycles` when it has two or more, written to `p`.
+fn plot_record(p: &Path, file: &Path, record: &Record, chosen: &Identified, cycles: &[Cycle]) -> Result<()> {
     let fmt = Format::from_path(p)?;
     let mm = |v: &[f64]| v.iter().map(|d| d * 1e3).collect::<Vec<f64>>();
     let kn = |v: &[f64]| v.iter().map(|f| f / 1e3).collect::<Vec<f64>>();
@@ -324,9 +325,8 @@ fn plot_record(p: &Path, file: &Path, record: &Record, chosen: &Identified) -> R
         ],
     };
     // with two or more cycles, the cycle table's panels beside the loop
-    let cycles = cycle_table(&record.delta, &record.force, &CycleOptions::default())?;
     let bytes = if cycles.len() >= 2 {
-        let panels: Vec<Panel> = std::iter::once(panel).chain(super::cycle_panels(&cycles)).collect();
+        let panels: Vec<Panel> = std::iter::once(panel).chain(super::cycle_panels(cycles)).collect();
         plot::render_grid(&panels, 2, fmt, 1400, 1000, &p.display().to_string())?
     } else {
         plot::render(&[panel], fmt, 800, 600, &p.display().to_string())?

@@ -36,7 +36,7 @@ pub fn parse_length(s: &str) -> Result<f64, String> {
 
 /// A parameter value with its unit, for people (`k = 219.9 kN/m`).
 pub fn show_param(name: &str, v: f64) -> String {
-    Param::from_name(name).map_or_else(|| format!("{name} = {}", show_value(name, v)), |p| p.show_named(v))
+    format!("{name} = {}", show_value(name, v))
 }
 
 /// A parameter's value with its unit (`219.9 kN/m`), as the registry

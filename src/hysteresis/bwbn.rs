@@ -108,11 +108,6 @@ impl BoucWenBaberNoori {
         Ok(())
     }
 
-    /// Whether degradation and pinching are both off: the law is [`BoucWen`].
-    pub fn is_bouc_wen(&self) -> bool {
-        self.delta_a == 0.0 && self.delta_nu == 0.0 && self.delta_eta == 0.0 && self.zeta_s == 0.0
-    }
-
     /// A(ε), ν(ε), η(ε).
     pub fn degradation(&self, eps: f64) -> (f64, f64, f64) {
         (self.bw.a - self.delta_a * eps, 1.0 + self.delta_nu * eps, 1.0 + self.delta_eta * eps)

@@ -313,22 +313,9 @@ impl Param {
         Param::SCALARS.into_iter().chain(Param::PSI).find(|p| p.name() == name)
     }
 
-    /// The parameter of a key, or an error listing `allowed`.
-    pub fn parse(name: &str, allowed: &[Param]) -> Result<Param> {
-        match Param::from_name(name) {
-            Some(p) if allowed.contains(&p) => Ok(p),
-            _ => Err(Error::Spec(format!("unknown parameter `{name}`: expected one of {}", names(allowed)))),
-        }
-    }
-
     /// Check `v` against the physical range; the error names the parameter.
     pub fn check(self, v: f64) -> Result<()> {
         self.info().range.check(self.name(), v)
-    }
-
-    /// Whether the uncertainty analysis measures it on the loop's scale.
-    pub fn is_shape_value(self) -> bool {
-        self.info().class == Class::Shape
     }
 
     /// The value in the unit people read (`219.9000 kN/m`).
@@ -462,7 +449,6 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), all.len());
         assert_eq!(Param::from_name("psi_7"), None);
-        assert!(Param::parse("zeta", &Param::SCALARS).unwrap_err().to_string().contains("`zeta`"));
     }
 
     #[test]
