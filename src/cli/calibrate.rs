@@ -20,7 +20,10 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Law to calibrate: bilinear, bw, ww, gbw, or all.
+    /// Law to calibrate: bilinear, bw, ww, gbw, bwbn, or all (the paper's
+    /// four). bwbn is calibrated with its degradation and pinching off,
+    /// where it is bw: a degrading element has no steady cycle, so matching
+    /// a steady energy per cycle has no meaning for the full law.
     #[arg(long, default_value = "all", value_name = "LAW")]
     model: String,
     /// Suspension group: A (body–bogie), B (bogie–wheel), or all.

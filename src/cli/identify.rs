@@ -37,9 +37,12 @@ pub struct Args {
     file: Option<PathBuf>,
     #[command(flatten)]
     record: super::RecordColumns,
-    /// Law to identify: linear, bilinear, bw, ww, gbw, or auto (all five;
-    /// the best by BIC is chosen). With --element: the element's law (auto:
-    /// all five, each from the config's calibrated element of that law).
+    /// Law to identify: linear, bilinear, bw, ww, gbw, bwbn, or auto (all
+    /// six; the best by BIC is chosen). bwbn (degradation and pinching) is
+    /// fitted in nested stages: bw, then bw with degradation, then all.
+    /// With --element: the element's law (auto: the paper's five, each from
+    /// the config's calibrated element of that law; bwbn frees k, alpha,
+    /// delta_nu and delta_eta by default).
     #[arg(long, default_value = "auto", value_name = "LAW")]
     model: String,
     /// Do not fit a viscous part b δ̇ even when the record has time.
@@ -138,9 +141,13 @@ fn solver(a: &Args, default: Solver) -> Result<FitOptions> {
     Ok(FitOptions { solver: s, seed: a.seed, ..Default::default() })
 }
 
+/// The laws --model names; `auto` is every law for a record and the
+/// paper's five for a response (--element).
 fn models(a: &Args) -> Result<Vec<ModelKind>> {
-    if a.model == "auto" {
+    if a.model == "auto" && a.element.is_some() {
         Ok(ModelKind::ALL.to_vec())
+    } else if a.model == "auto" {
+        Ok(ModelKind::EVERY.to_vec())
     } else {
         Ok(vec![a.model.parse().map_err(|e: hysfit::Error| UsageError(format!("--model: {e}")))?])
     }

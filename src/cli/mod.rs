@@ -90,7 +90,7 @@ impl std::error::Error for UsageError {}
 /// (flattened into their arguments).
 #[derive(Debug, clap::Args)]
 pub(crate) struct ElementArgs {
-    /// Law: linear, bilinear, bw, ww or gbw. Needed with --group or a
+    /// Law: linear, bilinear, bw, ww, gbw or bwbn. Needed with --group or a
     /// calibrated set; a single-element --params file states its law, and a
     /// --model given with it must agree.
     #[arg(long, value_name = "LAW")]

@@ -21,7 +21,9 @@ use std::path::{Path, PathBuf};
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Law of every element (each group gets its calibrated law): linear,
-    /// bilinear, bw, ww, gbw, or all (the five rides in parallel, compared).
+    /// bilinear, bw, ww, gbw, bwbn (calibrated as bw), or all (the paper's
+    /// five rides in parallel, compared). A degrading element comes in by
+    /// --element N=FILE (model = "bwbn" with delta_nu, …).
     #[arg(long, default_value = "all", value_name = "LAW")]
     model: String,
     /// Configuration TOML (vehicle, track, ride, integrator, outputs, and the

@@ -11,18 +11,20 @@
 //! h(z, ε) = 1 − ζ₁ exp(−(z sgn δ̇ − q z_u)² / ζ₂²)
 //! ```
 //!
-//! With every δ and ζ_s zero it is [`BoucWen`] exactly. ε falls during
-//! part of each unloading (z δ̇ < 0) and grows from cycle to cycle; with
-//! any δ or ζ_s p non-zero there is no steady cycle, only the W of the j-th.
-//! The state is (z, ε), two numbers, so this law is not yet an [`Element`]
-//! (whose laws carry one z): it is ridden along a deflection path by
-//! [`BoucWenBaberNoori::along`]. References: Baber & Noori, J. Eng. Mech.
-//! 111(8) (1985); Foliente, J. Struct. Eng. 121(6) (1995); Ortiz, Alvarez &
-//! Bedoya-Ruíz, Comput. Struct. 146 (2015).
-//!
-//! [`Element`]: super::Element
+//! With every δ and ζ_s zero it is [`BoucWen`] exactly (and hysfit then
+//! uses Bouc–Wen's own sweeps). ε falls during part of each unloading
+//! (z δ̇ < 0) and grows from cycle to cycle; with any δ or ζ_s p non-zero
+//! there is no steady cycle, only the W of the j-th. The state is (z, ε):
+//! in time, ε is a state of the element beside z ([`Hysteresis::degrades`],
+//! [`Hysteresis::z_rate_eps`]); along a deflection path it is carried by the
+//! law's [`Sweeper`], which starts at ε = 0 and rides both by classic RK4 in
+//! δ ([`BoucWenBaberNoori::along`] is the same for a whole path).
+//! References: Baber & Noori, J. Eng. Mech. 111(8) (1985); Foliente, J.
+//! Struct. Eng. 121(6) (1995); Ortiz, Alvarez & Bedoya-Ruíz, Comput. Struct.
+//! 146 (2015).
 
-use super::{hysteretic_force, sgn, BoucWen};
+use super::param::{check_all, LawParam, Param};
+use super::{hysteretic_force, sgn, BoucWen, Hysteresis, Sweep, Sweeper};
 use crate::error::{Error, Result};
 
 /// Parameters of the Bouc–Wen–Baber–Noori element (SI).
@@ -78,34 +80,93 @@ pub struct State {
 }
 
 impl BoucWenBaberNoori {
-    /// The Bouc–Wen part valid, every δ, p, ψ_p, δ_ψ, λ finite and ≥ 0,
-    /// ζ_s ∈ [0, 1), and β + γ > 0 when ζ_s > 0 (z_u must exist).
+    /// The Bouc–Wen part valid, every parameter in its registry range (δ's,
+    /// p, ψ_p, δ_ψ, λ ≥ 0; ζ_s ∈ [0, 0.999]; q finite), and β + γ > 0 when
+    /// ζ_s > 0 (z_u must exist).
     pub fn validate(&self) -> Result<()> {
         self.bw.validate()?;
-        let nonneg = [
-            ("delta_A", self.delta_a),
-            ("delta_nu", self.delta_nu),
-            ("delta_eta", self.delta_eta),
-            ("p", self.p),
-            ("psi_p", self.psi_p),
-            ("delta_psi", self.delta_psi),
-            ("lambda", self.lambda),
-        ];
-        for (name, v) in nonneg {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::param(name, v, "must be finite and >= 0"));
-            }
-        }
-        if !(self.q.is_finite()) {
-            return Err(Error::param("q", self.q, "must be finite"));
-        }
-        if !(0.0..1.0).contains(&self.zeta_s) {
-            return Err(Error::param("zeta_s", self.zeta_s, "must lie in [0, 1)"));
-        }
+        check_all(Self::PARAMS, |p| self.get(p))?;
         if self.zeta_s > 0.0 && !(self.bw.beta + self.bw.gamma > 0.0) {
             return Err(Error::param("beta+gamma", self.bw.beta + self.bw.gamma, "must be > 0 with pinching (zeta_s > 0)"));
         }
         Ok(())
+    }
+
+    /// The law's parameters (the registry, [`super::param`]): Bouc–Wen's
+    /// (k, α, n, β, γ required; A = 1, b = 0) and the nine degradation and
+    /// pinching values, each 0 by default. The energy calibration searches
+    /// Bouc–Wen's (with the rest at 0 the law is Bouc–Wen). A response
+    /// identification frees k, α, δ_ν and δ_η by default.
+    pub const PARAMS: &'static [LawParam] = &[
+        LawParam::required(Param::K).calibrated().free(),
+        LawParam::required(Param::Alpha).calibrated().free(),
+        LawParam::required(Param::N).calibrated(),
+        LawParam::required(Param::Beta).calibrated(),
+        LawParam::required(Param::Gamma).calibrated(),
+        LawParam::optional(Param::A, 1.0),
+        LawParam::optional(Param::B, 0.0),
+        LawParam::optional(Param::DeltaA, 0.0),
+        LawParam::optional(Param::DeltaNu, 0.0).free(),
+        LawParam::optional(Param::DeltaEta, 0.0).free(),
+        LawParam::optional(Param::ZetaS, 0.0),
+        LawParam::optional(Param::P, 0.0),
+        LawParam::optional(Param::Q, 0.0),
+        LawParam::optional(Param::PsiP, 0.0),
+        LawParam::optional(Param::DeltaPsi, 0.0),
+        LawParam::optional(Param::Lambda, 0.0),
+    ];
+    /// Shape parameters identification from records reports: Bouc–Wen's n,
+    /// β, γ, the degradation δ_ν, δ_η and the pinching ζ_s, p, q, ψ_p, λ
+    /// (δ_A and δ_ψ are held at 0 there: docs/model.md §8).
+    pub const REPORTED_SHAPE: &'static [Param] = &[
+        Param::N,
+        Param::Beta,
+        Param::Gamma,
+        Param::DeltaNu,
+        Param::DeltaEta,
+        Param::ZetaS,
+        Param::P,
+        Param::Q,
+        Param::PsiP,
+        Param::Lambda,
+    ];
+
+    /// A parameter's value (NaN for one the law does not have).
+    pub fn get(&self, p: Param) -> f64 {
+        match p {
+            Param::DeltaA => self.delta_a,
+            Param::DeltaNu => self.delta_nu,
+            Param::DeltaEta => self.delta_eta,
+            Param::ZetaS => self.zeta_s,
+            Param::P => self.p,
+            Param::Q => self.q,
+            Param::PsiP => self.psi_p,
+            Param::DeltaPsi => self.delta_psi,
+            Param::Lambda => self.lambda,
+            other => self.bw.get(other),
+        }
+    }
+
+    /// The element of parameter values `v`.
+    pub fn from_values(v: impl Fn(Param) -> f64) -> Self {
+        BoucWenBaberNoori {
+            bw: BoucWen::from_values(&v),
+            delta_a: v(Param::DeltaA),
+            delta_nu: v(Param::DeltaNu),
+            delta_eta: v(Param::DeltaEta),
+            zeta_s: v(Param::ZetaS),
+            p: v(Param::P),
+            q: v(Param::Q),
+            psi_p: v(Param::PsiP),
+            delta_psi: v(Param::DeltaPsi),
+            lambda: v(Param::Lambda),
+        }
+    }
+
+    /// Whether z depends on ε: some δ is non-zero, or the pinching is on
+    /// (ζ_s p ≠ 0). Without, the law is [`BoucWen`].
+    pub fn degrades(&self) -> bool {
+        self.delta_a != 0.0 || self.delta_nu != 0.0 || self.delta_eta != 0.0 || self.zeta_s * self.p != 0.0
     }
 
     /// A(ε), ν(ε), η(ε).
@@ -156,28 +217,120 @@ impl BoucWenBaberNoori {
     pub fn along(&self, delta: &[f64], start: State, substeps: usize) -> Vec<State> {
         let mut out = Vec::with_capacity(delta.len());
         let Some(&d0) = delta.first() else { return out };
-        let m = substeps.max(1);
         let (mut s, mut prev) = (start, d0);
         out.push(s);
         for &d in &delta[1..] {
-            let dir = sgn(d - prev);
-            let h = (d - prev) / m as f64;
-            for _ in 0..m {
-                let f = |s: State| self.slopes(dir, s);
-                let add = |s: State, (dz, de): (f64, f64), c: f64| State { z: s.z + c * dz, eps: s.eps + c * de };
-                let k1 = f(s);
-                let k2 = f(add(s, k1, 0.5 * h));
-                let k3 = f(add(s, k2, 0.5 * h));
-                let k4 = f(add(s, k3, h));
-                s = State {
-                    z: s.z + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-                    eps: s.eps + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-                };
-            }
+            s = self.ride(prev, d, s, substeps.max(1)).0;
             prev = d;
             out.push(s);
         }
         out
+    }
+
+    /// The state after the monotone path `d0 → d1` from `s`, and ∫ z dδ
+    /// over it (m², signed as δ runs): `m` classic RK4 steps in δ.
+    pub fn ride(&self, d0: f64, d1: f64, s: State, m: usize) -> (State, f64) {
+        let dir = sgn(d1 - d0);
+        let h = (d1 - d0) / m as f64;
+        let f = |s: State| self.slopes(dir, s);
+        let add = |s: State, (dz, de): (f64, f64), c: f64| State { z: s.z + c * dz, eps: s.eps + c * de };
+        let (mut s, mut integral) = (s, 0.0);
+        for _ in 0..m {
+            let k1 = f(s);
+            let k2 = f(add(s, k1, 0.5 * h));
+            let k3 = f(add(s, k2, 0.5 * h));
+            let k4 = f(add(s, k3, h));
+            // ∫ z dδ as a third component of the same RK4 (dI/dδ = z)
+            let (z2, z3) = (s.z + 0.5 * h * k1.0, s.z + 0.5 * h * k2.0);
+            let z4 = s.z + h * k3.0;
+            integral += h / 6.0 * (s.z + 2.0 * z2 + 2.0 * z3 + z4);
+            s = State {
+                z: s.z + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
+                eps: s.eps + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
+            };
+        }
+        (s, integral)
+    }
+
+    /// The largest RK4 step in δ of a path from energy `eps` (m): 1/64 of
+    /// the saturation z_u (z turns over about z_u) and 1/8 of the pinch
+    /// width ζ₂(ε) when pinching is on, and at most 1/64 of `scale`.
+    fn step_limit(&self, eps: f64, scale: f64) -> f64 {
+        let (a, nu, _) = self.degradation(eps);
+        let load = nu * (self.bw.beta + self.bw.gamma);
+        let mut h = scale / 64.0;
+        if load > 0.0 && a > 0.0 {
+            h = h.min((a / load).powf(1.0 / self.bw.n) / 64.0);
+        }
+        let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
+        let zeta2 = (self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1);
+        if zeta1 > 0.0 && zeta2 > 0.0 {
+            h = h.min(zeta2 / 8.0);
+        }
+        h
+    }
+}
+
+/// Most RK4 steps of one sweep: a pinch narrower than 1/8 of the path's
+/// millionth part is not resolved.
+const MAX_SUBSTEPS: f64 = 1e6;
+
+/// The [`Sweeper`] of a degrading element: it carries ε from sweep to
+/// sweep (from 0 at the first), so that consecutive sweeps ride one path.
+/// ∂z₁/∂z₀ is not computed (NaN): no steady cycle exists to solve for.
+pub struct DegradingSweeper<'a> {
+    law: &'a BoucWenBaberNoori,
+    scale: f64,
+    /// Energy dissipated so far along the path (J).
+    pub eps: f64,
+}
+
+impl Sweeper for DegradingSweeper<'_> {
+    fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
+        let len = (d1 - d0).abs();
+        let m = (len / self.law.step_limit(self.eps, self.scale)).ceil().clamp(1.0, MAX_SUBSTEPS) as usize;
+        let (s, integral) = self.law.ride(d0, d1, State { z: z0, eps: self.eps }, m);
+        self.eps = s.eps;
+        Sweep { z1: s.z, integral, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN }
+    }
+}
+
+impl Hysteresis for BoucWenBaberNoori {
+    #[inline]
+    fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        BoucWenBaberNoori::force(self, delta, delta_dot, z)
+    }
+    /// ż at ε = 0 (the virgin element); [`Hysteresis::z_rate_eps`] at any ε.
+    #[inline]
+    fn z_rate(&self, _delta: f64, delta_dot: f64, z: f64) -> f64 {
+        self.rates(delta_dot, State { z, eps: 0.0 }).0
+    }
+    fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
+        if self.degrades() {
+            Box::new(DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0 })
+        } else {
+            self.bw.sweeper(scale)
+        }
+    }
+    fn damping(&self) -> f64 {
+        self.bw.b
+    }
+    fn hysteretic_stiffness(&self) -> f64 {
+        self.bw.hysteretic_stiffness()
+    }
+    fn elastic_stiffness(&self) -> f64 {
+        self.bw.elastic_stiffness()
+    }
+    /// The virgin element's (ν and η only lower it as ε grows).
+    fn z_saturation(&self) -> f64 {
+        self.bw.z_saturation()
+    }
+    fn degrades(&self) -> bool {
+        BoucWenBaberNoori::degrades(self)
+    }
+    #[inline]
+    fn z_rate_eps(&self, _regime: i8, _delta: f64, delta_dot: f64, z: f64, eps: f64) -> f64 {
+        self.rates(delta_dot, State { z, eps }).0
     }
 }
 

@@ -105,6 +105,13 @@ pub fn steady_cycle_from<H: Hysteresis + ?Sized>(
     if !(x.is_finite() && x > 0.0) {
         return Err(Error::param("amplitude", x, "must be finite and > 0"));
     }
+    if h.degrades() {
+        return Err(Error::Spec(
+            "a degrading element (bwbn with a δ or ζ_s p non-zero) has no steady cycle: its loops change with the \
+             energy it dissipates, so W is defined per cycle (hysfit loop --cycles N)"
+                .into(),
+        ));
+    }
     if !h.has_state() {
         return Ok(SteadyCycle { amplitude: x, z_top: 0.0, z_bottom: 0.0, loop_integral: 0.0, iterations: 0 });
     }

@@ -1,4 +1,5 @@
-//! The five element laws of hysfit and the trait they share.
+//! The six element laws of hysfit and the trait they share: the paper's
+//! five and the degrading, pinching Bouc–Wen–Baber–Noori law.
 //!
 //! Every element maps a deflection history δ(t) (extension positive, m) to a
 //! force F (tension positive, N). The nonlinear laws carry one internal
@@ -15,6 +16,7 @@
 //! | Bouc–Wen | [`bouc_wen`] | (A − \|z\|ⁿ ψ) δ̇, ψ = γ + β sgn(δ̇ z) |
 //! | Wang–Wen | [`wang_wen`] | ψ = γ + β sgn(δ̇ z) + φ [sgn δ̇ + sgn z] |
 //! | generalised Bouc–Wen | [`generalized`] | ψ = c (s · β⃗) |
+//! | Bouc–Wen–Baber–Noori | [`bwbn`] | h(z, ε) (A(ε) − ν(ε) \|z\|ⁿ ψ) δ̇ / η(ε), with ε̇ = (1 − α) k z δ̇ |
 //!
 //! The same [`Hysteresis`] trait serves the energy-per-cycle computation
 //! ([`energy`]) and the time-domain right-hand side of a vehicle: `force`
@@ -39,6 +41,7 @@ pub mod wang_wen;
 
 pub use bilinear::Bilinear;
 pub use bouc_wen::BoucWen;
+pub use bwbn::BoucWenBaberNoori;
 pub use generalized::GeneralizedBoucWen;
 pub use linear::Linear;
 pub use param::{LawParam, Param};
@@ -95,6 +98,17 @@ pub trait Hysteresis {
     /// Whether the law carries the internal state z.
     fn has_state(&self) -> bool {
         true
+    }
+    /// Whether ż also depends on the hysteretic energy dissipated,
+    /// ε = ∫ (1 − α) k z dδ (J), a second state (the degrading `bwbn`).
+    fn degrades(&self) -> bool {
+        false
+    }
+    /// ż in a frozen regime at energy state ε (J), in m/s; a law that does
+    /// not degrade ignores ε.
+    #[inline]
+    fn z_rate_eps(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, _eps: f64) -> f64 {
+        self.z_rate_in(regime, delta, delta_dot, z)
     }
     /// The smallest |z| at which z saturates on some loading branch (m);
     /// [`Hysteresis::z_saturation`] for laws with one value.
@@ -170,13 +184,18 @@ pub enum ModelKind {
     Ww,
     /// Generalised Bouc–Wen (Song & Der Kiureghian).
     Gbw,
+    /// Bouc–Wen–Baber–Noori: Bouc–Wen with degradation and pinching.
+    Bwbn,
 }
 
 impl ModelKind {
-    /// All laws, linear first.
+    /// The paper's five laws, linear first: what `--model all` means.
     pub const ALL: [ModelKind; 5] = [ModelKind::Linear, ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
-    /// The four nonlinear laws.
+    /// The paper's four nonlinear laws.
     pub const NONLINEAR: [ModelKind; 4] = [ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
+    /// Every law hysfit has: the paper's five and `bwbn`.
+    pub const EVERY: [ModelKind; 6] =
+        [ModelKind::Linear, ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw, ModelKind::Bwbn];
 
     /// The law's entry in [`LAWS`].
     pub fn info(self) -> &'static LawInfo {
@@ -242,12 +261,13 @@ pub struct LawInfo {
 }
 
 /// Every law, in [`ModelKind`] order: one line each.
-pub const LAWS: [LawInfo; 5] = [
+pub const LAWS: [LawInfo; 6] = [
     law(ModelKind::Linear, "linear", "linear", Linear::PARAMS, Linear::REPORTED_SHAPE),
     law(ModelKind::Bilinear, "bilinear", "bilinear", Bilinear::PARAMS, Bilinear::REPORTED_SHAPE),
     law(ModelKind::Bw, "bw", "Bouc-Wen", BoucWen::PARAMS, BoucWen::REPORTED_SHAPE),
     law(ModelKind::Ww, "ww", "Wang-Wen", WangWen::PARAMS, WangWen::REPORTED_SHAPE),
     law(ModelKind::Gbw, "gbw", "generalised Bouc-Wen", GeneralizedBoucWen::PARAMS, GeneralizedBoucWen::REPORTED_SHAPE),
+    law(ModelKind::Bwbn, "bwbn", "Bouc-Wen-Baber-Noori", BoucWenBaberNoori::PARAMS, BoucWenBaberNoori::REPORTED_SHAPE),
 ];
 
 const fn law(
@@ -269,7 +289,7 @@ impl fmt::Display for ModelKind {
 impl FromStr for ModelKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        ModelKind::ALL
+        ModelKind::EVERY
             .iter()
             .copied()
             .find(|m| m.name() == s)
@@ -293,6 +313,8 @@ pub enum Element {
     Ww(WangWen),
     /// See [`GeneralizedBoucWen`].
     Gbw(GeneralizedBoucWen),
+    /// See [`BoucWenBaberNoori`].
+    Bwbn(BoucWenBaberNoori),
 }
 
 macro_rules! dispatch {
@@ -303,6 +325,7 @@ macro_rules! dispatch {
             Element::Bw($e) => $body,
             Element::Ww($e) => $body,
             Element::Gbw($e) => $body,
+            Element::Bwbn($e) => $body,
         }
     };
 }
@@ -316,6 +339,7 @@ impl Element {
             Element::Bw(_) => ModelKind::Bw,
             Element::Ww(_) => ModelKind::Ww,
             Element::Gbw(_) => ModelKind::Gbw,
+            Element::Bwbn(_) => ModelKind::Bwbn,
         }
     }
 
@@ -344,6 +368,7 @@ impl Element {
             ModelKind::Bw => Element::Bw(BoucWen::from_values(v)),
             ModelKind::Ww => Element::Ww(WangWen::from_values(v)),
             ModelKind::Gbw => Element::Gbw(GeneralizedBoucWen::from_values(v, beta_vec)),
+            ModelKind::Bwbn => Element::Bwbn(BoucWenBaberNoori::from_values(v)),
         }
     }
 }
@@ -377,6 +402,13 @@ impl Hysteresis for Element {
     }
     fn has_state(&self) -> bool {
         dispatch!(self, e => e.has_state())
+    }
+    fn degrades(&self) -> bool {
+        dispatch!(self, e => e.degrades())
+    }
+    #[inline]
+    fn z_rate_eps(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, eps: f64) -> f64 {
+        dispatch!(self, e => e.z_rate_eps(regime, delta, delta_dot, z, eps))
     }
     #[inline]
     fn regime(&self, delta: f64, delta_dot: f64, z: f64) -> i8 {
@@ -436,8 +468,9 @@ mod tests {
 
     #[test]
     fn the_law_table_is_in_model_order_and_complete() {
-        assert_eq!(LAWS.len(), ModelKind::ALL.len());
-        for (l, m) in LAWS.iter().zip(ModelKind::ALL) {
+        assert_eq!(LAWS.len(), ModelKind::EVERY.len());
+        assert_eq!(ModelKind::EVERY[..5], ModelKind::ALL);
+        for (l, m) in LAWS.iter().zip(ModelKind::EVERY) {
             assert_eq!(l.kind, m);
             assert_eq!(l.name.parse::<ModelKind>().unwrap(), m);
             // every law has k; a nonlinear law has α; required parameters
@@ -452,6 +485,6 @@ mod tests {
             }
         }
         assert_eq!(ModelKind::Gbw.calibrated(), [Param::K, Param::Alpha, Param::N, Param::C]);
-        assert!("bwx".parse::<ModelKind>().unwrap_err().to_string().contains("linear, bilinear, bw, ww, gbw"));
+        assert!("bwx".parse::<ModelKind>().unwrap_err().to_string().contains("linear, bilinear, bw, ww, gbw, bwbn"));
     }
 }

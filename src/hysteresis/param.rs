@@ -44,6 +44,24 @@ pub enum Param {
     /// Phase value ψᵢ (m⁻ⁿ, i = 1…6) of the generalised Bouc–Wen law, as
     /// identification reports its shape (docs/model.md §1).
     Psi(u8),
+    /// Degradation of A with dissipated energy, δ_A (1/J), bwbn.
+    DeltaA,
+    /// Strength degradation δ_ν (1/J), bwbn.
+    DeltaNu,
+    /// Stiffness degradation δ_η (1/J), bwbn.
+    DeltaEta,
+    /// Pinching severity ζ_s (–, in [0, 1)), bwbn.
+    ZetaS,
+    /// Rate of the pinching's onset p (1/J), bwbn.
+    P,
+    /// Where the pinch sits, a fraction of z_u, q (–), bwbn.
+    Q,
+    /// Width of the pinch ψ_p (m), bwbn.
+    PsiP,
+    /// Growth of the pinch's width δ_ψ (m/J), bwbn.
+    DeltaPsi,
+    /// Pinch width scale λ (–), bwbn.
+    Lambda,
 }
 
 /// How a parameter scales: the uncertainty analysis measures each column on
@@ -67,6 +85,11 @@ pub enum Class {
     ShapeScale,
     /// The amplitude A of ż.
     Amplitude,
+    /// A rate per joule of dissipated energy (δ_A, δ_ν, δ_η, p, δ_ψ): on
+    /// its own scale, and at 0 on the scale of the fit's other rates.
+    PerEnergy,
+    /// A dimensionless pinching value of order 1 (ζ_s, q, λ).
+    Pinch,
 }
 
 /// Default search bounds for a parameter of a healthy element whose value
@@ -266,6 +289,48 @@ const PHI: ParamInfo = shape("phi", "φ", Search::Wide, Class::Shape);
 const C: ParamInfo = shape("c", "c", Search::Factor(10.0), Class::ShapeScale);
 const A: ParamInfo =
     info("A", "A", "–", Range { lo: 0.0, lo_closed: false, hi: f64::INFINITY, unit: "" }, Search::Held, Class::Amplitude);
+// Search bounds of the degradation and pinching values, for a suspension
+// element that dissipates of the order of 1 J a cycle (k ~ 10⁵–10⁶ N/m at
+// millimetres): δ = 10⁻² /J raises ν tenfold after about 1 000 cycles.
+const fn per_energy(name: &'static str, symbol: &'static str, unit: &'static str, hi: f64) -> ParamInfo {
+    ParamInfo {
+        display_unit: unit,
+        scientific: true,
+        digits: 4,
+        ..info(name, symbol, unit, Range { lo: 0.0, lo_closed: true, hi: f64::INFINITY, unit }, Search::Within(0.0, hi), Class::PerEnergy)
+    }
+}
+const DELTA_A: ParamInfo = per_energy("delta_A", "δ_A", "1/J", 1e-2);
+const DELTA_NU: ParamInfo = per_energy("delta_nu", "δ_ν", "1/J", 1e-2);
+const DELTA_ETA: ParamInfo = per_energy("delta_eta", "δ_η", "1/J", 1e-2);
+const P: ParamInfo = per_energy("p", "p", "1/J", 10.0);
+const DELTA_PSI: ParamInfo = per_energy("delta_psi", "δ_ψ", "m/J", 1e-3);
+const ZETA_S: ParamInfo = info(
+    "zeta_s",
+    "ζ_s",
+    "–",
+    Range { lo: 0.0, lo_closed: true, hi: MAX_PINCH, unit: "" },
+    Search::Within(0.0, 0.99),
+    Class::Pinch,
+);
+const Q: ParamInfo = info("q", "q", "–", Range::FINITE, Search::Within(0.0, 1.0), Class::Pinch);
+const LAMBDA: ParamInfo = info(
+    "lambda",
+    "λ",
+    "–",
+    Range { lo: 0.0, lo_closed: true, hi: f64::INFINITY, unit: "" },
+    Search::Within(0.0, 1.0),
+    Class::Pinch,
+);
+const PSI_P: ParamInfo = ParamInfo {
+    display_unit: "mm",
+    to_display: |v| v * 1e3,
+    digits: 4,
+    ..info("psi_p", "ψ_p", "m", Range { lo: 0.0, lo_closed: true, hi: MAX_YIELD, unit: "m" }, Search::Within(0.0, 1e-2), Class::Length)
+};
+/// Largest pinching severity ζ_s (–): h = 1 − ζ₁ e^(…) must stay > 0, so
+/// ζ_s < 1; 0.999 leaves z a finite rate through the pinch.
+pub const MAX_PINCH: f64 = 0.999;
 const PSI_NAMES: [&str; 6] = ["psi_1", "psi_2", "psi_3", "psi_4", "psi_5", "psi_6"];
 const PSI_SYMBOLS: [&str; 6] = ["ψ₁", "ψ₂", "ψ₃", "ψ₄", "ψ₅", "ψ₆"];
 const PSI: [ParamInfo; 6] = {
@@ -280,8 +345,27 @@ const PSI: [ParamInfo; 6] = {
 
 impl Param {
     /// The scalar parameters an element file may hold, in file order.
-    pub const SCALARS: [Param; 10] =
-        [Param::K, Param::B, Param::Alpha, Param::XY, Param::N, Param::Beta, Param::Gamma, Param::Phi, Param::C, Param::A];
+    pub const SCALARS: [Param; 19] = [
+        Param::K,
+        Param::B,
+        Param::Alpha,
+        Param::XY,
+        Param::N,
+        Param::Beta,
+        Param::Gamma,
+        Param::Phi,
+        Param::C,
+        Param::A,
+        Param::DeltaA,
+        Param::DeltaNu,
+        Param::DeltaEta,
+        Param::ZetaS,
+        Param::P,
+        Param::Q,
+        Param::PsiP,
+        Param::DeltaPsi,
+        Param::Lambda,
+    ];
 
     /// The six phase values ψ₁…ψ₆.
     pub const PSI: [Param; 6] = [Param::Psi(1), Param::Psi(2), Param::Psi(3), Param::Psi(4), Param::Psi(5), Param::Psi(6)];
@@ -300,6 +384,15 @@ impl Param {
             Param::C => &C,
             Param::A => &A,
             Param::Psi(i) => &PSI[(i as usize).clamp(1, 6) - 1],
+            Param::DeltaA => &DELTA_A,
+            Param::DeltaNu => &DELTA_NU,
+            Param::DeltaEta => &DELTA_ETA,
+            Param::ZetaS => &ZETA_S,
+            Param::P => &P,
+            Param::Q => &Q,
+            Param::PsiP => &PSI_P,
+            Param::DeltaPsi => &DELTA_PSI,
+            Param::Lambda => &LAMBDA,
         }
     }
 

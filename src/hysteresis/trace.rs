@@ -123,6 +123,21 @@ impl LoopTrace {
         (min, max)
     }
 
+    /// W of each cycle (J): the trapezoid ∮ F dδ over samples
+    /// j·s … (j + 1)·s for `samples_per_cycle` = s, the viscous part
+    /// included. A degrading element's loops differ cycle by cycle.
+    pub fn cycle_energies(&self, samples_per_cycle: usize) -> Vec<f64> {
+        let s = samples_per_cycle.max(1);
+        let cycles = self.delta.len().saturating_sub(1) / s;
+        (0..cycles)
+            .map(|j| {
+                (j * s + 1..=(j + 1) * s)
+                    .map(|i| 0.5 * (self.force[i] + self.force[i - 1]) * (self.delta[i] - self.delta[i - 1]))
+                    .sum()
+            })
+            .collect()
+    }
+
     /// Secant stiffness F/δ (N/m) at the first sample of the largest δ
     /// (δ = X on a traced loop); NaN for an empty trace.
     pub fn secant_at_peak(&self) -> f64 {
@@ -152,6 +167,21 @@ mod tests {
         assert!((area(&tr) - w).abs() < 1e-4 * w, "{} vs {w}", area(&tr));
         // a steady loop closes
         assert!((tr.z[0] - tr.z[tr.z.len() - 1]).abs() < 1e-9 * x);
+    }
+
+    #[test]
+    fn cycle_energies_are_the_traced_areas() {
+        // one steady cycle: the area itself; five from rest: the first one
+        // (virgin loading) differs, the last equals the steady W to the
+        // trapezoid's 1e-4 and the Bouc–Wen transient's decay
+        let e = BoucWen::default();
+        let tr = trace_loop(&e, 6e-3, 1.0, 1, 4000, Start::Steady).unwrap();
+        assert_eq!(tr.cycle_energies(4000), vec![area(&tr)]);
+        let w = energy_per_cycle(&e, 6e-3, 2.0 * PI).unwrap();
+        let tr = trace_loop(&e, 6e-3, 1.0, 5, 4000, Start::Virgin).unwrap();
+        let ws = tr.cycle_energies(4000);
+        assert_eq!(ws.len(), 5);
+        assert!((ws[4] - w).abs() < 1e-4 * w && (ws[0] - w).abs() > 1e-3 * w, "{ws:?} vs {w}");
     }
 
     #[test]

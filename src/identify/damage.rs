@@ -53,13 +53,14 @@ pub fn alpha_of(e: &Element) -> Option<f64> {
         Element::Bw(l) => Some(l.alpha),
         Element::Ww(l) => Some(l.alpha),
         Element::Gbw(l) => Some(l.alpha),
+        Element::Bwbn(l) => Some(l.bw.alpha),
     }
 }
 
 /// The asymmetry parameter φ (m⁻ⁿ; see the module docs).
 pub fn phi_of(e: &Element) -> Option<f64> {
     match with_unit_a(e) {
-        Element::Bw(_) => Some(0.0),
+        Element::Bw(_) | Element::Bwbn(_) => Some(0.0),
         Element::Ww(l) => Some(l.phi),
         Element::Gbw(l) => {
             let p = l.psi_phases();

@@ -37,7 +37,9 @@
 //! The law with the smallest BIC is the best ([`identify_auto`]).
 
 use crate::fit::linear_ls::{nonnegative_least_squares, LinearFit};
-use super::shape::{element_from_natural, natural_names, natural_of, shape_element, Coord, ShapeSpace};
+use super::shape::{
+    element_from_natural, natural_names, natural_of, rates_per_unit_stiffness, shape_element, Coord, ShapeSpace, Stage,
+};
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
@@ -193,11 +195,16 @@ impl<'a> ForceProblem<'a> {
     /// The problem of `model` on `record`; `viscous` adds b δ̇ when the
     /// record has time.
     pub fn new(model: ModelKind, record: &'a Record, viscous: bool) -> Self {
+        Self::in_space(ShapeSpace::for_record(model, record), record, viscous)
+    }
+
+    /// The problem of the law of `space` on `record`, searching that space
+    /// (a stage of bwbn's nested starts, [`ShapeSpace::bwbn`]).
+    pub fn in_space(space: ShapeSpace, record: &'a Record, viscous: bool) -> Self {
         let delta_dot = if viscous { record.delta_dot() } else { None };
         let ff = record.force.iter().map(|f| f * f).sum::<f64>().max(f64::MIN_POSITIVE);
-        let space = ShapeSpace::new(model, record.max_abs_delta());
         let start = space.start();
-        ForceProblem { model, record, delta_dot, space, start, ff }
+        ForceProblem { model: space.model, record, delta_dot, space, start, ff }
     }
 
     /// Start the search from an element's shape (see [`ShapeSpace::coords_of`]);
@@ -272,7 +279,11 @@ impl<'a> ForceProblem<'a> {
             theta.push(k);
             theta.push((p[0] / k).clamp(0.0, 1.0));
         }
-        theta.extend_from_slice(shape);
+        let mut shape = shape.to_vec();
+        if self.model != ModelKind::Linear {
+            rates_per_unit_stiffness(self.model, &mut shape, p[1]);
+        }
+        theta.extend(shape);
         if self.viscous() {
             theta.push(*p.last().unwrap());
         }
@@ -342,11 +353,11 @@ impl ResidualProblem for ForceProblem<'_> {
     }
 }
 
-/// The laws nested in `model` (bw ⊂ ww ⊂ gbw), simplest first: their
-/// optima are the warm starts of its search.
+/// The laws nested in `model` (bw ⊂ ww ⊂ gbw, bw ⊂ bwbn), simplest
+/// first: their optima are the warm starts of its search.
 pub fn nested_below(model: ModelKind) -> &'static [ModelKind] {
     match model {
-        ModelKind::Ww => &[ModelKind::Bw],
+        ModelKind::Ww | ModelKind::Bwbn => &[ModelKind::Bw],
         ModelKind::Gbw => &[ModelKind::Bw, ModelKind::Ww],
         _ => &[],
     }
@@ -354,13 +365,27 @@ pub fn nested_below(model: ModelKind) -> &'static [ModelKind] {
 
 /// Identify one law from a record. The laws nested in it are fitted first
 /// ([`nested_below`]) and start its search, so a richer law never fits
-/// worse than a simpler one it contains.
+/// worse than a simpler one it contains; bwbn adds a middle stage,
+/// Bouc–Wen with degradation and no pinching ([`Stage::Degradation`]).
 pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Result<Identified> {
     let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
     for &m in nested_below(model) {
         warm.push(warm_start(record, m, opts, &warm)?);
     }
+    degradation_stage(record, model, opts, &mut warm)?;
     identify_from(record, model, opts, &warm)
+}
+
+/// For bwbn, the optimum of its degradation stage (from the warm starts
+/// so far), added to `warm`; nothing for other laws.
+fn degradation_stage(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &mut Vec<Element>) -> Result<()> {
+    if model == ModelKind::Bwbn && !warm.iter().any(|e| e.kind() == ModelKind::Bwbn) {
+        let full = ShapeSpace::for_record(model, record);
+        let space = ShapeSpace::bwbn(Stage::Degradation, full.x, full.energy);
+        let e = warm_start_in(record, space, opts, warm)?;
+        warm.push(e);
+    }
+    Ok(())
 }
 
 /// What a record fit is for.
@@ -380,7 +405,7 @@ fn shape_search(
     warm: &[Element],
     role: Role,
 ) -> Result<(Vec<f64>, u64, bool, String, usize, usize)> {
-    let (model, record) = (prob.model, prob.record);
+    let record = prob.record;
     Ok(if prob.dim() == 0 {
         (vec![], 1, true, "linear least squares".to_string(), 1, 1)
     } else {
@@ -388,7 +413,8 @@ fn shape_search(
         let mut warm_u: Vec<Vec<f64>> = warm.iter().filter_map(|e| space.coords_of(e)).map(|c| space.unit(&c)).collect();
         warm_u.push(prob.start.clone());
         let coarse_record = record.thinned(SWARM_SAMPLES);
-        let coarse = ForceProblem::new(model, &coarse_record, opts.viscous);
+        // the same space: thinning keeps every reversal, so X and Σ|Δδ| agree
+        let coarse = ForceProblem::in_space(space.clone(), &coarse_record, opts.viscous);
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
@@ -465,7 +491,12 @@ fn shape_search(
 /// search on the thinned record only, without mirrors, final polish or
 /// intervals (none of which a warm start needs).
 fn warm_start(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
-    let prob = ForceProblem::new(model, record, opts.viscous);
+    warm_start_in(record, ShapeSpace::for_record(model, record), opts, warm)
+}
+
+/// [`warm_start`] in a given space (a stage of bwbn).
+fn warm_start_in(record: &Record, space: ShapeSpace, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
+    let prob = ForceProblem::in_space(space, record, opts.viscous);
     let (shape, ..) = shape_search(&prob, opts, warm, Role::WarmStart)?;
     Ok(prob.fitted_element(&shape)?.1)
 }
@@ -511,6 +542,7 @@ pub fn identify_auto(record: &Record, models: &[ModelKind], opts: &IdentifyOptio
         }
         let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
         warm.extend(known(&out, &extra).into_iter().filter(|e| e.kind() != m));
+        degradation_stage(record, m, opts, &mut warm)?;
         out.push(identify_from(record, m, opts, &warm)?);
     }
     let best = (0..out.len())

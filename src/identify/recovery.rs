@@ -92,7 +92,7 @@
 //! Nothing here reads or writes files or prints; `benches/recovery.rs` runs
 //! the study and prints [`markdown_table`].
 
-use super::shape::{element_from_natural, natural_names, natural_of, ShapeSpace};
+use super::shape::{element_from_natural, natural_names, natural_of, rates_per_unit_stiffness, ShapeSpace};
 use super::synth::{synthesize_full, Excitation, SynthOptions, Synthetic};
 use super::force::ForceProblem;
 use super::uncertainty::{confidence_intervals, Estimate};
@@ -117,6 +117,18 @@ pub const N_RANGE: RangeInclusive<f64> = 0.5..=2.5;
 pub const Q_HARDENING: RangeInclusive<f64> = -0.7..=-0.2;
 /// Saturating part of a loading coordinate q (–).
 pub const Q_SATURATING: RangeInclusive<f64> = 0.2..=0.6;
+/// bwbn: δ_ν~ and δ_η~ (ν and η grow by this much per cycle at X), uniform.
+pub const BWBN_DEGRADATION: RangeInclusive<f64> = 0.02..=0.2;
+/// bwbn: pinching severity ζ_s (–), uniform.
+pub const BWBN_ZETA_S: RangeInclusive<f64> = 0.3..=0.8;
+/// bwbn: p~ (the pinch sets in after 1/p~ cycles at X), log-uniform.
+pub const BWBN_ONSET: RangeInclusive<f64> = 2.0..=50.0;
+/// bwbn: where the pinch sits, q (fraction of z_u), uniform.
+pub const BWBN_PINCH_AT: RangeInclusive<f64> = 0.0..=0.3;
+/// bwbn: pinch width ψ_p / X, log-uniform.
+pub const BWBN_WIDTH: RangeInclusive<f64> = 0.05..=0.5;
+/// bwbn: λ (–), log-uniform.
+pub const BWBN_LAMBDA: RangeInclusive<f64> = 0.05..=0.5;
 /// Unloading coordinate r (–), drawn uniform.
 pub const R_RANGE: RangeInclusive<f64> = 0.05..=0.8;
 
@@ -189,7 +201,9 @@ impl Draw {
     /// The element (A = 1, b = 0) of this draw at scale `x` (m).
     pub fn element(&self, model: ModelKind, x: f64) -> Result<Element> {
         let mut theta = vec![self.k, self.alpha];
-        theta.extend(ShapeSpace::new(model, x).shape_params(&self.coords));
+        let mut shape = ShapeSpace::new(model, x).shape_params(&self.coords);
+        rates_per_unit_stiffness(model, &mut shape, (1.0 - self.alpha) * self.k);
+        theta.extend(shape);
         element_from_natural(model, false, &theta)
     }
 }
@@ -233,6 +247,15 @@ pub fn draw(model: ModelKind, x: f64, rng: &mut StdRng) -> Result<Draw> {
             let mut c = vec![n];
             c.extend((0..4).map(|_| loading_coordinate(rng)));
             c.extend((0..2).map(|_| uniform(rng, &R_RANGE)));
+            c
+        }
+        ModelKind::Bwbn => {
+            // saturating only (pinching needs β + γ > 0); the rates per
+            // 4 X² of energy (one cycle at X) of ShapeSpace::new
+            let mut c = vec![log_uniform(rng, &N_RANGE), uniform(rng, &Q_SATURATING), uniform(rng, &R_RANGE)];
+            c.extend([uniform(rng, &BWBN_DEGRADATION), uniform(rng, &BWBN_DEGRADATION)]);
+            c.extend([uniform(rng, &BWBN_ZETA_S), log_uniform(rng, &BWBN_ONSET), uniform(rng, &BWBN_PINCH_AT)]);
+            c.extend([log_uniform(rng, &BWBN_WIDTH), log_uniform(rng, &BWBN_LAMBDA)]);
             c
         }
     };
@@ -309,6 +332,7 @@ pub fn smallest_saturation(e: &Element) -> Option<f64> {
             (theta[2], vec![g + b + 2.0 * p, g + b - 2.0 * p])
         }
         ModelKind::Gbw => (theta[2], vec![theta[3], theta[5], theta[6], theta[8]]),
+        ModelKind::Bwbn => (theta[2], vec![theta[3] + theta[4]]),
     };
     loads.into_iter().filter(|&p| p > 0.0).map(|p| p.powf(-1.0 / n)).reduce(f64::min)
 }

@@ -50,7 +50,17 @@
 use crate::calibrate::SearchBound;
 use crate::hysteresis::Param;
 use crate::error::Result;
-use crate::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear, ModelKind, WangWen};
+use crate::hysteresis::{
+    Bilinear, BoucWen, BoucWenBaberNoori, Element, GeneralizedBoucWen, Hysteresis, Linear, ModelKind, WangWen,
+};
+
+/// Whether `p` is one of bwbn's own (degradation or pinching) parameters.
+fn bwbn_only(p: Param) -> bool {
+    ModelKind::Bwbn.has(p) && !ModelKind::Bw.has(p)
+}
+
+/// Largest ν or η growth searched over a record (bwbn): δ~ = δ (1 − α) k S.
+const DEGRADATION_MAX: f64 = 20.0;
 
 /// Largest and smallest saturation value on the softening branch of a
 /// loading coordinate, in units of the record's largest |δ|.
@@ -133,6 +143,7 @@ fn phases(model: ModelKind, s: &[f64]) -> (f64, [f64; 6]) {
             (s[0], [p1, p2, p3, p3, p2, p1])
         }
         ModelKind::Gbw => (s[0], [s[1], s[2], s[3], s[4], s[5], s[6]]),
+        ModelKind::Bwbn => phases(ModelKind::Bw, &s[..3]),
     }
 }
 
@@ -149,6 +160,20 @@ pub struct ShapeSpace {
     pub bounds: Vec<SearchBound<Coord>>,
     /// Largest |δ| of the record (m), the length scale of the coordinates.
     pub x: f64,
+    /// The record's energy scale X Σ|Δδ| (m²): what ε = ∫ z dδ of a unit
+    /// element can reach over the record, the scale of bwbn's
+    /// degradation coordinates.
+    pub energy: f64,
+}
+
+/// Which of bwbn's coordinates a search frees: the nested starts of
+/// docs/model.md §8 (Bouc–Wen, then with degradation, then everything).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Bouc–Wen's n, q, r and the degradation δ_ν, δ_η; no pinching.
+    Degradation,
+    /// And the pinching ζ_s, p, q, ψ_p, λ.
+    Full,
 }
 
 /// A coordinate of a shape space.
@@ -160,6 +185,11 @@ pub enum Coord {
     Loading(&'static str),
     /// The unloading coordinate r (`r`, `r2`, `r5`).
     Unloading(&'static str),
+    /// A per-energy rate of bwbn (δ_ν, δ_η, p) times the record's energy
+    /// scale and (1 − α) k: dimensionless, and independent of the linear part.
+    PerEnergy(Param),
+    /// A length of bwbn (ψ_p) over the record's largest |δ|.
+    PerLength(Param),
 }
 
 impl std::fmt::Display for Coord {
@@ -167,6 +197,8 @@ impl std::fmt::Display for Coord {
         match self {
             Coord::Param(p) => write!(f, "{p}"),
             Coord::Loading(n) | Coord::Unloading(n) => f.write_str(n),
+            Coord::PerEnergy(p) => write!(f, "{p}~"),
+            Coord::PerLength(p) => write!(f, "{p}/X"),
         }
     }
 }
@@ -185,8 +217,50 @@ fn clamp_into(b: &SearchBound<Coord>, v: f64) -> f64 {
 }
 
 impl ShapeSpace {
-    /// The default search space of `model` for a record of largest |δ| `x` (m).
+    /// The default search space of `model` for `record` (for bwbn, every
+    /// coordinate: [`Stage::Full`]).
+    pub fn for_record(model: ModelKind, record: &crate::identify::Record) -> Self {
+        let path: f64 = record.delta.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
+        let x = record.max_abs_delta();
+        ShapeSpace { energy: (x * path).max(f64::MIN_POSITIVE), ..ShapeSpace::new(model, x) }
+    }
+
+    /// bwbn's search space at `stage` for a record of largest |δ| `x` (m)
+    /// and energy scale `energy` (m², see [`ShapeSpace::energy`]).
+    ///
+    /// | coordinate | range | maps to |
+    /// |---|---|---|
+    /// | n, q, r | as bw | n, β, γ |
+    /// | δ_ν~, δ_η~ | [0, 20] | δ = δ~ / (S (1 − α) k): ν or η grows by up to ~20 over the record |
+    /// | ζ_s | [0, 0.95] | ζ_s |
+    /// | p~ | [0.1, 1000] (log) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
+    /// | q | [0, 1] | q |
+    /// | ψ_p/X | [0.01, 1] (log) | ψ_p |
+    /// | λ | [0.01, 1] (log) | λ |
+    pub fn bwbn(stage: Stage, x: f64, energy: f64) -> Self {
+        let mut s = ShapeSpace::new(ModelKind::Bw, x);
+        s.model = ModelKind::Bwbn;
+        s.energy = energy;
+        let per_energy = |p| bound(Coord::PerEnergy(p), 1.0, 0.0, DEGRADATION_MAX);
+        s.bounds.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
+        if stage == Stage::Full {
+            s.bounds.extend([
+                bound(Coord::Param(Param::ZetaS), 0.5, 0.0, 0.95),
+                bound(Coord::PerEnergy(Param::P), 10.0, 0.1, 1000.0),
+                bound(Coord::Param(Param::Q), 0.1, 0.0, 1.0),
+                bound(Coord::PerLength(Param::PsiP), 0.2, 0.01, 1.0),
+                bound(Coord::Param(Param::Lambda), 0.5, 0.01, 1.0),
+            ]);
+        }
+        s
+    }
+
+    /// The default search space of `model` for a record of largest |δ| `x` (m)
+    /// (bwbn's energy scale is then taken as 4 x², one cycle at x).
     pub fn new(model: ModelKind, x: f64) -> Self {
+        if model == ModelKind::Bwbn {
+            return ShapeSpace::bwbn(Stage::Full, x, 4.0 * x * x);
+        }
         let n = || bound(Coord::Param(Param::N), 1.0, 0.1, 10.0);
         // q = 0.373 saturates at about X/2 for n = 1 (the earlier start)
         let q = |name| bound(Coord::Loading(name), 0.373, -1.0, 1.0);
@@ -198,8 +272,19 @@ impl ShapeSpace {
             ModelKind::Bw => vec![n(), q("q"), r("r")],
             ModelKind::Ww => vec![n(), q("q1"), q("q3"), r("r")],
             ModelKind::Gbw => vec![n(), q("q1"), q("q3"), q("q4"), q("q6"), r("r2"), r("r5")],
+            ModelKind::Bwbn => unreachable!("built by ShapeSpace::bwbn"),
         };
-        ShapeSpace { model, bounds, x }
+        ShapeSpace { model, bounds, x, energy: 4.0 * x * x }
+    }
+
+    /// bwbn's Bouc–Wen coordinates (n, q, r) as a bw space.
+    fn bw_part(&self) -> ShapeSpace {
+        ShapeSpace { model: ModelKind::Bw, bounds: self.bounds[..3].to_vec(), x: self.x, energy: self.energy }
+    }
+
+    /// The value of coordinate `name` in `c`, if this space searches it.
+    fn find(&self, c: &[f64], name: Coord) -> Option<f64> {
+        self.bounds.iter().position(|b| b.name == name).map(|i| c[i])
     }
 
     /// Number of searched coordinates.
@@ -277,12 +362,44 @@ impl ShapeSpace {
     pub fn coords_of(&self, e: &Element) -> Option<Vec<f64>> {
         match (e, self.model) {
             (Element::Bilinear(l), ModelKind::Bilinear) => Some(vec![clamp_into(&self.bounds[0], l.x_y)]),
-            (Element::Bw(_) | Element::Ww(_) | Element::Gbw(_), _) => {
+            (Element::Bw(_) | Element::Ww(_) | Element::Gbw(_), _) if self.model != ModelKind::Bwbn => {
                 let (n, psi) = phases(e.kind(), &natural_of(e, false)[2..]);
                 self.coords_of_phases(n, psi)
             }
+            (Element::Bw(_) | Element::Bwbn(_), ModelKind::Bwbn) => self.bwbn_coords_of(e),
             _ => None,
         }
+    }
+
+    /// bwbn's coordinates of a Bouc–Wen or bwbn element (a Bouc–Wen one
+    /// without degradation; coordinates this space does not search are
+    /// left out). Pinching off (ζ_s = 0) keeps the other pinching
+    /// coordinates at their starts.
+    fn bwbn_coords_of(&self, e: &Element) -> Option<Vec<f64>> {
+        let bw = match e {
+            Element::Bw(b) => Element::Bw(*b),
+            Element::Bwbn(b) => Element::Bw(b.bw),
+            _ => return None,
+        };
+        let (n, psi) = phases(ModelKind::Bw, &natural_of(&bw, false)[2..]);
+        let mut c = self.bw_part().coords_of_phases(n, psi)?;
+        // a Bouc–Wen element has every degradation and pinching value 0
+        let value = |p: Param| if e.kind() == ModelKind::Bwbn { e.get(p) } else { 0.0 };
+        let scale = e.hysteretic_stiffness() * self.energy;
+        let pinched = value(Param::ZetaS) > 0.0;
+        for b in &self.bounds[3..] {
+            let v = match b.name {
+                Coord::PerEnergy(p @ (Param::DeltaNu | Param::DeltaEta)) => value(p) * scale,
+                Coord::Param(Param::ZetaS) => value(Param::ZetaS),
+                _ if !pinched => b.start,
+                Coord::PerEnergy(p) => value(p) * scale,
+                Coord::PerLength(p) => value(p) / self.x,
+                Coord::Param(p) => value(p),
+                _ => b.start,
+            };
+            c.push(clamp_into(b, v));
+        }
+        Some(c)
     }
 
     /// The searched coordinates (clamped into the box) of exponent `n` and
@@ -343,6 +460,30 @@ impl ShapeSpace {
                 let p5 = unload_psi(p3.min(p4), f5, c[6], n, x);
                 vec![n, p1, p2, p3, p4, p5, p6]
             }
+            ModelKind::Bwbn => {
+                // Bouc–Wen's part as bw; the rates per unit (1 − α) k (a
+                // unit element's ε is ∫ z dδ, m²): the caller divides them
+                // by the fitted (1 − α) k ([`rates_per_unit_stiffness`])
+                let mut v = self.bw_part().shape_params(&c[..3]);
+                let get = |name: Coord| self.find(c, name).unwrap_or(0.0);
+                let per_energy = |p: Param| get(Coord::PerEnergy(p)) / self.energy;
+                v.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
+                v.extend([get(Coord::Param(Param::ZetaS)), per_energy(Param::P), get(Coord::Param(Param::Q))]);
+                v.extend([get(Coord::PerLength(Param::PsiP)) * x, get(Coord::Param(Param::Lambda))]);
+                v
+            }
+        }
+    }
+}
+
+/// The natural shape of bwbn from [`ShapeSpace::shape_params`]: its
+/// per-energy rates (δ_ν, δ_η, p) are per unit (1 − α) k there, and are
+/// divided by the fitted `ck` = (1 − α) k (N/m) here. With ck = 0 there is
+/// no hysteretic energy and the rates are set to 0. Other laws unchanged.
+pub fn rates_per_unit_stiffness(model: ModelKind, shape: &mut [f64], ck: f64) {
+    for (v, p) in shape.iter_mut().zip(model.reported_shape()) {
+        if p.info().class == crate::hysteresis::param::Class::PerEnergy {
+            *v = if ck > 0.0 { *v / ck } else { 0.0 };
         }
     }
 }
@@ -399,6 +540,16 @@ pub fn element_from_natural(model: ModelKind, viscous: bool, theta: &[f64]) -> R
                 b,
             })
         }
+        ModelKind::Bwbn => {
+            let names = natural_params(model, viscous);
+            let at = |p: Param| names.iter().position(|&q| q == p).map_or(0.0, |i| theta[i]);
+            let bw = BoucWen { k, alpha: theta[1], n: theta[2], beta: theta[3], gamma: theta[4], a: 1.0, b };
+            Element::Bwbn(BoucWenBaberNoori::from_values(|p| match p {
+                Param::DeltaA | Param::DeltaPsi => 0.0,
+                p if bwbn_only(p) => at(p),
+                p => bw.get(p),
+            }))
+        }
     };
     e.validate()?;
     Ok(e)
@@ -417,6 +568,11 @@ pub fn natural_of(e: &Element, viscous: bool) -> Vec<f64> {
         Element::Gbw(l) => {
             let mut v = vec![l.k, l.alpha, l.n];
             v.extend(l.psi_phases().map(|p| l.c * p));
+            v
+        }
+        Element::Bwbn(l) => {
+            let mut v = vec![l.bw.k, l.bw.alpha];
+            v.extend(ModelKind::Bwbn.reported_shape().iter().map(|&p| l.get(p)));
             v
         }
     };

@@ -340,9 +340,12 @@ impl Config {
     /// The calibration problem of a law and group.
     pub fn calibration(&self, model: ModelKind, group: Group, objective: Objective) -> Result<Calibration> {
         let table = format!("calibration.{model}");
+        // bwbn with degradation and pinching off is bw: without a table of
+        // its own it is calibrated on bw's
         let mc = self
             .calibration
             .get(&model)
+            .or_else(|| if model == ModelKind::Bwbn { self.calibration.get(&ModelKind::Bw) } else { None })
             .ok_or_else(|| Error::Spec(format!("no [{table}] table")))?;
         let bounds = match group {
             Group::A => &mc.group_a,
@@ -360,6 +363,12 @@ impl Config {
         let mut free = Vec::new();
         for (name, b) in bounds {
             let param = ElementSpec::param_of(model, name).map_err(in_table)?;
+            if !model.param(param).is_some_and(|l| l.calibrated) && model == ModelKind::Bwbn {
+                return Err(in_table(Error::Spec(format!(
+                    "`{name}` cannot be calibrated: a degrading element has no steady cycle, so no energy per cycle \
+                     to match (bwbn is calibrated as bw, its degradation and pinching at 0)"
+                ))));
+            }
             free.push(ParamBound { name: param, start: b.start, min: b.min, max: b.max });
         }
         for p in model.calibrated() {

@@ -54,8 +54,10 @@ pub struct Dp5<const N: usize> {
     pub y: [f64; N],
     /// Stages k1…k7 (k7 = f(t + h, y), reusable as the next k1: FSAL).
     pub k: [[f64; N]; 7],
-    /// RMS of the error estimate scaled by `atol + rtol·max(|y0|, |y1|)`;
-    /// the step is acceptable when `err <= 1`.
+    /// RMS of the error estimate scaled by `atol + rtol·max(|y0|, |y1|)`
+    /// over the components whose `atol` is finite (an infinite `atol`
+    /// leaves a component out of error control); the step is acceptable
+    /// when `err <= 1`.
     pub err: f64,
 }
 
@@ -100,15 +102,19 @@ fn dp5_stages<const N: usize, F: Rhs<N>>(
     f.eval(t + h, &y6, &mut k[5]);
     let y7 = comb(y, h, &[(A71, &k[0]), (A73, &k[2]), (A74, &k[3]), (A75, &k[4]), (A76, &k[5])]);
     f.eval(t + h, &y7, &mut k[6]);
-    let mut acc = 0.0;
+    let (mut acc, mut controlled) = (0.0, 0usize);
     for i in 0..N {
+        if atol[i] == f64::INFINITY {
+            continue;
+        }
         let e = h
             * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
         let sc = atol[i] + rtol * y[i].abs().max(y7[i].abs());
         acc += (e / sc) * (e / sc);
+        controlled += 1;
     }
     step.y = y7;
-    step.err = (acc / N as f64).sqrt();
+    step.err = (acc / controlled.max(1) as f64).sqrt();
 }
 
 /// Hairer's continuous extension of a DOPRI5 step: the solution at

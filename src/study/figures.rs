@@ -15,7 +15,8 @@ use crate::vehicle::Group;
 const MM: f64 = 1e3;
 const KN: f64 = 1e-3;
 
-/// Figure numbers of the per-law figures (body, loops, forces), paper order.
+/// Figure numbers of the per-law figures (body, loops, forces), paper order;
+/// (0, 0, 0) for bwbn, which is not in the paper.
 pub fn law_figures(m: ModelKind) -> (u32, u32, u32) {
     match m {
         ModelKind::Linear => (11, 12, 13),
@@ -23,6 +24,7 @@ pub fn law_figures(m: ModelKind) -> (u32, u32, u32) {
         ModelKind::Bw => (17, 18, 19),
         ModelKind::Ww => (20, 21, 22),
         ModelKind::Gbw => (23, 24, 25),
+        ModelKind::Bwbn => (0, 0, 0),
     }
 }
 

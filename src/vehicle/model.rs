@@ -10,10 +10,12 @@ use std::time::Instant;
 pub const NQ: usize = 7;
 /// Number of suspension elements.
 pub const NE: usize = 8;
-/// State size: q, q̇, z, work in, energy dissipated.
-pub const NS: usize = 2 * NQ + NE + 2;
+/// State size: q, q̇, z, ε (each element's hysteretic energy, J), work in,
+/// energy dissipated.
+pub const NS: usize = 2 * NQ + 2 * NE + 2;
 const IZ: usize = 2 * NQ;
-const IW: usize = 2 * NQ + NE;
+const IE: usize = 2 * NQ + NE;
+const IW: usize = 2 * NQ + 2 * NE;
 const ENERGY_ATOL: f64 = 1e-3;
 
 #[cfg(test)]
@@ -156,6 +158,9 @@ pub struct Sample {
     pub force: [f64; NE],
     /// Internal states z (m; 0 for linear elements).
     pub z: [f64; NE],
+    /// Hysteretic energy of each element since t = 0, ε = ∫ (1 − α) k z dδ
+    /// (J; the state of a degrading bwbn element, 0 for linear ones).
+    pub eps: [f64; NE],
     /// Wheel inputs u (m), order [RL, RR, FL, FR].
     pub u: [f64; 4],
     /// Speed (m/s).
@@ -236,7 +241,7 @@ impl<E: Excitation> System<'_, E> {
             let e = &self.v.elements[i];
             let z = y[IZ + i];
             f[i] = e.force(d[i], dd[i], z);
-            zd[i] = e.z_rate_in(self.regime[i], d[i], dd[i], z);
+            zd[i] = e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i]);
         }
         (d, dd, f, zd, u, ud)
     }
@@ -265,6 +270,7 @@ impl<E: Excitation> Rhs<NS> for System<'_, E> {
         let mut p_diss = 0.0;
         for i in 0..NE {
             dy[IZ + i] = zd[i];
+            dy[IE + i] = self.v.elements[i].hysteretic_stiffness() * y[IZ + i] * dd[i];
             p_diss += self.v.elements[i].dissipation_rate(dd[i], y[IZ + i], zd[i]);
             if i >= 4 {
                 p_in -= f[i] * ud[i - 4];
@@ -346,6 +352,12 @@ pub fn simulate<E: Excitation>(
         // energies (J): controlled like the rest, so the balance closes
         a[IW] = ENERGY_ATOL;
         a[IW + 1] = ENERGY_ATOL;
+        // ε: controlled where z depends on it; elsewhere a by-product left
+        // out of the error norm (an infinite tolerance), so that rides of
+        // elements that do not degrade take the steps they took before ε
+        for (i, e) in vehicle.elements.iter().enumerate() {
+            a[IE + i] = if e.degrades() { ENERGY_ATOL } else { f64::INFINITY };
+        }
         a
     };
     let mut obs = |sys: &mut System<'_, E>, t: f64, y: &[f64; NS]| {
@@ -377,6 +389,8 @@ fn sample<E: Excitation>(sys: &mut System<'_, E>, t: f64, y: &[f64; NS]) -> Samp
     qd.copy_from_slice(&y[NQ..2 * NQ]);
     let mut z = [0.0; NE];
     z.copy_from_slice(&y[IZ..IZ + NE]);
+    let mut eps = [0.0; NE];
+    eps.copy_from_slice(&y[IE..IE + NE]);
     Sample {
         t,
         q,
@@ -384,6 +398,7 @@ fn sample<E: Excitation>(sys: &mut System<'_, E>, t: f64, y: &[f64; NS]) -> Samp
         delta: d,
         force: f,
         z,
+        eps,
         u,
         v,
         s,
