@@ -11,11 +11,14 @@
 //! 5. gbw with the bw-mapped β⃗ equals bw in time, to the integration
 //!    tolerance, on a ride that stays in the six phases of docs/model.md §1.
 //! 6. Vertical momentum: Σ m ẏ changes by −∫ (F₅ + … + F₈) dt.
+//! 7. A degrading, pinching bwbn element: the energy balance, ε against
+//!    ∫ (1 − α) k z dδ, no roll on identical rails; without degradation it
+//!    rides as Bouc–Wen.
 //!
 //! Rides are 40–620 s (not an hour); the whole file runs in a few seconds
 //! in release mode. Every tolerance is stated and justified where it is used.
 
-use hysfit::hysteresis::{Bilinear, BoucWen, Element, GeneralizedBoucWen, Hysteresis, Linear};
+use hysfit::hysteresis::{Bilinear, BoucWen, BoucWenBaberNoori, Element, GeneralizedBoucWen, Hysteresis, Linear};
 use hysfit::signal::welch::{welch, Psd};
 use hysfit::track::generate::spatial_filter;
 use hysfit::track::{OreB176, Profile, SpeedProfile};
@@ -692,4 +695,103 @@ fn d_q_matches_the_model_table() {
     ];
     assert_eq!(v.d_q(), table);
     assert_eq!(v.params.wheelbase(), a1 + a2);
+}
+
+// ---------------------------------------------------------------------------
+// 7. a degrading, pinching element (bwbn, docs/model.md §8)
+// ---------------------------------------------------------------------------
+
+/// bwbn on Bouc–Wen's [`bw_law`] with strength and stiffness degradation
+/// and pinching. δ_ν = 2·10⁻⁴ /J, δ_η = 10⁻⁴ /J: a group-B element
+/// dissipates of the order of 10³ J over 300 s here, so ν and η grow by
+/// tenths, enough to change the loops, not enough to empty them.
+fn bwbn_law(k: f64, b: f64) -> BoucWenBaberNoori {
+    BoucWenBaberNoori {
+        bw: bw_law(k, b),
+        delta_nu: 2e-4,
+        delta_eta: 1e-4,
+        zeta_s: 0.5,
+        p: 1e-2,
+        q: 0.1,
+        psi_p: 1e-3,
+        lambda: 0.5,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_degrading_element_closes_the_energy_balance_and_its_eps_is_the_integral() {
+    // Element 7 (bogie–wheel, front left) is bwbn, the rest Bouc–Wen. The
+    // balance work_in = dissipated + stored_change holds for any ż (the
+    // stored ½(1−α)kz² and the dissipated (1−α)kz(δ̇ − ż) are written with
+    // the same ż), so with ε in the state it tests that ε feeds z
+    // consistently within the error-controlled steps: bound 1 % (the
+    // brief's), measured far below. ε itself against the trapezoid
+    // ∫ (1 − α) k z dδ over 1 kHz samples, computed apart from the
+    // integrator: they agree to the trapezoid's O(Δt²) error on a
+    // random-track ride (measured 1.3e-2 relative at 100 Hz, 1e-4 at
+    // 1 kHz); bound 1e-3. A wrong
+    // factor or sign in ε̇ breaks it by far more. And ε must degrade the
+    // element: its force differs from the Bouc–Wen ride's by more than 1 %
+    // of its σ.
+    let dur = 300.0;
+    let p = track(dur, 11);
+    let mut v = bw_vehicle();
+    let worn = bwbn_law(KB, BB);
+    v.elements[6] = Element::Bwbn(worn);
+    let fine = SimOptions { rate_hz: 1000.0, ..Default::default() };
+    let (r, summary) = ride(&v, &p, dur, &fine);
+    let last = r.last().unwrap();
+    let imbalance = last.work_in - last.dissipated - last.stored_change;
+    let ck = (1.0 - worn.bw.alpha) * worn.bw.k;
+    let trapezoid: f64 = r.windows(2).map(|w| ck * 0.5 * (w[0].z[6] + w[1].z[6]) * (w[1].delta[6] - w[0].delta[6])).sum();
+    let (healthy, _) = ride(&bw_vehicle(), &p, dur, &fine);
+    let sigma = std_dev(&series(&healthy, |s| s.force[6]));
+    let change = max_abs(r.iter().zip(&healthy).map(|(a, b)| a.force[6] - b.force[6]));
+    eprintln!(
+        "bwbn element 7: work_in {:.4e} J, imbalance/work_in {:.2e}, eps {:.4e} J vs trapezoid {trapezoid:.4e} J, nu at the end {:.3}, max |F_7 change| / sigma {:.3}, steps {}",
+        last.work_in,
+        imbalance / last.work_in,
+        last.eps[6],
+        1.0 + worn.delta_nu * last.eps[6],
+        change / sigma,
+        summary.stats.accepted
+    );
+    assert!(imbalance.abs() <= 1e-2 * last.work_in, "work_in − dissipated − stored_change = {imbalance} J");
+    assert!(last.eps[6] > 100.0, "the element dissipates ({} J)", last.eps[6]);
+    assert!((last.eps[6] - trapezoid).abs() <= 1e-3 * trapezoid, "eps {} vs trapezoid {trapezoid}", last.eps[6]);
+    assert!(change > 1e-2 * sigma, "degradation does not show in F_7 ({change} N, σ {sigma} N)");
+}
+
+#[test]
+fn identical_rails_give_no_roll_with_degrading_elements() {
+    // Every element bwbn: left and right elements of a pair see bitwise
+    // equal δ, so their z and ε stay bitwise equal and roll stays 0 (bounds
+    // of `identical_rails_give_no_roll`, 1e-12 of the bounce scale).
+    let dur = 100.0;
+    let p = identical_rails(dur, 3);
+    let v = vehicle_of(Element::Bwbn(bwbn_law(KA, BA)), Element::Bwbn(bwbn_law(KB, BB)));
+    let (r, _) = ride(&v, &p, dur, &SimOptions::default());
+    let (roll, roll_rate, y, yd) = roll_and_scale(&v, &r);
+    eprintln!("identical rails bwbn: max c|phi| {roll:.2e} m (max|y_C| {y:.2e} m), eps of element 5 {:.3e} J", r.last().unwrap().eps[4]);
+    assert!(y > 1e-3 && r.last().unwrap().eps[4] > 0.0);
+    assert!(roll <= 1e-12 * y && roll_rate <= 1e-12 * yd, "roll {roll} m, rate {roll_rate} m/s vs bounce {y} m, {yd} m/s");
+}
+
+#[test]
+fn bwbn_without_degradation_rides_as_bouc_wen() {
+    // Every δ and ζ_s zero: ż is Bouc–Wen's expression (to round-off) and ε
+    // is out of error control, so the two rides take the same steps up to
+    // round-off: histories within 1e-9 of their scale (measured ~1e-13).
+    let dur = 60.0;
+    let p = track(dur, 5);
+    let off = |k, b| Element::Bwbn(BoucWenBaberNoori { bw: bw_law(k, b), ..Default::default() });
+    let (a, _) = ride(&bw_vehicle(), &p, dur, &SimOptions::default());
+    let (b, _) = ride(&vehicle_of(off(KA, BA), off(KB, BB)), &p, dur, &SimOptions::default());
+    for (ch, get) in [("y_C", (|s: &Sample| s.q[0]) as fn(&Sample) -> f64), ("F_7", |s: &Sample| s.force[6])] {
+        let scale = max_abs(a.iter().map(get));
+        let d = max_abs(a.iter().zip(&b).map(|(x, y)| get(x) - get(y)));
+        eprintln!("bwbn(off) vs bw {ch}: max|diff|/max {:.2e}", d / scale);
+        assert!(d <= 1e-9 * scale, "{ch}: {d} vs scale {scale}");
+    }
 }
