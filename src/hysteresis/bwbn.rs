@@ -70,6 +70,23 @@ impl Default for BoucWenBaberNoori {
     }
 }
 
+/// The coefficients of ż that depend on ε alone (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    /// A(ε) (–).
+    pub a: f64,
+    /// ν(ε) (–).
+    pub nu: f64,
+    /// η(ε) (–).
+    pub eta: f64,
+    /// ζ₁(ε) (–).
+    pub zeta1: f64,
+    /// ζ₂(ε) (m).
+    pub zeta2: f64,
+    /// z_u(ε) (m); 0 when ζ₁ = 0 (not needed).
+    pub zu: f64,
+}
+
 /// The state of the element along a path.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
@@ -174,30 +191,51 @@ impl BoucWenBaberNoori {
         (self.bw.a - self.delta_a * eps, 1.0 + self.delta_nu * eps, 1.0 + self.delta_eta * eps)
     }
 
+    /// Everything of ż that depends on ε alone, at `eps` (J).
+    pub fn coefficients(&self, eps: f64) -> Coefficients {
+        let (a, nu, eta) = self.degradation(eps);
+        let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
+        let (zeta2, zu) = if zeta1 == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let zu = (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(1.0 / self.bw.n);
+            ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), zu)
+        };
+        Coefficients { a, nu, eta, zeta1, zeta2, zu }
+    }
+
     /// The pinching function h(z, ε) at direction sgn δ̇ = `dir`.
     pub fn pinching(&self, dir: f64, z: f64, eps: f64) -> f64 {
-        let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
-        if zeta1 == 0.0 {
+        self.pinching_with(&self.coefficients(eps), dir, z)
+    }
+
+    /// h(z, ε) from the coefficients at ε.
+    #[inline]
+    fn pinching_with(&self, c: &Coefficients, dir: f64, z: f64) -> f64 {
+        if c.zeta1 == 0.0 || c.zeta2 == 0.0 {
             return 1.0;
         }
-        let (_, nu, _) = self.degradation(eps);
-        let zu = (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(1.0 / self.bw.n);
-        let zeta2 = (self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1);
-        if zeta2 == 0.0 {
+        let u = (z * dir - self.q * c.zu) / c.zeta2;
+        // beyond |u| = 6.5 the Gaussian is below 5e-19: h = 1 to round-off
+        if u * u > 42.0 {
             return 1.0;
         }
-        let u = (z * dir - self.q * zu) / zeta2;
-        1.0 - zeta1 * (-u * u).exp()
+        1.0 - c.zeta1 * (-u * u).exp()
+    }
+
+    /// dz/dδ moving in direction `dir` = sgn δ̇ from z, with the
+    /// coefficients at ε.
+    #[inline]
+    fn slope_with(&self, c: &Coefficients, dir: f64, z: f64) -> f64 {
+        let w = &self.bw;
+        let psi = w.gamma + w.beta * sgn(dir * z);
+        self.pinching_with(c, dir, z) * (c.a - c.nu * z.abs().powf(w.n) * psi) / c.eta
     }
 
     /// (dz/dδ, dε/dδ) moving in direction `dir` = sgn δ̇: the law is rate
     /// independent, ż = (dz/dδ) δ̇ and ε̇ = (dε/dδ) δ̇.
     pub fn slopes(&self, dir: f64, s: State) -> (f64, f64) {
-        let w = &self.bw;
-        let (a, nu, eta) = self.degradation(s.eps);
-        let psi = w.gamma + w.beta * sgn(dir * s.z);
-        let dz = self.pinching(dir, s.z, s.eps) * (a - nu * s.z.abs().powf(w.n) * psi) / eta;
-        (dz, (1.0 - w.alpha) * w.k * s.z)
+        (self.slope_with(&self.coefficients(s.eps), dir, s.z), self.bw.hysteretic_stiffness() * s.z)
     }
 
     /// (ż, ε̇) at deflection rate `delta_dot` (m/s).
@@ -228,56 +266,73 @@ impl BoucWenBaberNoori {
     }
 
     /// The state after the monotone path `d0 → d1` from `s`, and ∫ z dδ
-    /// over it (m², signed as δ runs): `m` classic RK4 steps in δ.
+    /// over it (m², signed as δ runs): `m` classic RK4 steps in δ of z and
+    /// ∫ z dδ, with ε = (1 − α) k ∫ z dδ. Within a step the coefficients of
+    /// ε ([`Coefficients`]: A, ν, η, z_u, ζ₁, ζ₂, four transcendental
+    /// functions) are taken at the step's predicted midpoint ε, which is
+    /// second order in the slow coupling to ε and leaves the four stages
+    /// one power |z|ⁿ and one exponential each.
     pub fn ride(&self, d0: f64, d1: f64, s: State, m: usize) -> (State, f64) {
         let dir = sgn(d1 - d0);
         let h = (d1 - d0) / m as f64;
-        let f = |s: State| self.slopes(dir, s);
-        let add = |s: State, (dz, de): (f64, f64), c: f64| State { z: s.z + c * dz, eps: s.eps + c * de };
+        let ck = self.bw.hysteretic_stiffness();
         let (mut s, mut integral) = (s, 0.0);
         for _ in 0..m {
-            let k1 = f(s);
-            let k2 = f(add(s, k1, 0.5 * h));
-            let k3 = f(add(s, k2, 0.5 * h));
-            let k4 = f(add(s, k3, h));
-            // ∫ z dδ as a third component of the same RK4 (dI/dδ = z)
-            let (z2, z3) = (s.z + 0.5 * h * k1.0, s.z + 0.5 * h * k2.0);
-            let z4 = s.z + h * k3.0;
-            integral += h / 6.0 * (s.z + 2.0 * z2 + 2.0 * z3 + z4);
-            s = State {
-                z: s.z + h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0),
-                eps: s.eps + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1),
-            };
+            let c = self.coefficients(s.eps + 0.5 * h * ck * s.z);
+            let f = |z: f64| self.slope_with(&c, dir, z);
+            let z1 = s.z;
+            let k1 = f(z1);
+            let z2 = z1 + 0.5 * h * k1;
+            let k2 = f(z2);
+            let z3 = z1 + 0.5 * h * k2;
+            let k3 = f(z3);
+            let z4 = z1 + h * k3;
+            let k4 = f(z4);
+            // ∫ z dδ as a second component of the same RK4 (dI/dδ = z)
+            let di = h / 6.0 * (z1 + 2.0 * z2 + 2.0 * z3 + z4);
+            integral += di;
+            s = State { z: z1 + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4), eps: s.eps + ck * di };
         }
         (s, integral)
     }
 
-    /// The largest RK4 step in δ of a path from energy `eps` (m): 1/64 of
-    /// the saturation z_u (z turns over about z_u) and 1/8 of the pinch
-    /// width ζ₂(ε) when pinching is on, and at most 1/64 of `scale`.
+    /// The largest RK4 step in δ of a path from energy `eps` (m):
+    /// z_u / (4 max(n, 1)), where z_u is the saturation value (z turns
+    /// over within z_u, and near it dz/dδ relaxes at the rate n A / z_u, so
+    /// the step is a quarter of that relaxation length, well inside RK4's
+    /// stability limit of 2.8 of it; the local error there is
+    /// ~(1/4)⁵/120 ≈ 1e-5 of z_u, and on the smooth parts far less),
+    /// ζ₂(ε) / (4 ζ₁(ε)^¼) across the pinch when pinching is on, and at
+    /// most 1/64 of `scale`.
     fn step_limit(&self, eps: f64, scale: f64) -> f64 {
         let (a, nu, _) = self.degradation(eps);
         let load = nu * (self.bw.beta + self.bw.gamma);
         let mut h = scale / 64.0;
         if load > 0.0 && a > 0.0 {
-            h = h.min((a / load).powf(1.0 / self.bw.n) / 64.0);
+            h = h.min((a / load).powf(1.0 / self.bw.n) / (4.0 * self.bw.n.max(1.0)));
         }
         let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
         let zeta2 = (self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1);
         if zeta1 > 0.0 && zeta2 > 0.0 {
-            h = h.min(zeta2 / 8.0);
+            // RK4's error across the pinch grows as ζ₁ (h/ζ₂)⁴: a faint
+            // pinch (ζ₁ small, early in a record) needs no fine steps
+            h = h.min(zeta2 / (4.0 * zeta1.powf(0.25)));
         }
         h
     }
 }
 
-/// Most RK4 steps of one sweep: a pinch narrower than 1/8 of the path's
-/// millionth part is not resolved.
-const MAX_SUBSTEPS: f64 = 1e6;
+/// Most RK4 steps of one sweep. A path that needs more (z saturating, or a
+/// pinch, within about 1/64 of the path's length) gives NaN: its shape
+/// turns within a small part of one sample step, which the record cannot
+/// resolve, and the search treats it as inadmissible instead of spending
+/// thousands of steps on it.
+pub const MAX_SUBSTEPS: f64 = 256.0;
 
 /// The [`Sweeper`] of a degrading element: it carries ε from sweep to
 /// sweep (from 0 at the first), so that consecutive sweeps ride one path.
 /// ∂z₁/∂z₀ is not computed (NaN): no steady cycle exists to solve for.
+/// A sweep that would need more than [`MAX_SUBSTEPS`] steps gives NaN.
 pub struct DegradingSweeper<'a> {
     law: &'a BoucWenBaberNoori,
     scale: f64,
@@ -288,7 +343,11 @@ pub struct DegradingSweeper<'a> {
 impl Sweeper for DegradingSweeper<'_> {
     fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
         let len = (d1 - d0).abs();
-        let m = (len / self.law.step_limit(self.eps, self.scale)).ceil().clamp(1.0, MAX_SUBSTEPS) as usize;
+        let m = (len / self.law.step_limit(self.eps, self.scale)).ceil().max(1.0);
+        if !(m <= MAX_SUBSTEPS) {
+            return Sweep { z1: f64::NAN, integral: f64::NAN, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN };
+        }
+        let m = m as usize;
         let (s, integral) = self.law.ride(d0, d1, State { z: z0, eps: self.eps }, m);
         self.eps = s.eps;
         Sweep { z1: s.z, integral, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN }
@@ -454,6 +513,51 @@ mod tests {
         let e = pinched(0.6);
         let at = State { z: 0.1 * (1.0 / (e.bw.beta + e.bw.gamma)).powf(1.0 / e.bw.n), eps: 5.0 };
         assert!(e.slopes(1.0, at).0 < BoucWenBaberNoori::default().slopes(1.0, at).0);
+    }
+
+    #[test]
+    fn the_sweeper_rides_a_record_as_a_fine_rk4_does() {
+        // A degrading, pinching element along 50 growing cycles (5 000
+        // samples, 0.5 → 10 mm): the sweeper's steps (z_u/(4n), pinch
+        // ζ₂/(4ζ₁^¼)) against 64 RK4 steps per sample. Measured 2e-5 z_u;
+        // bound 1e-4 z_u, far below a 2 % noise floor (a fit's residual
+        // would not see it), and far above round-off. Consecutive sweeps
+        // carry ε: the sweeper's path must end at the fine ride's ε.
+        let e = BoucWenBaberNoori {
+            bw: BoucWen { n: 1.2, beta: 300.0, gamma: 200.0, ..Default::default() },
+            delta_nu: 0.005,
+            delta_eta: 0.003,
+            zeta_s: 0.6,
+            p: 0.05,
+            q: 0.1,
+            psi_p: 2e-3,
+            lambda: 0.3,
+            ..Default::default()
+        };
+        let d: Vec<f64> = (0..5000)
+            .map(|i| {
+                let t = i as f64 / 100.0;
+                (0.5e-3 + 9.5e-3 * t / 50.0) * (2.0 * PI * t).sin()
+            })
+            .collect();
+        let mut sw = e.sweeper(0.02);
+        let mut z = vec![0.0];
+        for w in d.windows(2) {
+            let next = sw.sweep(w[0], w[1], *z.last().unwrap()).z1;
+            z.push(next);
+        }
+        let fine = e.along(&d, State { z: 0.0, eps: 0.0 }, 64);
+        let zu = (1.0f64 / 500.0).powf(1.0 / 1.2);
+        let err = z.iter().zip(&fine).map(|(a, b)| (a - b.z).abs()).fold(0.0f64, f64::max);
+        assert!(err < 1e-4 * zu, "max |Δz| = {:.2e} z_u", err / zu);
+        assert!(fine.last().unwrap().eps > 50.0);
+        // an element without degradation uses Bouc–Wen's own sweeps: the
+        // same z to the bit along any path
+        let off = Element::Bwbn(BoucWenBaberNoori { bw: e.bw, ..Default::default() });
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        crate::hysteresis::trace::z_along(&off, &d, 0.0, &mut a);
+        crate::hysteresis::trace::z_along(&Element::Bw(e.bw), &d, 0.0, &mut b);
+        assert_eq!(a, b);
     }
 
     #[test]

@@ -52,6 +52,12 @@ use rayon::prelude::*;
 /// start is first polished.
 pub const SWARM_SAMPLES: usize = 2000;
 
+/// Half-width (in the unit box) of bwbn's design around its first warm
+/// start, the optimum of the previous nested stage: every evaluation rides
+/// the record step by step (no master curves), and the nested stages have
+/// already placed the Bouc–Wen part and the degradation.
+pub const BWBN_RADIUS: f64 = 0.5;
+
 /// Settings of a force–displacement identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdentifyOptions {
@@ -383,7 +389,8 @@ fn degradation_stage(record: &Record, model: ModelKind, opts: &IdentifyOptions, 
         let full = ShapeSpace::for_record(model, record);
         let space = ShapeSpace::bwbn(Stage::Degradation, full.x, full.energy);
         let e = warm_start_in(record, space, opts, warm)?;
-        warm.push(e);
+        // first: the full search's design fills a box around it
+        warm.insert(0, e);
     }
     Ok(())
 }
@@ -405,7 +412,7 @@ fn shape_search(
     warm: &[Element],
     role: Role,
 ) -> Result<(Vec<f64>, u64, bool, String, usize, usize)> {
-    let record = prob.record;
+    let (model, record) = (prob.model, prob.record);
     Ok(if prob.dim() == 0 {
         (vec![], 1, true, "linear least squares".to_string(), 1, 1)
     } else {
@@ -419,7 +426,12 @@ fn shape_search(
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
         let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
-        let ms = multistart(&coarse, &coarse, &warm_u, polish, &opts.search, opts.fit.seed)?;
+        let search = if model == ModelKind::Bwbn && opts.search.radius.is_none() {
+            MultiStartOptions { radius: Some(BWBN_RADIUS), ..opts.search.clone() }
+        } else {
+            opts.search.clone()
+        };
+        let ms = multistart(&coarse, &coarse, &warm_u, polish, &search, opts.fit.seed)?;
         // the best mirrored across q = 0 phase by phase, with the unloading
         // coordinates kept and with the unloading ψ kept: the best-screening
         // mirrors are polished too, and one that does better wins

@@ -59,6 +59,9 @@ fn bwbn_only(p: Param) -> bool {
     ModelKind::Bwbn.has(p) && !ModelKind::Bw.has(p)
 }
 
+/// Narrowest pinch searched, ψ_p / X (–).
+const PINCH_WIDTH_MIN: f64 = 0.05;
+
 /// Largest ν or η growth searched over a record (bwbn): δ~ = δ (1 − α) k S.
 const DEGRADATION_MAX: f64 = 20.0;
 
@@ -235,8 +238,12 @@ impl ShapeSpace {
     /// | ζ_s | [0, 0.95] | ζ_s |
     /// | p~ | [0.1, 1000] (log) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
     /// | q | [0, 1] | q |
-    /// | ψ_p/X | [0.01, 1] (log) | ψ_p |
-    /// | λ | [0.01, 1] (log) | λ |
+    /// | ψ_p/X | [0.05, 1] | ψ_p |
+    /// | λ | [0.1, 1] | λ |
+    ///
+    /// The pinch is at least ψ_p λ ≥ 0.005 X wide: a narrower one is not
+    /// resolved by records of a few hundred samples a cycle, and its RK4
+    /// steps (1/8 of the width) would cost more than the fit is worth.
     pub fn bwbn(stage: Stage, x: f64, energy: f64) -> Self {
         let mut s = ShapeSpace::new(ModelKind::Bw, x);
         s.model = ModelKind::Bwbn;
@@ -248,8 +255,8 @@ impl ShapeSpace {
                 bound(Coord::Param(Param::ZetaS), 0.5, 0.0, 0.95),
                 bound(Coord::PerEnergy(Param::P), 10.0, 0.1, 1000.0),
                 bound(Coord::Param(Param::Q), 0.1, 0.0, 1.0),
-                bound(Coord::PerLength(Param::PsiP), 0.2, 0.01, 1.0),
-                bound(Coord::Param(Param::Lambda), 0.5, 0.01, 1.0),
+                bound(Coord::PerLength(Param::PsiP), 0.2, PINCH_WIDTH_MIN, 1.0),
+                bound(Coord::Param(Param::Lambda), 0.5, 0.1, 1.0),
             ]);
         }
         s
