@@ -14,7 +14,7 @@ fn registry_table() -> String {
     );
     for p in Param::SCALARS.into_iter().chain([Param::Psi(1)]) {
         let i = p.info();
-        let laws: Vec<String> = ModelKind::ALL
+        let laws: Vec<String> = ModelKind::EVERY
             .iter()
             .filter_map(|m| {
                 let l = m.param(p).map(|l| (l.default, l.free));

@@ -340,6 +340,14 @@ pub struct DegradingSweeper<'a> {
     pub eps: f64,
 }
 
+impl BoucWenBaberNoori {
+    /// A sweeper that carries ε (readable as its `eps`), whether or not the
+    /// element degrades; `scale` as in [`Hysteresis::sweeper`].
+    pub fn path_sweeper(&self, scale: f64) -> DegradingSweeper<'_> {
+        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0 }
+    }
+}
+
 impl Sweeper for DegradingSweeper<'_> {
     fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
         let len = (d1 - d0).abs();
@@ -366,7 +374,7 @@ impl Hysteresis for BoucWenBaberNoori {
     }
     fn sweeper(&self, scale: f64) -> Box<dyn Sweeper + '_> {
         if self.degrades() {
-            Box::new(DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0 })
+            Box::new(self.path_sweeper(scale))
         } else {
             self.bw.sweeper(scale)
         }

@@ -7,12 +7,19 @@
 //! * asymmetry F(X)/|F(−X)| (–), 1 for a symmetric loop;
 //! * α (–) and the asymmetry parameter φ (m⁻ⁿ): Wang–Wen's φ, and for the
 //!   generalised law its equivalent (ψ₁ − ψ₃)/4 (the Wang–Wen identity of
-//!   docs/model.md §1 read backwards); 0 for Bouc–Wen; none for the others.
+//!   docs/model.md §1 read backwards); 0 for Bouc–Wen; none for the others;
+//! * for a degrading element (bwbn, docs/model.md §8): δ_ν, δ_η and ζ_s
+//!   against the baseline's, and ([`degradation_of`]) the strength and
+//!   stiffness it loses per kJ dissipated, what is left of them at the end of
+//!   a record, and the pinch reached there. Its loop measures are those of
+//!   the virgin element (ε = 0), since a degrading element has no steady
+//!   cycle.
 
 use super::shape::with_unit_a;
 use crate::error::Result;
 use crate::hysteresis::energy::{cycle_energy, steady_cycles};
-use crate::hysteresis::{Element, Hysteresis};
+use crate::hysteresis::Sweeper;
+use crate::hysteresis::{BoucWenBaberNoori, Element, Hysteresis, Param};
 
 /// Loop measures of one element at one amplitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,6 +36,7 @@ pub struct LoopMeasures {
 
 /// Loop measures of `e` at each amplitude (m), viscous part at ω (rad/s).
 pub fn loop_measures(e: &Element, amplitudes: &[f64], omega: f64) -> Result<Vec<LoopMeasures>> {
+    let e = &virgin(e);
     let cycles = steady_cycles(e, amplitudes)?;
     Ok(cycles
         .iter()
@@ -43,6 +51,67 @@ pub fn loop_measures(e: &Element, amplitudes: &[f64], omega: f64) -> Result<Vec<
             }
         })
         .collect())
+}
+
+/// The element at ε = 0: a bwbn element with its degradation and pinching
+/// off (at ε = 0 the law is exactly that); any other element unchanged.
+pub fn virgin(e: &Element) -> Element {
+    match e {
+        Element::Bwbn(b) => Element::Bwbn(BoucWenBaberNoori { bw: b.bw, ..Default::default() }),
+        other => other.clone(),
+    }
+}
+
+/// What a degrading element loses with the energy it dissipates.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Degradation {
+    /// Hysteretic energy dissipated over the record, ε at its end (J).
+    pub energy_j: f64,
+    /// Relative strength lost per kJ, at the start: z saturates at
+    /// (A(ε)/(A ν(ε)))^(1/n) of its virgin value, whose slope at ε = 0 is
+    /// (δ_ν + δ_A/A)/n per J (1/kJ).
+    pub strength_loss_per_kj: f64,
+    /// Relative stiffness lost per kJ, at the start: the slope dz/dδ after
+    /// a reversal is A(ε)/η(ε), falling at δ_η + δ_A/A per J (1/kJ).
+    pub stiffness_loss_per_kj: f64,
+    /// Strength left at the record's end, (A(ε)/(A ν(ε)))^(1/n) (–).
+    pub strength_left: f64,
+    /// Stiffness left at the record's end, A(ε)/(A η(ε)) (–).
+    pub stiffness_left: f64,
+    /// Pinching severity ζ_s (–).
+    pub zeta_s: f64,
+    /// The pinch reached at the record's end, ζ₁(ε) = ζ_s (1 − e^(−p ε)) (–).
+    pub pinch_reached: f64,
+}
+
+/// The [`Degradation`] of a bwbn element ridden along the deflection
+/// record `delta` (m) from z = ε = 0; None for the other laws.
+pub fn degradation_of(e: &Element, delta: &[f64]) -> Option<Degradation> {
+    let Element::Bwbn(b) = e else { return None };
+    let scale = 2.0 * delta.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    let mut sw = b.path_sweeper(scale);
+    let mut z = 0.0;
+    for w in delta.windows(2) {
+        if w[1] != w[0] {
+            z = sw.sweep(w[0], w[1], z).z1;
+        }
+    }
+    Some(degradation_at(b, sw.eps))
+}
+
+/// The [`Degradation`] of `b` at energy `eps` (J).
+pub fn degradation_at(b: &BoucWenBaberNoori, eps: f64) -> Degradation {
+    let (a, nu, eta) = b.degradation(eps);
+    let a0 = b.bw.a;
+    Degradation {
+        energy_j: eps,
+        strength_loss_per_kj: 1e3 * (b.delta_nu + b.delta_a / a0) / b.bw.n,
+        stiffness_loss_per_kj: 1e3 * (b.delta_eta + b.delta_a / a0),
+        strength_left: (a / (a0 * nu)).max(0.0).powf(1.0 / b.bw.n),
+        stiffness_left: a / (a0 * eta),
+        zeta_s: b.zeta_s,
+        pinch_reached: b.coefficients(eps).zeta1,
+    }
 }
 
 /// α of a law (None for the linear law).
@@ -81,6 +150,9 @@ pub struct Damage {
     pub alpha: Option<(f64, f64)>,
     /// φ (baseline, identified), when both laws have it.
     pub phi: Option<(f64, f64)>,
+    /// δ_ν, δ_η and ζ_s (baseline, identified) when both laws have them
+    /// (bwbn); empty otherwise.
+    pub degradation: Vec<(Param, f64, f64)>,
 }
 
 /// Relative change (b − a)/|a|.
@@ -96,6 +168,11 @@ pub fn damage_indicators(baseline: &Element, current: &Element, amplitudes: &[f6
         current: loop_measures(current, amplitudes, omega)?,
         alpha: alpha_of(baseline).zip(alpha_of(current)),
         phi: phi_of(baseline).zip(phi_of(current)),
+        degradation: [Param::DeltaNu, Param::DeltaEta, Param::ZetaS]
+            .into_iter()
+            .filter(|&p| baseline.kind().has(p) && current.kind().has(p))
+            .map(|p| (p, baseline.get(p), current.get(p)))
+            .collect(),
     })
 }
 
