@@ -73,7 +73,7 @@ fn laws() -> Vec<ModelKind> {
             .split(',')
             .map(|s| s.trim().parse().unwrap_or_else(|e| panic!("RECOVERY_LAWS = {v:?}: {e}")))
             .collect(),
-        Err(_) => ModelKind::NONLINEAR.to_vec(),
+        Err(_) => ModelKind::EVERY[1..].to_vec(),
     }
 }
 

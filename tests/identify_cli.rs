@@ -273,7 +273,7 @@ fn auto_pick(name: &str) -> String {
     let j = r.json();
     let models = checked_models(&j);
     let laws: BTreeSet<&str> = models.iter().map(|m| m["model"].as_str().unwrap()).collect();
-    assert_eq!(laws, ModelKind::ALL.iter().map(|m| m.name()).collect::<BTreeSet<_>>(), "{name}: all five laws");
+    assert_eq!(laws, ModelKind::EVERY.iter().map(|m| m.name()).collect::<BTreeSet<_>>(), "{name}: all six laws");
     let lowest =
         models.iter().min_by(|a, b| a["bic"].as_f64().unwrap().total_cmp(&b["bic"].as_f64().unwrap())).unwrap();
     assert_eq!(lowest["model"], j["best_model"], "{name}: best_model is not the lowest BIC");

@@ -81,6 +81,27 @@ fn a_slice_of_the_study_is_recovered_and_trusted() {
     assert!(found.is_empty(), "{}", found.join("\n"));
 }
 
+#[test]
+fn a_slice_of_the_bwbn_study_is_recovered_within_its_intervals() {
+    // The first bwbn truths of the bench's study (seed 1), each a degrading,
+    // pinching element on 60 growing cycles with 2 % force noise (the issue's
+    // recovery test; the full study is `RECOVERY_LAWS=bwbn cargo bench
+    // --bench recovery`). As for the other laws: recovered (RMSE ≤ 1.02 ×
+    // the noise floor, k and α within 5 %), trusted, and every parameter the
+    // fit reports identifiable within 5 standard errors of its truth.
+    let r = run_study(ModelKind::Bwbn, BWBN_SLICE, STUDY_SEED).unwrap();
+    let mut found = Vec::new();
+    for t in &r.trials {
+        eprintln!("bwbn truth {}: RMSE/floor {:.4}, {:?}", t.index, t.rmse_ratio(), t.fit.as_ref().map(|f| (f.starts_agreeing, f.starts, f.seconds)));
+        found.extend(problems(t));
+    }
+    assert!(found.is_empty(), "{}", found.join("\n"));
+}
+
+/// Truths of the bwbn slice: a bwbn fit of a 6001-sample record takes
+/// 3–10 s on two cores.
+const BWBN_SLICE: usize = 3;
+
 /// The sweep's truths, in the search coordinates at the record's scale x
 /// (m): a bilinear law with an early yield, a hardening bw, a strongly
 /// asymmetric ww (one loading branch saturates at ~0.14 X, the other not

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use hysfit::fit::{FitOptions, Solver};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::identify::cycles::{cycle_table, Cycle, CycleOptions};
-use hysfit::identify::damage::{relative_change, Damage};
+use hysfit::identify::damage::{degradation_of, relative_change, Damage, Degradation};
 use hysfit::identify::report::{identify_record, RecordReport};
 use hysfit::identify::response::{ElementFit, Response, RideSetup, MIN_EXPLAINED};
 use hysfit::identify::response_run::{check_track_covers, identify_from_ride, response_fit_options, ResponseReport, Target, TimeBase};
@@ -260,11 +260,15 @@ pub fn run(a: Args) -> Result<Outcome> {
     if let Some(p) = &a.plot {
         plot_record(p, file, &record, chosen, &cycles)?;
     }
+    let degradation = degradation_of(&chosen.element, &record.delta);
     if a.json {
-        print_record_json(file, &record, &report, damage.as_ref(), &cycles)?;
+        print_record_json(file, &record, &report, damage.as_ref(), &cycles, degradation.as_ref())?;
     } else {
         print_fits(&record, &report, file);
         print_cycles_summary(&cycles, file);
+        if let Some(g) = &degradation {
+            print_degradation(g);
+        }
         if let Some(d) = &damage {
             print_damage(d);
         }
@@ -273,7 +277,14 @@ pub fn run(a: Args) -> Result<Outcome> {
 }
 
 /// The `--json` document of a record identification.
-fn print_record_json(file: &Path, record: &Record, report: &RecordReport, damage: Option<&Damage>, cycles: &[Cycle]) -> Result<()> {
+fn print_record_json(
+    file: &Path,
+    record: &Record,
+    report: &RecordReport,
+    damage: Option<&Damage>,
+    cycles: &[Cycle],
+    degradation: Option<&Degradation>,
+) -> Result<()> {
     let mut doc = json!({
         "file": file.display().to_string(),
         "samples": record.len(),
@@ -284,8 +295,26 @@ fn print_record_json(file: &Path, record: &Record, report: &RecordReport, damage
     if let Some(d) = damage {
         doc["damage"] = damage_json(d);
     }
+    if let Some(g) = degradation {
+        doc["degradation"] = serde_json::to_value(g)?;
+    }
     println!("{}", serde_json::to_string_pretty(&doc)?);
     Ok(())
+}
+
+/// What the chosen degrading element loses over the record.
+fn print_degradation(g: &Degradation) {
+    say!(
+        "\n  degradation over the record: ε = {:.4} J dissipated; strength −{:.4e} %/J, stiffness −{:.4e} %/J at the start; \
+         left at the end: strength {:.1} %, stiffness {:.1} %; pinching ζ_s = {:.3}, reached ζ₁ = {:.3}",
+        g.energy_j,
+        100.0 * g.strength_loss_per_j,
+        100.0 * g.stiffness_loss_per_j,
+        100.0 * g.strength_left,
+        100.0 * g.stiffness_left,
+        g.zeta_s,
+        g.pinch_reached
+    );
 }
 
 /// One line on the record's cycle table (the table itself: `hysfit cycles`).
@@ -415,6 +444,9 @@ fn damage_json(d: &Damage) -> Value {
     out.insert("amplitudes".into(), json!(rows));
     out.insert(hysfit::hysteresis::Param::Alpha.name().into(), change(d.alpha));
     out.insert(hysfit::hysteresis::Param::Phi.name().into(), change(d.phi));
+    for (p, b, c) in &d.degradation {
+        out.insert(p.name().into(), change(Some((*b, *c))));
+    }
     Value::Object(out)
 }
 
@@ -496,6 +528,9 @@ fn print_damage(d: &Damage) {
     }
     if let Some((b, c)) = d.phi {
         say!("  phi   {b:.4e} → {c:.4e} m^-n");
+    }
+    for (p, b, c) in &d.degradation {
+        say!("  {} {} → {}", p.name(), p.show(*b), p.show(*c));
     }
 }
 

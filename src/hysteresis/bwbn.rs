@@ -329,22 +329,30 @@ impl BoucWenBaberNoori {
 /// thousands of steps on it.
 pub const MAX_SUBSTEPS: f64 = 256.0;
 
+/// Most RK4 steps per sweep on average over a path (after the first
+/// [`MAX_SUBSTEPS`]): beyond it the path gives NaN, for the same reason, so
+/// that no evaluation of a search costs more than ~16 steps a sample.
+pub const MEAN_SUBSTEPS: f64 = 16.0;
+
 /// The [`Sweeper`] of a degrading element: it carries ε from sweep to
 /// sweep (from 0 at the first), so that consecutive sweeps ride one path.
 /// ∂z₁/∂z₀ is not computed (NaN): no steady cycle exists to solve for.
-/// A sweep that would need more than [`MAX_SUBSTEPS`] steps gives NaN.
+/// A sweep that would need more than [`MAX_SUBSTEPS`] steps, or a path
+/// whose steps exceed [`MEAN_SUBSTEPS`] a sweep on average, gives NaN.
 pub struct DegradingSweeper<'a> {
     law: &'a BoucWenBaberNoori,
     scale: f64,
     /// Energy dissipated so far along the path (J).
     pub eps: f64,
+    /// Steps left: MAX_SUBSTEPS, plus MEAN_SUBSTEPS for each sweep.
+    budget: f64,
 }
 
 impl BoucWenBaberNoori {
     /// A sweeper that carries ε (readable as its `eps`), whether or not the
     /// element degrades; `scale` as in [`Hysteresis::sweeper`].
     pub fn path_sweeper(&self, scale: f64) -> DegradingSweeper<'_> {
-        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0 }
+        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0, budget: MAX_SUBSTEPS }
     }
 }
 
@@ -352,7 +360,8 @@ impl Sweeper for DegradingSweeper<'_> {
     fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
         let len = (d1 - d0).abs();
         let m = (len / self.law.step_limit(self.eps, self.scale)).ceil().max(1.0);
-        if !(m <= MAX_SUBSTEPS) {
+        self.budget += MEAN_SUBSTEPS - m;
+        if !(m <= MAX_SUBSTEPS && self.budget >= 0.0) {
             return Sweep { z1: f64::NAN, integral: f64::NAN, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN };
         }
         let m = m as usize;

@@ -10,7 +10,7 @@
 //!   docs/model.md §1 read backwards); 0 for Bouc–Wen; none for the others;
 //! * for a degrading element (bwbn, docs/model.md §8): δ_ν, δ_η and ζ_s
 //!   against the baseline's, and ([`degradation_of`]) the strength and
-//!   stiffness it loses per kJ dissipated, what is left of them at the end of
+//!   stiffness it loses per joule dissipated, what is left of them at the end of
 //!   a record, and the pinch reached there. Its loop measures are those of
 //!   the virgin element (ε = 0), since a degrading element has no steady
 //!   cycle.
@@ -67,13 +67,13 @@ pub fn virgin(e: &Element) -> Element {
 pub struct Degradation {
     /// Hysteretic energy dissipated over the record, ε at its end (J).
     pub energy_j: f64,
-    /// Relative strength lost per kJ, at the start: z saturates at
+    /// Relative strength lost per joule, at the start: z saturates at
     /// (A(ε)/(A ν(ε)))^(1/n) of its virgin value, whose slope at ε = 0 is
-    /// (δ_ν + δ_A/A)/n per J (1/kJ).
-    pub strength_loss_per_kj: f64,
-    /// Relative stiffness lost per kJ, at the start: the slope dz/dδ after
-    /// a reversal is A(ε)/η(ε), falling at δ_η + δ_A/A per J (1/kJ).
-    pub stiffness_loss_per_kj: f64,
+    /// −(δ_ν + δ_A/A)/n (1/J).
+    pub strength_loss_per_j: f64,
+    /// Relative stiffness lost per joule, at the start: the slope dz/dδ
+    /// after a reversal is A(ε)/η(ε), falling at δ_η + δ_A/A (1/J).
+    pub stiffness_loss_per_j: f64,
     /// Strength left at the record's end, (A(ε)/(A ν(ε)))^(1/n) (–).
     pub strength_left: f64,
     /// Stiffness left at the record's end, A(ε)/(A η(ε)) (–).
@@ -105,8 +105,8 @@ pub fn degradation_at(b: &BoucWenBaberNoori, eps: f64) -> Degradation {
     let a0 = b.bw.a;
     Degradation {
         energy_j: eps,
-        strength_loss_per_kj: 1e3 * (b.delta_nu + b.delta_a / a0) / b.bw.n,
-        stiffness_loss_per_kj: 1e3 * (b.delta_eta + b.delta_a / a0),
+        strength_loss_per_j: (b.delta_nu + b.delta_a / a0) / b.bw.n,
+        stiffness_loss_per_j: b.delta_eta + b.delta_a / a0,
         strength_left: (a / (a0 * nu)).max(0.0).powf(1.0 / b.bw.n),
         stiffness_left: a / (a0 * eta),
         zeta_s: b.zeta_s,

@@ -425,7 +425,8 @@ fn shape_search(
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
-        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
+        let lm = lm_options(model, &opts.lm);
+        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &lm);
         let search = if model == ModelKind::Bwbn && opts.search.radius.is_none() {
             MultiStartOptions { radius: Some(BWBN_RADIUS), ..opts.search.clone() }
         } else {
@@ -492,12 +493,26 @@ fn shape_search(
         r.evaluations = evaluations;
         let agreeing = costs.iter().filter(|&&c| opts.search.agrees(c, r.cost)).count();
         if role == Role::Reported && coarse_record.len() < record.len() {
-            let full = local_search(prob, &r.u, &opts.fit, &opts.lm)?;
+            let full = local_search(prob, &r.u, &opts.fit, &lm_options(model, &opts.lm))?;
             r = crate::fit::FitResult { evaluations: r.evaluations + full.evaluations, ..full };
         }
         (space.shape_params(&space.coords(&r.u)), r.evaluations, r.converged, r.termination, starts, agreeing)
     })
 }
+
+/// Levenberg–Marquardt's settings for `model`: bwbn's ten coordinates
+/// couple strongly (the rates with the shape they degrade), and its search
+/// gets at least [`BWBN_PATIENCE`] (d + 1) evaluations.
+fn lm_options(model: ModelKind, lm: &LmOptions) -> LmOptions {
+    if model == ModelKind::Bwbn {
+        LmOptions { patience: lm.patience.max(BWBN_PATIENCE), ..*lm }
+    } else {
+        *lm
+    }
+}
+
+/// Patience of bwbn's Levenberg–Marquardt polishes (multiples of d + 1).
+pub const BWBN_PATIENCE: usize = 200;
 
 /// The element of one law that starts a richer law's search: the shape
 /// search on the thinned record only, without mirrors, final polish or

@@ -24,6 +24,15 @@
 //!    | n (–), smooth laws | log-uniform on [0.5, 2.5] |
 //!    | loading q (bw q; ww q₁, q₃; gbw q₁, q₃, q₄, q₆) | uniform on [−0.7, −0.2] ∪ [0.2, 0.6] |
 //!    | unloading r (bw r; ww r; gbw r₂, r₅) | uniform on [0.05, 0.8] |
+//!    | bwbn: n, q, r | as bw, but q saturating only, uniform on [0.2, 0.6] (pinching needs β + γ > 0) |
+//!    | bwbn: δ_ν~, δ_η~ (ν, η grow by this per 4 X² of ε~, one cycle at X) | uniform on [0.02, 0.2] |
+//!    | bwbn: ζ_s | uniform on [0.3, 0.8] |
+//!    | bwbn: p~ (the pinch sets in after 1/p~ cycles at X) | log-uniform on [2, 50] |
+//!    | bwbn: q (pinch position, fraction of z_u) | uniform on [0, 0.3] |
+//!    | bwbn: ψ_p / X, λ | log-uniform on [0.05, 0.5] each |
+//!
+//!    bwbn truths are made on growing cycles only (every index), the test
+//!    from which degradation is read; the rates δ = δ~ / ((1 − α) k 4 X²).
 //!
 //!    so each loading phase is hardening (q < 0, loading ψ ≤ 0) with
 //!    probability 5/9 and saturating otherwise; |q| ≥ 0.2 keeps away from
@@ -471,7 +480,8 @@ pub struct Drawn {
 /// cycles, odd random. The generator's use does not depend on any fit, so
 /// [`skip_to`] replays a study's draws without fitting.
 pub fn draw_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<(Drawn, Synthetic)> {
-    let excitation = if index % 2 == 0 {
+    // bwbn: growing cycles only, the test its degradation is read from
+    let excitation = if index % 2 == 0 || model == ModelKind::Bwbn {
         CYCLES
     } else {
         Excitation::Random { f_max_hz: RANDOM_F_MAX_HZ, rms_m: RANDOM_RMS_M, seed: rng.random() }
@@ -540,7 +550,7 @@ pub fn run_trial(model: ModelKind, index: usize, rng: &mut StdRng) -> Result<Tri
 /// The generator of a law's study: `seed` mixed with the law, so that the
 /// laws draw independent truths from one seed.
 pub fn study_rng(model: ModelKind, seed: u64) -> StdRng {
-    let law = ModelKind::ALL.iter().position(|&m| m == model).unwrap_or(0) as u64 + 1;
+    let law = ModelKind::EVERY.iter().position(|&m| m == model).unwrap_or(0) as u64 + 1;
     StdRng::seed_from_u64(seed ^ law.wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 

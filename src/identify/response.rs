@@ -238,6 +238,17 @@ impl RideSetup<'_> {
         Ok(out)
     }
 
+    /// The hysteretic energy ε (J) element `index` (0-based) dissipates over
+    /// the response's duration in vehicle `v`.
+    pub fn energy_dissipated(&self, response: &Response, v: &Vehicle, index: usize) -> Result<f64> {
+        let opts = SimOptions { rate_hz: response.rate_hz, ..self.opts };
+        let duration = response.duration_s() + 0.5 / response.rate_hz;
+        let mut ex = TrackExcitation::new(self.profile, self.speed, v.params.wheelbase(), duration)?;
+        let mut eps = 0.0;
+        simulate(v, &mut ex, duration, &opts, &mut |s| eps = s.eps[index.min(7)])?;
+        Ok(eps)
+    }
+
     /// The normalised misfit J of simulated channels against the response.
     pub fn misfit(response: &Response, sim: &[Vec<f64>]) -> f64 {
         let mut j = 0.0;
@@ -454,7 +465,46 @@ pub fn identify_element(
 ) -> Result<ElementFit> {
     let ride = &ride.for_identification();
     let healthy = ride.channels(response, None)?;
+    let free = if free.iter().any(|b| is_energy_rate(b.name)) {
+        let mut v = ride.vehicle.clone();
+        v.elements[index.min(7)] = base.clone();
+        scale_energy_rates(free, ride.energy_dissipated(response, &v, index)?)
+    } else {
+        free
+    };
     fit_element(ride, response, index, base, free, opts, RideSetup::misfit(response, &healthy))
+}
+
+/// Whether `p` is a rate per joule of dissipated energy (bwbn's δ's and p).
+fn is_energy_rate(p: Param) -> bool {
+    p.info().class == crate::hysteresis::param::Class::PerEnergy
+}
+
+/// Largest growth of ν or η over the ride that a response fit searches,
+/// and the growth its start assumes.
+const RIDE_DEGRADATION_MAX: f64 = 20.0;
+const RIDE_DEGRADATION_START: f64 = 0.2;
+
+/// The bounds of bwbn's per-energy rates on the scale of the ride: with
+/// `energy` (J) the element's ε over the ride, δ ∈ [0, 20/ε] (ν or η grow
+/// by up to 20 over the ride) from a start of 0.2/ε (by a fifth), where
+/// the rate was searched from 0 within its registry bounds: a start on the
+/// bound gives the logistic search no slope to leave it by. Bounds given
+/// otherwise, or a rate of a non-zero healthy value, are kept.
+fn scale_energy_rates(free: Vec<ParamBound>, energy: f64) -> Vec<ParamBound> {
+    if !(energy.is_finite() && energy > 0.0) {
+        return free;
+    }
+    free.into_iter()
+        .map(|b| {
+            let default = Param::bounds(b.name.info().search, 0.0, 0.0, 0.0, 0.0);
+            if is_energy_rate(b.name) && b.start == 0.0 && (b.min, b.max) == default {
+                ParamBound { start: RIDE_DEGRADATION_START / energy, min: 0.0, max: RIDE_DEGRADATION_MAX / energy, ..b }
+            } else {
+                b
+            }
+        })
+        .collect()
 }
 
 /// [`identify_element`] with the healthy vehicle's misfit already known.

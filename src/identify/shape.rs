@@ -234,8 +234,8 @@ impl ShapeSpace {
     /// | coordinate | range | maps to |
     /// |---|---|---|
     /// | n, q, r | as bw | n, β, γ |
-    /// | δ_ν~, δ_η~ | [0, 20] | δ = δ~ / (S (1 − α) k): ν or η grows by up to ~20 over the record |
-    /// | ζ_s | [0, 0.95] | ζ_s |
+    /// | δ_ν~, δ_η~ | [−2, 20], cut at 0 | δ = δ~ / (S (1 − α) k): ν or η grows by up to ~20 over the record |
+    /// | ζ_s | [−0.1, 0.95], cut at 0 | ζ_s |
     /// | p~ | [0.1, 1000] (log) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
     /// | q | [0, 1] | q |
     /// | ψ_p/X | [0.05, 1] | ψ_p |
@@ -248,11 +248,15 @@ impl ShapeSpace {
         let mut s = ShapeSpace::new(ModelKind::Bw, x);
         s.model = ModelKind::Bwbn;
         s.energy = energy;
-        let per_energy = |p| bound(Coord::PerEnergy(p), 1.0, 0.0, DEGRADATION_MAX);
+        // the rates and ζ_s reach 0 inside the box (their coordinates run
+        // below 0 and are cut there): an optimum without degradation or
+        // pinching is then a flat floor the local search converges on, not a
+        // bound its logistic coordinates approach for ever
+        let per_energy = |p| bound(Coord::PerEnergy(p), 1.0, -0.1 * DEGRADATION_MAX, DEGRADATION_MAX);
         s.bounds.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
         if stage == Stage::Full {
             s.bounds.extend([
-                bound(Coord::Param(Param::ZetaS), 0.5, 0.0, 0.95),
+                bound(Coord::Param(Param::ZetaS), 0.5, -0.1, 0.95),
                 bound(Coord::PerEnergy(Param::P), 10.0, 0.1, 1000.0),
                 bound(Coord::Param(Param::Q), 0.1, 0.0, 1.0),
                 bound(Coord::PerLength(Param::PsiP), 0.2, PINCH_WIDTH_MIN, 1.0),
@@ -473,9 +477,9 @@ impl ShapeSpace {
                 // by the fitted (1 − α) k ([`rates_per_unit_stiffness`])
                 let mut v = self.bw_part().shape_params(&c[..3]);
                 let get = |name: Coord| self.find(c, name).unwrap_or(0.0);
-                let per_energy = |p: Param| get(Coord::PerEnergy(p)) / self.energy;
+                let per_energy = |p: Param| get(Coord::PerEnergy(p)).max(0.0) / self.energy;
                 v.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
-                v.extend([get(Coord::Param(Param::ZetaS)), per_energy(Param::P), get(Coord::Param(Param::Q))]);
+                v.extend([get(Coord::Param(Param::ZetaS)).max(0.0), per_energy(Param::P), get(Coord::Param(Param::Q))]);
                 v.extend([get(Coord::PerLength(Param::PsiP)) * x, get(Coord::Param(Param::Lambda))]);
                 v
             }
