@@ -6,6 +6,11 @@
 //!   100 Hz, 2 % force noise);
 //! * `identify auto, 10 000 samples`: all five laws on the same record,
 //!   the best by BIC (as `hysfit identify --model auto`);
+//! * `identify bwbn, 5 000 samples`: the degrading, pinching law (nested
+//!   stages, docs/model.md §8) on a synthetic record of 5 001 samples (a
+//!   bwbn element with δ_ν = 5·10⁻³ /J, δ_η = 3·10⁻³ /J, ζ_s = 0.6 under
+//!   growing cycles 0.5 → 10 mm at 1 Hz, 50 s at 100 Hz, 2 % noise): target
+//!   ≤ 10 s;
 //! * `response --element 7, 120 s ride`: element 7 of the paper's gbw
 //!   vehicle fitted (k, α, c) to a 120 s response of the vehicle with that
 //!   element's α halved, seven body and bogie channels at 100 Hz, the
@@ -19,7 +24,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use hysfit::fit::{FitOptions, Solver};
-use hysfit::hysteresis::{Element, GeneralizedBoucWen, ModelKind};
+use hysfit::hysteresis::{BoucWen, BoucWenBaberNoori, Element, GeneralizedBoucWen, ModelKind};
 use hysfit::identify::response::{default_free, identify_element, locate, Response, RideSetup};
 use hysfit::identify::synth::{synthesize, Excitation, SynthOptions};
 use hysfit::identify::{identify, identify_auto, IdentifyOptions};
@@ -56,6 +61,21 @@ fn bench_force(c: &mut Criterion) {
     g.bench_function("identify auto, 10 000 samples", |b| {
         b.iter(|| identify_auto(black_box(&rec), &ModelKind::ALL, &opts).unwrap())
     });
+    let worn = Element::Bwbn(BoucWenBaberNoori {
+        bw: BoucWen { n: 1.2, beta: 300.0, gamma: 200.0, ..Default::default() },
+        delta_nu: 5e-3,
+        delta_eta: 3e-3,
+        zeta_s: 0.6,
+        p: 0.05,
+        q: 0.1,
+        psi_p: 2e-3,
+        lambda: 0.3,
+        ..Default::default()
+    });
+    let o = SynthOptions { duration_s: 50.0, ..o };
+    let rec = synthesize(&worn, &x, &o).unwrap();
+    assert_eq!(rec.len(), 5_001);
+    g.bench_function("identify bwbn, 5 000 samples", |b| b.iter(|| identify(black_box(&rec), ModelKind::Bwbn, &opts).unwrap()));
     g.finish();
 }
 

@@ -296,75 +296,47 @@ impl BoucWenBaberNoori {
         (s, integral)
     }
 
-    /// The largest RK4 step in δ of a path from energy `eps` (m):
-    /// z_u / (4 max(n, 1)), where z_u is the saturation value (z turns
-    /// over within z_u, and near it dz/dδ relaxes at the rate n A / z_u, so
-    /// the step is a quarter of that relaxation length, well inside RK4's
-    /// stability limit of 2.8 of it; the local error there is
-    /// ~(1/4)⁵/120 ≈ 1e-5 of z_u, and on the smooth parts far less),
-    /// ζ₂(ε) / (4 ζ₁(ε)^¼) across the pinch when pinching is on, and at
-    /// most 1/64 of `scale`.
-    fn step_limit(&self, eps: f64, scale: f64) -> f64 {
-        let (a, nu, _) = self.degradation(eps);
-        let load = nu * (self.bw.beta + self.bw.gamma);
-        let mut h = scale / 64.0;
-        if load > 0.0 && a > 0.0 {
-            h = h.min((a / load).powf(1.0 / self.bw.n) / (4.0 * self.bw.n.max(1.0)));
-        }
-        let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
-        let zeta2 = (self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1);
-        if zeta1 > 0.0 && zeta2 > 0.0 {
-            // RK4's error across the pinch grows as ζ₁ (h/ζ₂)⁴: a faint
-            // pinch (ζ₁ small, early in a record) needs no fine steps
-            h = h.min(zeta2 / (4.0 * zeta1.powf(0.25)));
-        }
-        h
+    /// The RK4 step in δ of a path: 1/200 of `scale`, the path's range of
+    /// interest (2 X for a record of largest |δ| X). It depends on the
+    /// record alone, not on the parameters, so the path's z is a smooth
+    /// function of them, as a local search's finite differences need. It
+    /// resolves loops that turn within z_u ≥ X/25 (four steps) and pinches
+    /// of width ζ₂ ≥ X/100; RK4 stays stable while h n / z_u < 2.8, so a
+    /// law saturating within about X n/280 runs away on its first loading
+    /// and the search treats it as inadmissible.
+    fn step_limit(&self, scale: f64) -> f64 {
+        scale / STEPS_PER_SCALE
     }
 }
 
-/// Most RK4 steps of one sweep. A path that needs more (z saturating, or a
-/// pinch, within about 1/64 of the path's length) gives NaN: its shape
-/// turns within a small part of one sample step, which the record cannot
-/// resolve, and the search treats it as inadmissible instead of spending
-/// thousands of steps on it.
-pub const MAX_SUBSTEPS: f64 = 256.0;
+/// Steps per `scale` of a path ([`BoucWenBaberNoori::step_limit`]).
+pub const STEPS_PER_SCALE: f64 = 200.0;
 
-/// Most RK4 steps per sweep on average over a path (after the first
-/// [`MAX_SUBSTEPS`]): beyond it the path gives NaN, for the same reason, so
-/// that no evaluation of a search costs more than ~16 steps a sample.
-pub const MEAN_SUBSTEPS: f64 = 16.0;
 
 /// The [`Sweeper`] of a degrading element: it carries ε from sweep to
 /// sweep (from 0 at the first), so that consecutive sweeps ride one path.
 /// ∂z₁/∂z₀ is not computed (NaN): no steady cycle exists to solve for.
-/// A sweep that would need more than [`MAX_SUBSTEPS`] steps, or a path
-/// whose steps exceed [`MEAN_SUBSTEPS`] a sweep on average, gives NaN.
+/// Steps of at most [`STEPS_PER_SCALE`]⁻¹ of the scale, as many as a sweep
+/// needs (at least one).
 pub struct DegradingSweeper<'a> {
     law: &'a BoucWenBaberNoori,
     scale: f64,
     /// Energy dissipated so far along the path (J).
     pub eps: f64,
-    /// Steps left: MAX_SUBSTEPS, plus MEAN_SUBSTEPS for each sweep.
-    budget: f64,
 }
 
 impl BoucWenBaberNoori {
     /// A sweeper that carries ε (readable as its `eps`), whether or not the
     /// element degrades; `scale` as in [`Hysteresis::sweeper`].
     pub fn path_sweeper(&self, scale: f64) -> DegradingSweeper<'_> {
-        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0, budget: MAX_SUBSTEPS }
+        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0 }
     }
 }
 
 impl Sweeper for DegradingSweeper<'_> {
     fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
         let len = (d1 - d0).abs();
-        let m = (len / self.law.step_limit(self.eps, self.scale)).ceil().max(1.0);
-        self.budget += MEAN_SUBSTEPS - m;
-        if !(m <= MAX_SUBSTEPS && self.budget >= 0.0) {
-            return Sweep { z1: f64::NAN, integral: f64::NAN, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN };
-        }
-        let m = m as usize;
+        let m = (len / self.law.step_limit(self.scale)).ceil().clamp(1.0, 1e6) as usize;
         let (s, integral) = self.law.ride(d0, d1, State { z: z0, eps: self.eps }, m);
         self.eps = s.eps;
         Sweep { z1: s.z, integral, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN }
@@ -535,11 +507,11 @@ mod tests {
     #[test]
     fn the_sweeper_rides_a_record_as_a_fine_rk4_does() {
         // A degrading, pinching element along 50 growing cycles (5 000
-        // samples, 0.5 → 10 mm): the sweeper's steps (z_u/(4n), pinch
-        // ζ₂/(4ζ₁^¼)) against 64 RK4 steps per sample. Measured 2e-5 z_u;
-        // bound 1e-4 z_u, far below a 2 % noise floor (a fit's residual
-        // would not see it), and far above round-off. Consecutive sweeps
-        // carry ε: the sweeper's path must end at the fine ride's ε.
+        // samples, 0.5 → 10 mm): the sweeper's steps (1/200 of 2 X, 0.1 mm,
+        // z_u/56 and ζ₂/5 at the start) against 64 RK4 steps per sample
+        // (0.003 mm or less). Measured MEASURED z_u; bound 1e-3 z_u, a
+        // twentieth of the 2 % noise floor (a fit's residual would not see
+        // it), and far above round-off. Consecutive sweeps carry ε.
         let e = BoucWenBaberNoori {
             bw: BoucWen { n: 1.2, beta: 300.0, gamma: 200.0, ..Default::default() },
             delta_nu: 0.005,
@@ -566,7 +538,8 @@ mod tests {
         let fine = e.along(&d, State { z: 0.0, eps: 0.0 }, 64);
         let zu = (1.0f64 / 500.0).powf(1.0 / 1.2);
         let err = z.iter().zip(&fine).map(|(a, b)| (a - b.z).abs()).fold(0.0f64, f64::max);
-        assert!(err < 1e-4 * zu, "max |Δz| = {:.2e} z_u", err / zu);
+        eprintln!("max |Δz| = {:.2e} z_u", err / zu);
+        assert!(err < 1e-3 * zu, "max |Δz| = {:.2e} z_u", err / zu);
         assert!(fine.last().unwrap().eps > 50.0);
         // an element without degradation uses Bouc–Wen's own sweeps: the
         // same z to the bit along any path

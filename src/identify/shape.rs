@@ -60,7 +60,7 @@ fn bwbn_only(p: Param) -> bool {
 }
 
 /// Narrowest pinch searched, ψ_p / X (–).
-const PINCH_WIDTH_MIN: f64 = 0.05;
+const PINCH_WIDTH_MIN: f64 = 0.1;
 
 /// Largest ν or η growth searched over a record (bwbn): δ~ = δ (1 − α) k S.
 const DEGRADATION_MAX: f64 = 20.0;
@@ -238,12 +238,11 @@ impl ShapeSpace {
     /// | ζ_s | [−0.1, 0.95], cut at 0 | ζ_s |
     /// | p~ | [0.1, 1000] (log) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
     /// | q | [0, 1] | q |
-    /// | ψ_p/X | [0.05, 1] | ψ_p |
+    /// | ψ_p/X | [0.1, 1] | ψ_p |
     /// | λ | [0.1, 1] | λ |
     ///
-    /// The pinch is at least ψ_p λ ≥ 0.005 X wide: a narrower one is not
-    /// resolved by records of a few hundred samples a cycle, and its RK4
-    /// steps (1/8 of the width) would cost more than the fit is worth.
+    /// The pinch is at least ψ_p λ ≥ 0.01 X wide, one RK4 step of the
+    /// law's path (X/100): a narrower one is not resolved.
     pub fn bwbn(stage: Stage, x: f64, energy: f64) -> Self {
         let mut s = ShapeSpace::new(ModelKind::Bw, x);
         s.model = ModelKind::Bwbn;
