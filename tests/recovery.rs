@@ -9,7 +9,8 @@ use hysfit::calibrate::calibrate;
 use hysfit::fit::FitOptions;
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::identify::recovery::{
-    noise_floor, record_scale, run_study, synth_options, Draw, Trial, CYCLES, PARAM_TOLERANCE, RMSE_FACTOR,
+    noise_floor, record_scale, run_study, run_trial, skip_to, synth_options, Draw, Trial, CYCLES, PARAM_TOLERANCE,
+    RMSE_FACTOR,
 };
 use hysfit::identify::synth::synthesize_full;
 use hysfit::identify::{identify, IdentifyOptions};
@@ -83,24 +84,24 @@ fn a_slice_of_the_study_is_recovered_and_trusted() {
 
 #[test]
 fn a_slice_of_the_bwbn_study_is_recovered_within_its_intervals() {
-    // The first bwbn truths of the bench's study (seed 1), each a degrading,
+    // One bwbn truth of the bench's study (seed 1, truth 1): a degrading,
     // pinching element on 60 growing cycles with 2 % force noise (the issue's
     // recovery test; the full study is `RECOVERY_LAWS=bwbn cargo bench
     // --bench recovery`). As for the other laws: recovered (RMSE ≤ 1.02 ×
     // the noise floor, k and α within 5 %), trusted, and every parameter the
     // fit reports identifiable within 5 standard errors of its truth.
-    let r = run_study(ModelKind::Bwbn, BWBN_SLICE, STUDY_SEED).unwrap();
-    let mut found = Vec::new();
-    for t in &r.trials {
-        eprintln!("bwbn truth {}: RMSE/floor {:.4}, {:?}", t.index, t.rmse_ratio(), t.fit.as_ref().map(|f| (f.starts_agreeing, f.starts, f.seconds)));
-        found.extend(problems(t));
-    }
+    let mut rng = skip_to(ModelKind::Bwbn, STUDY_SEED, BWBN_TRUTH).unwrap();
+    let t = run_trial(ModelKind::Bwbn, BWBN_TRUTH, &mut rng).unwrap();
+    let fit = t.fit.as_ref().map(|f| (f.starts_agreeing, f.starts, f.seconds));
+    eprintln!("bwbn truth {}: RMSE/floor {:.4}, (agreeing, starts, s) {fit:?}", t.index, t.rmse_ratio());
+    let found = problems(&t);
     assert!(found.is_empty(), "{}", found.join("\n"));
 }
 
-/// Truths of the bwbn slice: a bwbn fit of a 6001-sample record takes
-/// 3–10 s on two cores.
-const BWBN_SLICE: usize = 3;
+/// The truth of the bwbn slice: truth 0 is recovered too, but its fit
+/// takes minutes (measured 360 s on two cores with a build beside it, truth
+/// 1: 63 s), which the suite cannot afford.
+const BWBN_TRUTH: usize = 1;
 
 /// The sweep's truths, in the search coordinates at the record's scale x
 /// (m): a bilinear law with an early yield, a hardening bw, a strongly

@@ -381,10 +381,19 @@ fn record_outcome(report: &RecordReport) -> Outcome {
         );
         return Outcome::NotConverged;
     }
+    // the answer is the chosen law: its fit must have converged; another
+    // law's unconverged fit is said, and its BIC is the value it reached
     let mut outcome = Outcome::Converged;
     for f in report.unconverged() {
-        eprintln!("hysfit: warning: the {} fit did not converge ({})", f.model, f.termination);
-        outcome = Outcome::NotConverged;
+        if f.model == chosen.model {
+            eprintln!("hysfit: warning: the {} fit did not converge ({})", f.model, f.termination);
+            outcome = Outcome::NotConverged;
+        } else {
+            eprintln!(
+                "hysfit: note: the {} fit (not chosen) did not converge ({}); its BIC is the value it reached",
+                f.model, f.termination
+            );
+        }
     }
     outcome
 }

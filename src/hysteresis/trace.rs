@@ -99,11 +99,18 @@ pub fn trace_loop<H: Hysteresis + ?Sized>(
 /// `delta.len()`). A sweep that fails (an inadmissible shape running away)
 /// leaves z non-finite from there on.
 pub fn z_along<H: Hysteresis + ?Sized>(h: &H, delta: &[f64], z0: f64, z: &mut Vec<f64>) {
+    z_along_coarse(h, delta, z0, z, 1.0)
+}
+
+/// [`z_along`] with the sweeper's scale (2 max |δ|) multiplied by `coarse`
+/// (≥ 1): a law integrated in fixed steps of the scale (bwbn) then takes
+/// steps `coarse` times as long; exact and adaptive sweeps do not change.
+pub fn z_along_coarse<H: Hysteresis + ?Sized>(h: &H, delta: &[f64], z0: f64, z: &mut Vec<f64>, coarse: f64) {
     z.clear();
     if delta.is_empty() {
         return;
     }
-    let scale = delta.iter().fold(0.0f64, |m, d| m.max(d.abs())).max(f64::MIN_POSITIVE) * 2.0;
+    let scale = delta.iter().fold(0.0f64, |m, d| m.max(d.abs())).max(f64::MIN_POSITIVE) * 2.0 * coarse.max(1.0);
     let mut sw = h.sweeper(scale);
     let mut zi = z0;
     z.push(zi);

@@ -44,7 +44,7 @@ use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
 use crate::fit::{local_search, multistart, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem, Solver};
-use crate::hysteresis::trace::z_along;
+use crate::hysteresis::trace::{z_along, z_along_coarse};
 use crate::hysteresis::{Element, Hysteresis, ModelKind};
 use rayon::prelude::*;
 
@@ -195,7 +195,18 @@ pub struct ForceProblem<'a> {
     space: ShapeSpace,
     start: Vec<f64>,
     ff: f64,
+    /// Step multiplier of a law ridden in fixed steps (bwbn) in the shape
+    /// search ([`z_along_coarse`]): 1 on the full record, [`COARSE_STEPS`]
+    /// on the thinned record of the multi-start search.
+    coarse: f64,
 }
+
+/// bwbn's steps on the thinned record of the multi-start search, in units
+/// of its steps on the full record (X/100): twice as long, which halves the
+/// cost of every evaluation there (a bwbn evaluation costs by the path's
+/// length, not by the samples) and moves z by ~1e-5 z_u, far below any
+/// noise; the final polish is on the full record at the full resolution.
+pub const COARSE_STEPS: f64 = 2.0;
 
 impl<'a> ForceProblem<'a> {
     /// The problem of `model` on `record`; `viscous` adds b δ̇ when the
@@ -210,7 +221,7 @@ impl<'a> ForceProblem<'a> {
         let delta_dot = if viscous { record.delta_dot() } else { None };
         let ff = record.force.iter().map(|f| f * f).sum::<f64>().max(f64::MIN_POSITIVE);
         let start = space.start();
-        ForceProblem { model: space.model, record, delta_dot, space, start, ff }
+        ForceProblem { model: space.model, record, delta_dot, space, start, ff, coarse: 1.0 }
     }
 
     /// Start the search from an element's shape (see [`ShapeSpace::coords_of`]);
@@ -237,7 +248,7 @@ impl<'a> ForceProblem<'a> {
         let mut z = Vec::new();
         if self.model != ModelKind::Linear {
             let e = shape_element(self.model, shape)?;
-            z_along(&e, &self.record.delta, 0.0, &mut z);
+            z_along_coarse(&e, &self.record.delta, 0.0, &mut z, self.coarse);
             if z.iter().any(|v| !v.is_finite()) {
                 return None;
             }
@@ -421,12 +432,12 @@ fn shape_search(
         warm_u.push(prob.start.clone());
         let coarse_record = record.thinned(SWARM_SAMPLES);
         // the same space: thinning keeps every reversal, so X and Σ|Δδ| agree
-        let coarse = ForceProblem::in_space(space.clone(), &coarse_record, opts.viscous);
+        let steps = if model == ModelKind::Bwbn { COARSE_STEPS } else { 1.0 };
+        let coarse = ForceProblem { coarse: steps, ..ForceProblem::in_space(space.clone(), &coarse_record, opts.viscous) };
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
-        let lm = lm_options(model, &opts.lm);
-        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &lm);
+        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
         let search = if model == ModelKind::Bwbn && opts.search.radius.is_none() {
             MultiStartOptions { radius: Some(BWBN_RADIUS), ..opts.search.clone() }
         } else {
@@ -500,9 +511,10 @@ fn shape_search(
     })
 }
 
-/// Levenberg–Marquardt's settings for `model`: bwbn's ten coordinates
-/// couple strongly (the rates with the shape they degrade), and its search
-/// gets at least [`BWBN_PATIENCE`] (d + 1) evaluations.
+/// Levenberg–Marquardt's settings of the final polish on every sample for
+/// `model`: bwbn's ten coordinates couple strongly (the rates with the shape
+/// they degrade), and its polish gets at least [`BWBN_PATIENCE`] (d + 1)
+/// evaluations.
 fn lm_options(model: ModelKind, lm: &LmOptions) -> LmOptions {
     if model == ModelKind::Bwbn {
         LmOptions { patience: lm.patience.max(BWBN_PATIENCE), ..*lm }
