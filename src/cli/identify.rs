@@ -113,7 +113,9 @@ pub struct Args {
     #[arg(long)]
     locate: bool,
     /// With --element: the parameters to fit (default: k, alpha and the
-    /// law's damage parameter: bilinear x_y, ww phi, gbw c; linear k, b).
+    /// law's damage parameter: bilinear x_y, ww phi, gbw c, bwbn delta_nu
+    /// and delta_eta (searched from 0 up to 20 / the element's energy over
+    /// the ride); linear k, b).
     #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
     free: Option<Vec<String>>,
 }

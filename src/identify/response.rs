@@ -703,3 +703,33 @@ pub fn locate_with(
     fits.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
     Ok(Location { screening: order.iter().map(|&i| screened[i].0.clone()).collect(), fits })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::{BoucWen, BoucWenBaberNoori};
+
+    #[test]
+    fn bwbn_frees_k_alpha_and_its_degradation_on_the_scale_of_the_ride() {
+        // default --free of a healthy bwbn element: k, α, δ_ν, δ_η; the
+        // rates from their registry bounds [0, 0.01] /J with a start on the
+        // bound, rescaled to the element's energy over the ride (here 50 J):
+        // [0, 20/50] /J from 0.2/50 /J; given bounds are kept
+        let healthy = Element::Bwbn(BoucWenBaberNoori { bw: BoucWen::default(), ..Default::default() });
+        let free = default_free(&healthy);
+        let names: Vec<Param> = free.iter().map(|b| b.name).collect();
+        assert_eq!(names, [Param::K, Param::Alpha, Param::DeltaNu, Param::DeltaEta]);
+        let scaled = scale_energy_rates(free.clone(), 50.0);
+        for (b, s) in free.iter().zip(&scaled) {
+            if is_energy_rate(b.name) {
+                assert_eq!((b.start, b.min, b.max), (0.0, 0.0, 1e-2));
+                assert_eq!((s.start, s.min, s.max), (0.2 / 50.0, 0.0, 20.0 / 50.0));
+            } else {
+                assert_eq!(b, s);
+            }
+        }
+        let given = vec![ParamBound { name: Param::DeltaNu, start: 0.0, min: 0.0, max: 1e-3 }];
+        assert_eq!(scale_energy_rates(given.clone(), 50.0), given);
+        assert_eq!(scale_energy_rates(free.clone(), 0.0), free);
+    }
+}

@@ -10,12 +10,18 @@ use std::time::Instant;
 pub const NQ: usize = 7;
 /// Number of suspension elements.
 pub const NE: usize = 8;
-/// State size: q, q̇, z, ε (each element's hysteretic energy, J), work in,
-/// energy dissipated.
+/// State size of a ride with a degrading element: q, q̇, z, ε (each
+/// element's hysteretic energy, J), work in, energy dissipated.
 pub const NS: usize = 2 * NQ + 2 * NE + 2;
+/// State size of a ride without one: q, q̇, z, work in, energy dissipated
+/// (no element's z depends on ε, so ε is not integrated and reads 0).
+pub const NS_PLAIN: usize = 2 * NQ + NE + 2;
 const IZ: usize = 2 * NQ;
 const IE: usize = 2 * NQ + NE;
-const IW: usize = 2 * NQ + 2 * NE;
+/// Index of the work in, in a state of size `n` (the energy dissipated follows).
+const fn iw(n: usize) -> usize {
+    n - 2
+}
 const ENERGY_ATOL: f64 = 1e-3;
 
 #[cfg(test)]
@@ -124,7 +130,7 @@ fn deflect(p: &VehicleParams, q: &[f64], u: &[f64; 4]) -> [f64; NE] {
 
 /// δ and δ̇ of all elements.
 #[inline]
-fn deflections(p: &VehicleParams, y: &[f64; NS], u: &[f64; 4], ud: &[f64; 4]) -> ([f64; NE], [f64; NE]) {
+fn deflections<const N: usize>(p: &VehicleParams, y: &[f64; N], u: &[f64; 4], ud: &[f64; 4]) -> ([f64; NE], [f64; NE]) {
     (deflect(p, &y[..NQ], u), deflect(p, &y[NQ..2 * NQ], ud))
 }
 
@@ -159,7 +165,8 @@ pub struct Sample {
     /// Internal states z (m; 0 for linear elements).
     pub z: [f64; NE],
     /// Hysteretic energy of each element since t = 0, ε = ∫ (1 − α) k z dδ
-    /// (J; the state of a degrading bwbn element, 0 for linear ones).
+    /// (J), integrated when some element of the vehicle degrades (bwbn);
+    /// 0 otherwise, and 0 for linear elements.
     pub eps: [f64; NE],
     /// Wheel inputs u (m), order [RL, RR, FL, FR].
     pub u: [f64; 4],
@@ -232,7 +239,7 @@ struct System<'a, E: Excitation> {
 }
 
 impl<E: Excitation> System<'_, E> {
-    fn forces(&mut self, t: f64, y: &[f64; NS]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
+    fn forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         let mut f = [0.0; NE];
@@ -241,12 +248,16 @@ impl<E: Excitation> System<'_, E> {
             let e = &self.v.elements[i];
             let z = y[IZ + i];
             f[i] = e.force(d[i], dd[i], z);
-            zd[i] = e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i]);
+            zd[i] = if N == NS {
+                e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i])
+            } else {
+                e.z_rate_in(self.regime[i], d[i], dd[i], z)
+            };
         }
         (d, dd, f, zd, u, ud)
     }
 
-    fn stored(&self, y: &[f64; NS], d: &[f64; NE]) -> f64 {
+    fn stored<const N: usize>(&self, y: &[f64; N], d: &[f64; NE]) -> f64 {
         let mut e = 0.0;
         for j in 0..NQ {
             e += 0.5 * self.mass[j] * y[NQ + j] * y[NQ + j];
@@ -258,8 +269,8 @@ impl<E: Excitation> System<'_, E> {
     }
 }
 
-impl<E: Excitation> Rhs<NS> for System<'_, E> {
-    fn eval(&mut self, t: f64, y: &[f64; NS], dy: &mut [f64; NS]) {
+impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
+    fn eval(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let (_d, dd, f, zd, _u, ud) = self.forces(t, y);
         let qf = generalized_forces(&self.v.params, &f);
         for j in 0..NQ {
@@ -270,22 +281,24 @@ impl<E: Excitation> Rhs<NS> for System<'_, E> {
         let mut p_diss = 0.0;
         for i in 0..NE {
             dy[IZ + i] = zd[i];
-            dy[IE + i] = self.v.elements[i].hysteretic_stiffness() * y[IZ + i] * dd[i];
+            if N == NS {
+                dy[IE + i] = self.v.elements[i].hysteretic_stiffness() * y[IZ + i] * dd[i];
+            }
             p_diss += self.v.elements[i].dissipation_rate(dd[i], y[IZ + i], zd[i]);
             if i >= 4 {
                 p_in -= f[i] * ud[i - 4];
             }
         }
-        dy[IW] = p_in;
-        dy[IW + 1] = p_diss;
+        dy[iw(N)] = p_in;
+        dy[iw(N) + 1] = p_diss;
     }
 }
 
-impl<E: Excitation> Switched<NS> for System<'_, E> {
+impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
     fn guard_count(&self) -> usize {
         NE
     }
-    fn guards(&mut self, t: f64, y: &[f64; NS], out: &mut [f64]) {
+    fn guards(&mut self, t: f64, y: &[f64; N], out: &mut [f64]) {
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         for i in 0..NE {
@@ -295,7 +308,7 @@ impl<E: Excitation> Switched<NS> for System<'_, E> {
     fn next_breakpoint(&mut self, t: f64) -> f64 {
         self.ex.next_breakpoint(t)
     }
-    fn switch(&mut self, t: f64, y: &mut [f64; NS], which: usize) {
+    fn switch(&mut self, t: f64, y: &mut [f64; N], which: usize) {
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         let (r, z) = self.v.elements[which].switch(self.regime[which], d[which], dd[which], y[IZ + which]);
@@ -318,6 +331,23 @@ pub fn simulate<E: Excitation>(
     if !(duration.is_finite() && duration > 0.0) {
         return Err(Error::param("duration", duration, "must be finite and > 0"));
     }
+    // ε joins the state only when some element's z depends on it: eight
+    // more components cost a ride of the paper's laws about half again
+    if vehicle.elements.iter().any(|e| e.degrades()) {
+        ride::<E, NS>(vehicle, excitation, duration, opts, observe)
+    } else {
+        ride::<E, NS_PLAIN>(vehicle, excitation, duration, opts, observe)
+    }
+}
+
+/// [`simulate`] with a state of `N` components ([`NS`] or [`NS_PLAIN`]).
+fn ride<E: Excitation, const N: usize>(
+    vehicle: &Vehicle,
+    excitation: &mut E,
+    duration: f64,
+    opts: &SimOptions,
+    observe: &mut dyn FnMut(&Sample),
+) -> Result<SimSummary> {
     let t0 = Instant::now();
     let mass = vehicle.params.mass_diagonal();
     let mut sys = System {
@@ -328,7 +358,7 @@ pub fn simulate<E: Excitation>(
         regime: [0; NE],
         stored0: 0.0,
     };
-    let y0 = [0.0; NS];
+    let y0 = [0.0; N];
     {
         let (u, ud) = sys.ex.inputs(0.0);
         let (d, dd) = deflections(&sys.v.params, &y0, &u, &ud);
@@ -345,22 +375,23 @@ pub fn simulate<E: Excitation>(
     let atol = {
         // displacements, angles (per metre of lever arm) and z: atol_m;
         // velocities: 10 s⁻¹ times it
-        let mut a = [opts.atol_m; NS];
+        let mut a = [opts.atol_m; N];
         for v in &mut a[NQ..2 * NQ] {
             *v = 10.0 * opts.atol_m;
         }
         // energies (J): controlled like the rest, so the balance closes
-        a[IW] = ENERGY_ATOL;
-        a[IW + 1] = ENERGY_ATOL;
+        a[iw(N)] = ENERGY_ATOL;
+        a[iw(N) + 1] = ENERGY_ATOL;
         // ε: controlled where z depends on it; elsewhere a by-product left
-        // out of the error norm (an infinite tolerance), so that rides of
-        // elements that do not degrade take the steps they took before ε
-        for (i, e) in vehicle.elements.iter().enumerate() {
-            a[IE + i] = if e.degrades() { ENERGY_ATOL } else { f64::INFINITY };
+        // out of the error norm (an infinite tolerance)
+        if N == NS {
+            for (i, e) in vehicle.elements.iter().enumerate() {
+                a[IE + i] = if e.degrades() { ENERGY_ATOL } else { f64::INFINITY };
+            }
         }
         a
     };
-    let mut obs = |sys: &mut System<'_, E>, t: f64, y: &[f64; NS]| {
+    let mut obs = |sys: &mut System<'_, E>, t: f64, y: &[f64; N]| {
         observe(&sample(sys, t, y));
         samples += 1;
     };
@@ -380,7 +411,7 @@ pub fn simulate<E: Excitation>(
     Ok(SimSummary { stats, seconds: t0.elapsed().as_secs_f64(), samples })
 }
 
-fn sample<E: Excitation>(sys: &mut System<'_, E>, t: f64, y: &[f64; NS]) -> Sample {
+fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f64; N]) -> Sample {
     let (d, _dd, f, _zd, u, _ud) = sys.forces(t, y);
     let (v, s) = sys.ex.speed_distance(t);
     let mut q = [0.0; NQ];
@@ -390,7 +421,9 @@ fn sample<E: Excitation>(sys: &mut System<'_, E>, t: f64, y: &[f64; NS]) -> Samp
     let mut z = [0.0; NE];
     z.copy_from_slice(&y[IZ..IZ + NE]);
     let mut eps = [0.0; NE];
-    eps.copy_from_slice(&y[IE..IE + NE]);
+    if N == NS {
+        eps.copy_from_slice(&y[IE..IE + NE]);
+    }
     Sample {
         t,
         q,
@@ -402,8 +435,8 @@ fn sample<E: Excitation>(sys: &mut System<'_, E>, t: f64, y: &[f64; NS]) -> Samp
         u,
         v,
         s,
-        work_in: y[IW],
-        dissipated: y[IW + 1],
+        work_in: y[iw(N)],
+        dissipated: y[iw(N) + 1],
         stored_change: sys.stored(y, &d) - sys.stored0,
     }
 }
