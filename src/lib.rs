@@ -5,7 +5,8 @@
 //! and a 7-DOF rail-vehicle digital twin that carries them. See docs/model.md
 //! for every equation and sign, and docs/decisions.md for the design choices.
 //!
-//! * [`hysteresis`]: the five laws behind the [`hysteresis::Hysteresis`] trait, and
+//! * [`hysteresis`]: the paper's five laws and the degrading, pinching
+//!   Bouc–Wen–Baber–Noori law behind the [`hysteresis::Hysteresis`] trait, and
 //!   [`hysteresis::energy`], energy dissipated per steady cycle.
 //! * [`calibrate`]: the paper's energy-matching problem (an argmin cost function).
 //! * [`identify`]: output-error identification from force–displacement
