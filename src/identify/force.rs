@@ -432,18 +432,13 @@ fn shape_search(
         warm_u.push(prob.start.clone());
         let coarse_record = record.thinned(SWARM_SAMPLES);
         // the same space: thinning keeps every reversal, so X and Σ|Δδ| agree
-        let steps = if model == ModelKind::Bwbn { COARSE_STEPS } else { 1.0 };
-        let coarse = ForceProblem { coarse: steps, ..ForceProblem::in_space(space.clone(), &coarse_record, opts.viscous) };
+        let law = LawSearch::of(model, opts);
+        let coarse = ForceProblem { coarse: law.coarse, ..ForceProblem::in_space(space.clone(), &coarse_record, opts.viscous) };
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
         let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
-        let search = if model == ModelKind::Bwbn && opts.search.radius.is_none() {
-            MultiStartOptions { radius: Some(BWBN_RADIUS), ..opts.search.clone() }
-        } else {
-            opts.search.clone()
-        };
-        let ms = multistart(&coarse, &coarse, &warm_u, polish, &search, opts.fit.seed)?;
+        let ms = multistart(&coarse, &coarse, &warm_u, polish, &law.search, opts.fit.seed)?;
         // the best mirrored across q = 0 phase by phase, with the unloading
         // coordinates kept and with the unloading ψ kept: the best-screening
         // mirrors are polished too, and one that does better wins
@@ -504,22 +499,36 @@ fn shape_search(
         r.evaluations = evaluations;
         let agreeing = costs.iter().filter(|&&c| opts.search.agrees(c, r.cost)).count();
         if role == Role::Reported && coarse_record.len() < record.len() {
-            let full = local_search(prob, &r.u, &opts.fit, &lm_options(model, &opts.lm))?;
+            let full = local_search(prob, &r.u, &opts.fit, &law.final_lm)?;
             r = crate::fit::FitResult { evaluations: r.evaluations + full.evaluations, ..full };
         }
         (space.shape_params(&space.coords(&r.u)), r.evaluations, r.converged, r.termination, starts, agreeing)
     })
 }
 
-/// Levenberg–Marquardt's settings of the final polish on every sample for
-/// `model`: bwbn's ten coordinates couple strongly (the rates with the shape
-/// they degrade), and its polish gets at least [`BWBN_PATIENCE`] (d + 1)
-/// evaluations.
-fn lm_options(model: ModelKind, lm: &LmOptions) -> LmOptions {
-    if model == ModelKind::Bwbn {
-        LmOptions { patience: lm.patience.max(BWBN_PATIENCE), ..*lm }
-    } else {
-        *lm
+/// How one law's shape search departs from the options: only bwbn's does,
+/// because each of its evaluations rides the record step by step.
+struct LawSearch {
+    /// Step multiplier on the thinned record ([`COARSE_STEPS`] for bwbn).
+    coarse: f64,
+    /// The multi-start settings: bwbn's design fills a box of half-width
+    /// [`BWBN_RADIUS`] around its first warm start unless a radius is given.
+    search: MultiStartOptions,
+    /// Levenberg–Marquardt of the final polish on every sample: bwbn's ten
+    /// coordinates couple strongly (the rates with the shape they degrade),
+    /// and its polish gets at least [`BWBN_PATIENCE`] (d + 1) evaluations.
+    final_lm: LmOptions,
+}
+
+impl LawSearch {
+    fn of(model: ModelKind, opts: &IdentifyOptions) -> LawSearch {
+        let mut s = LawSearch { coarse: 1.0, search: opts.search.clone(), final_lm: opts.lm };
+        if model == ModelKind::Bwbn {
+            s.coarse = COARSE_STEPS;
+            s.search.radius = s.search.radius.or(Some(BWBN_RADIUS));
+            s.final_lm.patience = s.final_lm.patience.max(BWBN_PATIENCE);
+        }
+        s
     }
 }
 
