@@ -42,9 +42,30 @@ pub fn tall_svd(cols: &[Vec<f64>]) -> (Vec<f64>, DMatrix<f64>) {
     let qr = jac.qr();
     let r = qr.thin_R();
     let rm = DMatrix::<f64>::from_fn(r.nrows(), p, |i, j| r[(i, j)]);
+    drop(qr);
+    clear_vector_state();
     let svd = rm.svd(false, true);
     let v = svd.v_t.as_ref().expect("requested").transpose();
     (svd.singular_values.iter().copied().collect(), v)
+}
+
+/// faer's SIMD kernels return with the upper halves of the vector
+/// registers dirty on the threads that ran them (rayon's workers, or this
+/// thread), and on Intel cores every later legacy-SSE instruction on such a
+/// thread pays a state-transition penalty: after one QR, glibc's pow and
+/// exp ran 20 times slower there (5·10⁶ calls: 0.08 s before, 1.6 s after),
+/// so every bwbn fit after the first in a process took 7 times longer
+/// (4.5 s, then 31 s, on one recovery record). VZEROUPPER on every thread
+/// of the pool and on this one clears that state; it changes no value.
+fn clear_vector_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, and the asm declares every vector
+        // register of the C ABI clobbered, so no live value is lost
+        let clear = || unsafe { std::arch::asm!("vzeroupper", clobber_abi("C")) };
+        rayon::broadcast(|_| clear());
+        clear();
+    }
 }
 
 /// Two-sided 95 % quantile of the standard normal distribution.
@@ -247,6 +268,34 @@ mod tests {
     use super::*;
     use rand::{rngs::StdRng, SeedableRng};
     use rand_distr::{Distribution, Normal};
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_qr_leaves_no_dirty_upper_vector_state() {
+        // XINUSE (XGETBV with ECX = 1) bit 2: the upper halves of ymm0–15
+        // in use; bit 6: those of zmm0–15. A faer QR on a pool sets both on
+        // the pool's threads (measured: 0xe6 on each worker, 0xa2 before),
+        // and every legacy-SSE instruction there then pays a transition
+        // penalty. tall_svd must leave both clear on every thread of the
+        // pool it ran on. A private pool, so no other test touches it.
+        let leaf = std::arch::x86_64::__cpuid_count(0xD, 1);
+        if leaf.eax & 4 == 0 || !std::is_x86_feature_detected!("avx") {
+            eprintln!("XGETBV(1) or AVX not available: nothing to check");
+            return;
+        }
+        fn xinuse() -> u64 {
+            let (lo, hi): (u32, u32);
+            // SAFETY: XGETBV with ECX = 1 is supported (CPUID.(0DH, 1):EAX[2])
+            unsafe { std::arch::asm!("xgetbv", in("ecx") 1u32, out("eax") lo, out("edx") hi) };
+            ((hi as u64) << 32) | lo as u64
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let cols: Vec<Vec<f64>> = (0..13).map(|j| (0..6000).map(|i| ((i * (j + 1)) as f64 * 1e-3).sin()).collect()).collect();
+        pool.install(|| tall_svd(&cols));
+        for (t, x) in pool.broadcast(|_| xinuse()).into_iter().enumerate() {
+            assert_eq!(x & 0b100_0100, 0, "thread {t}: XINUSE {x:#x}");
+        }
+    }
 
     #[test]
     fn straight_line_fit_matches_the_textbook_standard_errors() {
