@@ -174,31 +174,54 @@ fn clarabel_qp(g: &DMatrix<f64>, r: &DVector<f64>) -> Result<Vec<f64>> {
     }
 }
 
-/// Re-solve the normal equations on the coefficients the interior point left
-/// clearly positive; keep the result if it stays feasible and is no worse.
+/// Finish the interior point's answer exactly: starting from the set it left
+/// clearly positive, solve the normal equations on a free set, drop a
+/// coefficient that comes out negative, free a held one whose gradient says
+/// the cost falls if it rises, until the Karush–Kuhn–Tucker conditions hold
+/// (Lawson & Hanson, *Solving Least Squares Problems*, 1974, ch. 23). The
+/// answer is then the exact minimiser on its active set, so it is a smooth
+/// function of the data wherever that set does not change: an outer search
+/// that differentiates the cost by finite differences sees no solver noise
+/// (the interior point alone leaves ~1e-9 of it, where a coefficient's bound
+/// is active). If no set passes within 4m rounds, the interior point's
+/// answer is kept.
 fn polish(g: &DMatrix<f64>, r: &DVector<f64>, p: &mut [f64]) {
-    let free: Vec<usize> = (0..p.len()).filter(|&i| p[i] > 1e-9).collect();
-    if free.is_empty() {
+    let m = p.len();
+    let mut free: Vec<bool> = p.iter().map(|&v| v > 1e-9).collect();
+    for _ in 0..4 * m {
+        let Some(x) = solve_on(g, r, &free) else { return };
+        // a free coefficient below 0: hold the most negative at 0
+        if let Some(i) = (0..m).filter(|&i| free[i] && x[i] < 0.0).min_by(|&a, &b| x[a].total_cmp(&x[b])) {
+            free[i] = false;
+            continue;
+        }
+        // a held coefficient whose rise lowers the cost: free the steepest
+        let w = r - g * DVector::from_column_slice(&x);
+        let tol = 1e-12 * (1.0 + r.amax());
+        if let Some(i) = (0..m).filter(|&i| !free[i] && w[i] > tol).max_by(|&a, &b| w[a].total_cmp(&w[b])) {
+            free[i] = true;
+            continue;
+        }
+        p.copy_from_slice(&x);
         return;
     }
-    let gf = DMatrix::from_fn(free.len(), free.len(), |i, j| g[(free[i], free[j])]);
-    let rf = DVector::from_fn(free.len(), |i, _| r[free[i]]);
-    let Some(ch) = gf.cholesky() else { return };
-    let x = ch.solve(&rf);
-    if x.iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
-        return;
+}
+
+/// The minimiser of ½ pᵀ G p − rᵀ p with the coefficients not `free` held
+/// at 0 (Cholesky of G on the free set); None if that block is singular.
+fn solve_on(g: &DMatrix<f64>, r: &DVector<f64>, free: &[bool]) -> Option<Vec<f64>> {
+    let idx: Vec<usize> = (0..free.len()).filter(|&i| free[i]).collect();
+    let mut x = vec![0.0; free.len()];
+    if idx.is_empty() {
+        return Some(x);
     }
-    let cost = |p: &[f64]| {
-        let pv = DVector::from_column_slice(p);
-        0.5 * (pv.transpose() * g * &pv)[0] - r.dot(&pv)
-    };
-    let mut cand = vec![0.0; p.len()];
-    for (k, &i) in free.iter().enumerate() {
-        cand[i] = x[k];
+    let gf = DMatrix::from_fn(idx.len(), idx.len(), |i, j| g[(idx[i], idx[j])]);
+    let rf = DVector::from_fn(idx.len(), |i, _| r[idx[i]]);
+    let sol = gf.cholesky()?.solve(&rf);
+    for (k, &i) in idx.iter().enumerate() {
+        x[i] = sol[k];
     }
-    if cost(&cand) <= cost(p) {
-        p.copy_from_slice(&cand);
-    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 #[cfg(test)]
@@ -234,6 +257,24 @@ mod tests {
             let q = [fit.p[0] + d0, fit.p[1] + d1];
             let sse: f64 = (0..40).map(|k| (y[k] - q[0] * a[k] - q[1] * b[k]).powi(2)).sum();
             assert!(sse >= fit.sse);
+        }
+    }
+
+    #[test]
+    fn a_held_bound_leaves_no_solver_noise() {
+        // as above, with y moved by 1e-7 of itself in 20 steps: with p₂ held
+        // at 0 the answer is the closed form aᵀy / aᵀa exactly, so it must
+        // agree with it to round-off (1e-14 relative: 40-term dot products)
+        // at every step; the interior point alone leaves ~1e-9 here, which
+        // the outer search's finite differences would read as slope
+        let a: Vec<f64> = (0..40).map(|i| 1.0 + (i as f64 * 0.5).sin()).collect();
+        let b: Vec<f64> = (0..40).map(|i| (i as f64 * 0.9).cos()).collect();
+        for s in 0..20 {
+            let y: Vec<f64> = a.iter().zip(&b).map(|(a, b)| (2.0 * a - b) * (1.0 + 5e-9 * s as f64)).collect();
+            let fit = nonnegative_least_squares(&[&a, &b], &y).unwrap();
+            let p1 = dot(&a, &y) / dot(&a, &a);
+            assert_eq!(fit.p[1], 0.0, "{:?}", fit.p);
+            assert!((fit.p[0] - p1).abs() < 1e-14 * p1, "step {s}: {:?} vs {p1}", fit.p);
         }
     }
 
