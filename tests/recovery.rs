@@ -98,10 +98,12 @@ fn a_slice_of_the_bwbn_study_is_recovered_within_its_intervals() {
     assert!(found.is_empty(), "{}", found.join("\n"));
 }
 
-/// The truth of the bwbn slice: truth 0 is recovered too, but its fit
-/// takes minutes (measured 360 s on two cores with a build beside it, truth
-/// 1: 63 s), which the suite cannot afford.
-const BWBN_TRUTH: usize = 1;
+/// The truth of the bwbn slice, the quickest of the first eight (measured
+/// 3.6–5.3 s alone; 3–14 s for the others, session 8). Truths 0, 1, 5 and 7
+/// are recovered within their intervals too, but 1, 5 and 7 with only one
+/// design start at the best (not trusted); 2, 4 and 6 are not recovered
+/// (README, recovery).
+const BWBN_TRUTH: usize = 3;
 
 /// The sweep's truths, in the search coordinates at the record's scale x
 /// (m): a bilinear law with an early yield, a hardening bw, a strongly

@@ -39,7 +39,7 @@ pub struct Args {
     record: super::RecordColumns,
     /// Law to identify: linear, bilinear, bw, ww, gbw, bwbn, or auto (all
     /// six; the best by BIC is chosen). bwbn (degradation and pinching) is
-    /// fitted in nested stages: bw, then bw with degradation, then all.
+    /// fitted in nested stages: bw, then bw with degradation and bw with pinching, then all.
     /// With --element: the element's law (auto: the paper's five, each from
     /// the config's calibrated element of that law; bwbn frees k, alpha,
     /// delta_nu and delta_eta by default).

@@ -32,7 +32,7 @@ pub mod lm;
 pub mod multistart;
 
 pub use lm::{LmOptions, ResidualProblem};
-pub use multistart::{multistart, trusted, MultiStartOptions, MultiStartResult};
+pub use multistart::{agreeing, multistart, trusted, MultiStartOptions, MultiStartResult};
 
 use crate::error::{Error, Result};
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};

@@ -6,7 +6,10 @@
 //! Agreement is judged on the objective, not on the parameters, because
 //! some parameters are not pinned by the data (flat directions): two starts
 //! agree when both costs lie within `rtol` (relative) or `atol` (absolute)
-//! of the best cost found. Starts are polished in batches of a fixed size,
+//! of the best cost found. The warm starts count once among the agreeing,
+//! however many reach the best: they come from one chain of nested fits,
+//! so they often land together in its basin and are no independent
+//! evidence that it is the global one; only the design's starts are. Starts are polished in batches of a fixed size,
 //! in parallel; the batch size, the design and the order in which results
 //! are combined do not depend on the thread count, so a seed gives the same
 //! bits on any machine. The seed only scrambles the design: when the search
@@ -95,8 +98,11 @@ pub struct MultiStartResult {
     pub best: FitResult,
     /// Starts polished.
     pub starts: usize,
-    /// Starts whose cost agrees with the best (the best included).
+    /// Starts whose cost agrees with the best (the best included), the warm
+    /// starts counting once ([`agreeing`]).
     pub agreeing: usize,
+    /// How many of the first starts were warm starts.
+    pub warm: usize,
     /// Final cost of every start, in the order polished.
     pub costs: Vec<f64>,
     /// Final point (u) of every start, in the order polished.
@@ -122,6 +128,14 @@ impl MultiStartResult {
 /// nothing to search (an exact linear solve).
 pub fn trusted(starts: usize, agreeing: usize) -> bool {
     agreeing >= 2 || starts == 1
+}
+
+/// The starts whose `costs` agree with `best`, the first `warm` of them
+/// (the warm starts) counting once together.
+pub fn agreeing(costs: &[f64], warm: usize, best: f64, opts: &MultiStartOptions) -> usize {
+    let agrees = |c: &&f64| opts.agrees(**c, best);
+    let w = warm.min(costs.len());
+    usize::from(costs[..w].iter().any(|c| agrees(&c))) + costs[w..].iter().filter(agrees).count()
 }
 
 /// A Latin hypercube of `m` points in [0, 1]ᵈ, seeded.
@@ -195,7 +209,8 @@ where
         evaluations += done.iter().map(|r| r.evaluations).sum::<u64>();
         results.extend(done);
         let best = results.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
-        if results.iter().filter(|r| opts.agrees(r.cost, best)).count() >= opts.agree {
+        let costs: Vec<f64> = results.iter().map(|r| r.cost).collect();
+        if agreeing(&costs, warm.len(), best, opts) >= opts.agree {
             break;
         }
     }
@@ -204,12 +219,13 @@ where
         .min_by(|&a, &b| results[a].cost.total_cmp(&results[b].cost).then(a.cmp(&b)))
         .ok_or_else(|| Error::Spec("no start to polish".into()))?;
     let best_cost = results[ib].cost;
-    let agreeing = results.iter().filter(|r| opts.agrees(r.cost, best_cost)).count();
     let costs: Vec<f64> = results.iter().map(|r| r.cost).collect();
+    let warm = warm.len().min(costs.len());
+    let agreeing = agreeing(&costs, warm, best_cost, opts);
     let points = results.iter().map(|r| r.u.clone()).collect();
     let mut best = results.swap_remove(ib);
     best.evaluations = evaluations;
-    Ok(MultiStartResult { best, starts: results.len() + 1, agreeing, costs, points })
+    Ok(MultiStartResult { best, starts: results.len() + 1, agreeing, warm, costs, points })
 }
 
 #[cfg(test)]
@@ -261,13 +277,26 @@ mod tests {
     }
 
     #[test]
-    fn agreement_counts_only_starts_at_the_best_cost() {
+    fn warm_starts_agreeing_count_once() {
         let o = MultiStartOptions { max_starts: 2, agree: 2, batch: 2, ..Default::default() };
         let fo = FitOptions::default();
-        // two warm starts, both in the shallow well: they agree with each other
+        // two warm starts, both in the shallow well: they reach the same
+        // cost, but count as one start agreeing, so the fit is not trusted
         let r = multistart(&TwoWells, &TwoWells, &[vec![0.1, 0.1], vec![0.3, 0.2]], |u: &[f64]| nelder_mead_from(&TwoWells, u, &fo), &o, 1).unwrap();
         assert_eq!(r.starts, 2);
-        assert_eq!(r.agreeing, 2);
+        assert_eq!((r.warm, r.agreeing), (2, 1));
+        assert!(!r.trusted());
         assert!((r.best.cost - 0.1).abs() < 1e-9);
+    }
+
+    #[test]
+    fn agreement_counts_design_starts_each_and_warm_starts_once() {
+        let o = MultiStartOptions::default();
+        let c = [0.5, 0.5004, 0.5, 0.7, 0.5002, 0.5];
+        // best 0.5, rtol 1e-3: within 0.5005 agree; the first two are warm
+        assert_eq!(agreeing(&c, 2, 0.5, &o), 1 + 3);
+        assert_eq!(agreeing(&c, 0, 0.5, &o), 5);
+        assert_eq!(agreeing(&c, 6, 0.5, &o), 1);
+        assert_eq!(agreeing(&[0.7, 0.5], 1, 0.5, &o), 1);
     }
 }

@@ -382,26 +382,38 @@ pub fn nested_below(model: ModelKind) -> &'static [ModelKind] {
 
 /// Identify one law from a record. The laws nested in it are fitted first
 /// ([`nested_below`]) and start its search, so a richer law never fits
-/// worse than a simpler one it contains; bwbn adds a middle stage,
-/// Bouc–Wen with degradation and no pinching ([`Stage::Degradation`]).
+/// worse than a simpler one it contains; bwbn adds two middle stages,
+/// Bouc–Wen with degradation and Bouc–Wen with pinching ([`Stage`]).
 pub fn identify(record: &Record, model: ModelKind, opts: &IdentifyOptions) -> Result<Identified> {
     let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
     for &m in nested_below(model) {
         warm.push(warm_start(record, m, opts, &warm)?);
     }
-    degradation_stage(record, model, opts, &mut warm)?;
+    bwbn_stages(record, model, opts, &mut warm)?;
     identify_from(record, model, opts, &warm)
 }
 
-/// For bwbn, the optimum of its degradation stage (from the warm starts
-/// so far), added to `warm`; nothing for other laws.
-fn degradation_stage(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &mut Vec<Element>) -> Result<()> {
+/// For bwbn, the optima of its degradation and pinching stages (each from
+/// the warm starts so far), added to `warm` first, the better of the two
+/// first of all (the full search's design fills a box around it); nothing
+/// for other laws. Either effect alone can mimic the other (a loop that
+/// loses strength looks thinner, as a pinched one does), so each stage
+/// gets its own search and the full one starts from both.
+fn bwbn_stages(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &mut Vec<Element>) -> Result<()> {
     if model == ModelKind::Bwbn && !warm.iter().any(|e| e.kind() == ModelKind::Bwbn) {
         let full = ShapeSpace::for_record(model, record);
-        let space = ShapeSpace::bwbn(Stage::Degradation, full.x, full.energy);
-        let e = warm_start_in(record, space, opts, warm)?;
-        // first: the full search's design fills a box around it
-        warm.insert(0, e);
+        let mut found = Vec::new();
+        for stage in [Stage::Degradation, Stage::Pinching] {
+            let space = ShapeSpace::bwbn(stage, full.x, full.energy);
+            let prob = ForceProblem::in_space(space.clone(), record, opts.viscous);
+            let e = warm_start_in(record, space, opts, warm)?;
+            let cost = prob.space.coords_of(&e).map_or(f64::INFINITY, |c| prob.cost(&prob.space.unit(&c)));
+            found.push((cost, e));
+        }
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (_, e) in found.into_iter().rev() {
+            warm.insert(0, e);
+        }
     }
     Ok(())
 }
@@ -437,7 +449,7 @@ fn shape_search(
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
-        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &opts.lm);
+        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &law.lm);
         let ms = multistart(&coarse, &coarse, &warm_u, polish, &law.search, opts.fit.seed)?;
         // the best mirrored across q = 0 phase by phase, with the unloading
         // coordinates kept and with the unloading ψ kept: the best-screening
@@ -497,7 +509,7 @@ fn shape_search(
             }
         }
         r.evaluations = evaluations;
-        let agreeing = costs.iter().filter(|&&c| opts.search.agrees(c, r.cost)).count();
+        let agreeing = crate::fit::agreeing(&costs, ms.warm, r.cost, &opts.search);
         if role == Role::Reported && coarse_record.len() < record.len() {
             let full = local_search(prob, &r.u, &opts.fit, &law.final_lm)?;
             r = crate::fit::FitResult { evaluations: r.evaluations + full.evaluations, ..full };
@@ -514,6 +526,9 @@ struct LawSearch {
     /// The multi-start settings: bwbn's design fills a box of half-width
     /// [`BWBN_RADIUS`] around its first warm start unless a radius is given.
     search: MultiStartOptions,
+    /// Levenberg–Marquardt of the starts' polishes: bwbn's forward
+    /// differences step [`BWBN_FD_STEP`].
+    lm: LmOptions,
     /// Levenberg–Marquardt of the final polish on every sample: bwbn's ten
     /// coordinates couple strongly (the rates with the shape they degrade),
     /// and its polish gets at least [`BWBN_PATIENCE`] (d + 1) evaluations.
@@ -522,11 +537,13 @@ struct LawSearch {
 
 impl LawSearch {
     fn of(model: ModelKind, opts: &IdentifyOptions) -> LawSearch {
-        let mut s = LawSearch { coarse: 1.0, search: opts.search.clone(), final_lm: opts.lm };
+        let mut s = LawSearch { coarse: 1.0, search: opts.search.clone(), lm: opts.lm, final_lm: opts.lm };
         if model == ModelKind::Bwbn {
             s.coarse = COARSE_STEPS;
             s.search.radius = s.search.radius.or(Some(BWBN_RADIUS));
             s.final_lm.patience = s.final_lm.patience.max(BWBN_PATIENCE);
+            s.lm.fd_step = s.lm.fd_step.max(BWBN_FD_STEP);
+            s.final_lm.fd_step = s.final_lm.fd_step.max(BWBN_FD_STEP);
         }
         s
     }
@@ -534,6 +551,17 @@ impl LawSearch {
 
 /// Patience of bwbn's Levenberg–Marquardt polishes (multiples of d + 1).
 pub const BWBN_PATIENCE: usize = 200;
+
+/// Forward-difference step of bwbn's Levenberg–Marquardt polishes
+/// ([`LmOptions::fd_step`]), a thousand times the default: z is ridden in
+/// fixed RK4 steps whose error moves with the parameters only piecewise
+/// smoothly (a stage crossing z = 0, where sgn(δ̇ z) flips, or entering the
+/// pinch), so a step of 1e-6 reads that ripple as slope and the polish
+/// crawls until its patience runs out. Measured on eight recovery truths
+/// (60 growing cycles, 6001 samples): 1e-6 took 3 000–75 000 evaluations
+/// (4–66 s) per fit, 1e-3 took 3 000–11 000 (3–10 s), reaching the same
+/// or lower costs.
+pub const BWBN_FD_STEP: f64 = 1e-3;
 
 /// The element of one law that starts a richer law's search: the shape
 /// search on the thinned record only, without mirrors, final polish or
@@ -590,7 +618,7 @@ pub fn identify_auto(record: &Record, models: &[ModelKind], opts: &IdentifyOptio
         }
         let mut warm: Vec<Element> = opts.start.iter().cloned().collect();
         warm.extend(known(&out, &extra).into_iter().filter(|e| e.kind() != m));
-        degradation_stage(record, m, opts, &mut warm)?;
+        bwbn_stages(record, m, opts, &mut warm)?;
         out.push(identify_from(record, m, opts, &warm)?);
     }
     let best = (0..out.len())

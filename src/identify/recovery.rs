@@ -29,7 +29,7 @@
 //!    | bwbn: ζ_s | uniform on [0.3, 0.8] |
 //!    | bwbn: p~ (the pinch sets in after 1/p~ cycles at X) | log-uniform on [2, 50] |
 //!    | bwbn: q (pinch position, fraction of z_u) | uniform on [0, 0.3] |
-//!    | bwbn: ψ_p / X, λ | log-uniform on [0.05, 0.5] each |
+//!    | bwbn: ψ_p / X, λ | log-uniform on [0.1, 0.5] each (the search's box starts at 0.1 for both: a narrower pinch is below the path's RK4 step) |
 //!
 //!    bwbn truths are made on growing cycles only (every index), the test
 //!    from which degradation is read; the rates δ = δ~ / ((1 − α) k 4 X²).
@@ -101,7 +101,7 @@
 //! Nothing here reads or writes files or prints; `benches/recovery.rs` runs
 //! the study and prints [`markdown_table`].
 
-use super::shape::{element_from_natural, natural_names, natural_of, rates_per_unit_stiffness, ShapeSpace};
+use super::shape::{element_from_natural, natural_names, natural_of, rates_per_unit_stiffness, ShapeSpace, LAMBDA_MIN, PINCH_WIDTH_MIN};
 use super::synth::{synthesize_full, Excitation, SynthOptions, Synthetic};
 use super::force::ForceProblem;
 use super::uncertainty::{confidence_intervals, Estimate};
@@ -134,10 +134,11 @@ pub const BWBN_ZETA_S: RangeInclusive<f64> = 0.3..=0.8;
 pub const BWBN_ONSET: RangeInclusive<f64> = 2.0..=50.0;
 /// bwbn: where the pinch sits, q (fraction of z_u), uniform.
 pub const BWBN_PINCH_AT: RangeInclusive<f64> = 0.0..=0.3;
-/// bwbn: pinch width ψ_p / X, log-uniform.
-pub const BWBN_WIDTH: RangeInclusive<f64> = 0.05..=0.5;
-/// bwbn: λ (–), log-uniform.
-pub const BWBN_LAMBDA: RangeInclusive<f64> = 0.05..=0.5;
+/// bwbn: pinch width ψ_p / X, log-uniform, from the narrowest the search
+/// resolves ([`PINCH_WIDTH_MIN`]).
+pub const BWBN_WIDTH: RangeInclusive<f64> = PINCH_WIDTH_MIN..=0.5;
+/// bwbn: λ (–), log-uniform, from the smallest searched ([`LAMBDA_MIN`]).
+pub const BWBN_LAMBDA: RangeInclusive<f64> = LAMBDA_MIN..=0.5;
 /// Unloading coordinate r (–), drawn uniform.
 pub const R_RANGE: RangeInclusive<f64> = 0.05..=0.8;
 

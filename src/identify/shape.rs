@@ -59,8 +59,11 @@ fn bwbn_only(p: Param) -> bool {
     ModelKind::Bwbn.has(p) && !ModelKind::Bw.has(p)
 }
 
-/// Narrowest pinch searched, ψ_p / X (–).
-const PINCH_WIDTH_MIN: f64 = 0.1;
+/// Narrowest pinch searched, ψ_p / X (–), and smallest λ searched: the
+/// pinch is then at least ψ_p λ = 0.01 X wide, one step of the path's RK4.
+pub const PINCH_WIDTH_MIN: f64 = 0.1;
+/// Smallest λ searched (–); see [`PINCH_WIDTH_MIN`].
+pub const LAMBDA_MIN: f64 = 0.1;
 
 /// Largest ν or η growth searched over a record (bwbn): δ~ = δ (1 − α) k S.
 const DEGRADATION_MAX: f64 = 20.0;
@@ -170,12 +173,16 @@ pub struct ShapeSpace {
 }
 
 /// Which of bwbn's coordinates a search frees: the nested starts of
-/// docs/model.md §8 (Bouc–Wen, then with degradation, then everything).
+/// docs/model.md §8 (Bouc–Wen, then with degradation and with pinching
+/// apart, then everything).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
     /// Bouc–Wen's n, q, r and the degradation δ_ν, δ_η; no pinching.
     Degradation,
-    /// And the pinching ζ_s, p, q, ψ_p, λ.
+    /// Bouc–Wen's n, q, r and the pinching ζ_s, p, q, ψ_p, λ; no
+    /// degradation.
+    Pinching,
+    /// Bouc–Wen's, the degradation's and the pinching's.
     Full,
 }
 
@@ -191,6 +198,12 @@ pub enum Coord {
     /// A per-energy rate of bwbn (δ_ν, δ_η, p) times the record's energy
     /// scale and (1 − α) k: dimensionless, and independent of the linear part.
     PerEnergy(Param),
+    /// bwbn's pinch position q z_u as a fraction of the z the record can
+    /// reach, min(z_u, X): q = c min(1, X / z_u) (z_u of the virgin
+    /// element). A loop that saturates far beyond X has all its pinch
+    /// positions that matter at small q; this coordinate spreads them over
+    /// its range.
+    PinchAt,
     /// A length of bwbn (ψ_p) over the record's largest |δ|.
     PerLength(Param),
 }
@@ -202,6 +215,7 @@ impl std::fmt::Display for Coord {
             Coord::Loading(n) | Coord::Unloading(n) => f.write_str(n),
             Coord::PerEnergy(p) => write!(f, "{p}~"),
             Coord::PerLength(p) => write!(f, "{p}/X"),
+            Coord::PinchAt => f.write_str("q z_u/min(z_u, X)"),
         }
     }
 }
@@ -237,7 +251,7 @@ impl ShapeSpace {
     /// | δ_ν~, δ_η~ | [−2, 20], cut at 0 | δ = δ~ / (S (1 − α) k): ν or η grows by up to ~20 over the record |
     /// | ζ_s | [−0.1, 0.95], cut at 0 | ζ_s |
     /// | p~ | [0.1, 1000] (log) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
-    /// | q | [0, 1] | q |
+    /// | c = q z_u / min(z_u, X) | [0, 1] | q ([`Coord::PinchAt`]) |
     /// | ψ_p/X | [0.1, 1] | ψ_p |
     /// | λ | [0.1, 1] | λ |
     ///
@@ -252,14 +266,16 @@ impl ShapeSpace {
         // pinching is then a flat floor the local search converges on, not a
         // bound its logistic coordinates approach for ever
         let per_energy = |p| bound(Coord::PerEnergy(p), 1.0, -0.1 * DEGRADATION_MAX, DEGRADATION_MAX);
-        s.bounds.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
-        if stage == Stage::Full {
+        if stage != Stage::Pinching {
+            s.bounds.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
+        }
+        if stage != Stage::Degradation {
             s.bounds.extend([
                 bound(Coord::Param(Param::ZetaS), 0.5, -0.1, 0.95),
                 bound(Coord::PerEnergy(Param::P), 10.0, 0.1, 1000.0),
-                bound(Coord::Param(Param::Q), 0.1, 0.0, 1.0),
+                bound(Coord::PinchAt, 0.1, 0.0, 1.0),
                 bound(Coord::PerLength(Param::PsiP), 0.2, PINCH_WIDTH_MIN, 1.0),
-                bound(Coord::Param(Param::Lambda), 0.5, 0.1, 1.0),
+                bound(Coord::Param(Param::Lambda), 0.5, LAMBDA_MIN, 1.0),
             ]);
         }
         s
@@ -404,6 +420,10 @@ impl ShapeSpace {
                 _ if !pinched => b.start,
                 Coord::PerEnergy(p) => value(p) * scale,
                 Coord::PerLength(p) => value(p) / self.x,
+                Coord::PinchAt => match reach(self.x, e.get(Param::N), e.get(Param::Beta) + e.get(Param::Gamma)) {
+                    r if r > 0.0 => value(Param::Q) / r,
+                    _ => b.start,
+                },
                 Coord::Param(p) => value(p),
                 _ => b.start,
             };
@@ -478,11 +498,23 @@ impl ShapeSpace {
                 let get = |name: Coord| self.find(c, name).unwrap_or(0.0);
                 let per_energy = |p: Param| get(Coord::PerEnergy(p)).max(0.0) / self.energy;
                 v.extend([per_energy(Param::DeltaNu), per_energy(Param::DeltaEta)]);
-                v.extend([get(Coord::Param(Param::ZetaS)).max(0.0), per_energy(Param::P), get(Coord::Param(Param::Q))]);
+                let q = get(Coord::PinchAt) * reach(x, v[0], v[1] + v[2]);
+                v.extend([get(Coord::Param(Param::ZetaS)).max(0.0), per_energy(Param::P), q]);
                 v.extend([get(Coord::PerLength(Param::PsiP)) * x, get(Coord::Param(Param::Lambda))]);
                 v
             }
         }
+    }
+}
+
+/// min(1, X / z_u) for a Bouc–Wen part of exponent `n` and β + γ = `psi`
+/// (z_u = ψ^(−1/n); 0 when it does not saturate, ψ ≤ 0): the fraction of
+/// z_u a record of largest |δ| `x` can reach ([`Coord::PinchAt`]).
+fn reach(x: f64, n: f64, psi: f64) -> f64 {
+    if psi > 0.0 {
+        (x / psi.powf(-1.0 / n)).min(1.0)
+    } else {
+        0.0
     }
 }
 
