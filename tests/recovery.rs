@@ -84,7 +84,7 @@ fn a_slice_of_the_study_is_recovered_and_trusted() {
 
 #[test]
 fn a_slice_of_the_bwbn_study_is_recovered_within_its_intervals() {
-    // One bwbn truth of the bench's study (seed 1, truth 1): a degrading,
+    // One bwbn truth of the bench's study (seed 1, truth [`BWBN_TRUTH`]): a degrading,
     // pinching element on 60 growing cycles with 2 % force noise (the issue's
     // recovery test; the full study is `RECOVERY_LAWS=bwbn cargo bench
     // --bench recovery`). As for the other laws: recovered (RMSE ≤ 1.02 ×
