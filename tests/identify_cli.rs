@@ -382,9 +382,10 @@ fn real_records_bw_nrmse_is_pinned() {
 // time: no viscous part), printed by this code on 2026-12-15, session 8
 // (issue 12: the separate degradation and pinching stages, the pinch
 // position per reach, bwbn's finite-difference step, warm starts counting
-// once; before them 1.5536716397262447 % and 0.8048348277436826 %). On the
-// UFP damper bwbn is the best law by BIC (NRMSE 1.55 % against ww's
-// 2.48 %) and trusted; on the shear wall it fits best (0.79 % against
+// once, the design spread over what the warm start does not inform; before
+// them 1.5536716397262447 % and 0.8048348277436826 %). On the UFP damper
+// bwbn is the best law by BIC (NRMSE 1.55 % against ww's 2.48 %) and
+// trusted; on the shear wall it fits best (0.78 % against
 // gbw's 0.87 %) but only 1 of its starts reaches
 // that value, so the run says so and exits 1, and the pin records what it
 // reached. Tolerance as for the bw pins (deterministic search, 1e-3 for
@@ -393,7 +394,7 @@ fn real_records_bw_nrmse_is_pinned() {
 fn real_records_bwbn_nrmse_is_pinned() {
     // exit 1 is allowed only as "not trusted" (on this machine: the shear
     // wall), since agreement within 1e-3 of a cost could flip elsewhere
-    for (name, pinned) in [("ganey2015_ufp_damper.csv", 1.5535768157746386), ("ts1_shear_wall.csv", 0.7869089852227361)] {
+    for (name, pinned) in [("ganey2015_ufp_damper.csv", 1.5536714278739106), ("ts1_shear_wall.csv", 0.7791956597520588)] {
         let d = tmp();
         let r = hysfit(d.path(), &["identify", &dataset(name), "--columns", "1,2", "--model", "bwbn", "--json"]);
         assert!(r.code == 0 || (r.code == 1 && r.stderr.contains("not trusted")), "{name}: exit {}; stderr: {}", r.code, r.stderr);

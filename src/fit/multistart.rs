@@ -53,6 +53,11 @@ pub struct MultiStartOptions {
     /// is already informed (a response fit starts from the healthy element or
     /// a screening). Default None.
     pub radius: Option<f64>,
+    /// Coordinates (bit j for coordinate j, j < 64) that the design spreads
+    /// over the whole of [0, 1] even with a `radius`: those the first warm
+    /// start does not inform (bwbn's pinching coordinates when that start
+    /// has no pinching). Default 0.
+    pub unboxed: u64,
 }
 
 impl Default for MultiStartOptions {
@@ -66,6 +71,7 @@ impl Default for MultiStartOptions {
             design_per_dim: 48,
             min_separation: 0.15,
             radius: None,
+            unboxed: 0,
         }
     }
 }
@@ -161,8 +167,8 @@ fn design_starts<S: BoxProblem>(screen: &S, warm: &[Vec<f64>], opts: &MultiStart
     let mut pts = latin_hypercube(d, m, seed);
     if let (Some(r), Some(c)) = (opts.radius, warm.first()) {
         for p in &mut pts {
-            for (x, &cj) in p.iter_mut().zip(c) {
-                let (lo, hi) = ((cj - r).max(0.0), (cj + r).min(1.0));
+            for (j, (x, &cj)) in p.iter_mut().zip(c).enumerate() {
+                let (lo, hi) = if j < 64 && opts.unboxed >> j & 1 == 1 { (0.0, 1.0) } else { ((cj - r).max(0.0), (cj + r).min(1.0)) };
                 *x = lo + (hi - lo) * *x;
             }
         }
@@ -274,6 +280,32 @@ mod tests {
             assert!(r.agreeing >= 3 && r.trusted(), "seed {seed}: {:?}", r.costs);
             assert!(r.starts <= 16);
         }
+    }
+
+    /// A flat cost: the design's starts then come in the design's order.
+    struct Flat;
+    impl BoxProblem for Flat {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn cost(&self, _u: &[f64]) -> f64 {
+            1.0
+        }
+        fn start(&self) -> Vec<f64> {
+            vec![0.5, 0.5]
+        }
+    }
+
+    #[test]
+    fn the_radius_boxes_informed_coordinates_only() {
+        // radius 0.1 around (0.5, 0.5), coordinate 1 unboxed: coordinate 0
+        // stays within [0.4, 0.6], coordinate 1 spreads over the cube
+        let o = MultiStartOptions { radius: Some(0.1), unboxed: 0b10, min_separation: 0.0, ..Default::default() };
+        let (pts, _) = design_starts(&Flat, &[vec![0.5, 0.5]], &o, 3);
+        assert_eq!(pts.len(), o.max_starts - 1);
+        assert!(pts.iter().all(|p| (0.4..=0.6).contains(&p[0])), "{pts:?}");
+        let (lo, hi) = pts.iter().fold((1.0f64, 0.0f64), |(l, h), p| (l.min(p[1]), h.max(p[1])));
+        assert!(lo < 0.3 && hi > 0.7, "coordinate 1 spans [{lo}, {hi}]");
     }
 
     #[test]

@@ -444,7 +444,10 @@ fn shape_search(
         warm_u.push(prob.start.clone());
         let coarse_record = record.thinned(SWARM_SAMPLES);
         // the same space: thinning keeps every reversal, so X and Σ|Δδ| agree
-        let law = LawSearch::of(model, opts);
+        let mut law = LawSearch::of(model, opts);
+        if let Some(e) = warm.iter().find(|e| space.coords_of(e).is_some()) {
+            law.search.unboxed = space.uninformed(e);
+        }
         let coarse = ForceProblem { coarse: law.coarse, ..ForceProblem::in_space(space.clone(), &coarse_record, opts.viscous) };
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then

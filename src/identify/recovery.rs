@@ -28,7 +28,7 @@
 //!    | bwbn: δ_ν~, δ_η~ (ν, η grow by this per 4 X² of ε~, one cycle at X) | uniform on [0.02, 0.2] |
 //!    | bwbn: ζ_s | uniform on [0.3, 0.8] |
 //!    | bwbn: p~ (the pinch sets in after 1/p~ cycles at X) | log-uniform on [2, 50] |
-//!    | bwbn: q (pinch position, fraction of z_u) | uniform on [0, 0.3] |
+//!    | bwbn: c = q z_u / min(z_u, X) (pinch position, fraction of the z the record reaches) | uniform on [0, 0.3] |
 //!    | bwbn: ψ_p / X, λ | log-uniform on [0.1, 0.5] each (the search's box starts at 0.1 for both: a narrower pinch is below the path's RK4 step) |
 //!
 //!    bwbn truths are made on growing cycles only (every index), the test
@@ -132,7 +132,7 @@ pub const BWBN_DEGRADATION: RangeInclusive<f64> = 0.02..=0.2;
 pub const BWBN_ZETA_S: RangeInclusive<f64> = 0.3..=0.8;
 /// bwbn: p~ (the pinch sets in after 1/p~ cycles at X), log-uniform.
 pub const BWBN_ONSET: RangeInclusive<f64> = 2.0..=50.0;
-/// bwbn: where the pinch sits, q (fraction of z_u), uniform.
+/// bwbn: where the pinch sits, c = q z_u / min(z_u, X) (the search's coordinate), uniform.
 pub const BWBN_PINCH_AT: RangeInclusive<f64> = 0.0..=0.3;
 /// bwbn: pinch width ψ_p / X, log-uniform, from the narrowest the search
 /// resolves ([`PINCH_WIDTH_MIN`]).

@@ -192,6 +192,7 @@ pub fn response_search() -> MultiStartOptions {
         design_per_dim: 4,
         min_separation: 0.2,
         radius: Some(0.1),
+        unboxed: 0,
     }
 }
 

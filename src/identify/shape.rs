@@ -397,6 +397,35 @@ impl ShapeSpace {
         }
     }
 
+    /// The coordinates (bit j for coordinate j) that an element's shape
+    /// does not inform, as a start of this space: bwbn's degradation rates
+    /// when the element does not degrade (δ_ν = δ_η = 0, or a Bouc–Wen
+    /// element), its pinching coordinates when it does not pinch (ζ_s = 0).
+    /// 0 for every other law. The multi-start design spreads these over the
+    /// whole box ([`crate::fit::MultiStartOptions::unboxed`]): a box around
+    /// such a start's placeholder values would leave out, for one, a severe
+    /// pinch (ζ_s = 0.73 lay outside the box around ζ_s = 0).
+    pub fn uninformed(&self, e: &Element) -> u64 {
+        if self.model != ModelKind::Bwbn {
+            return 0;
+        }
+        let value = |p: Param| if e.kind() == ModelKind::Bwbn { e.get(p) } else { 0.0 };
+        let degrades = value(Param::DeltaNu) != 0.0 || value(Param::DeltaEta) != 0.0;
+        let pinches = value(Param::ZetaS) != 0.0;
+        let mut mask = 0u64;
+        for (j, b) in self.bounds.iter().enumerate() {
+            let off = match b.name {
+                Coord::PerEnergy(Param::DeltaNu | Param::DeltaEta) => !degrades,
+                Coord::Param(Param::ZetaS | Param::Lambda) | Coord::PerEnergy(Param::P) | Coord::PinchAt | Coord::PerLength(Param::PsiP) => !pinches,
+                _ => false,
+            };
+            if off && j < 64 {
+                mask |= 1 << j;
+            }
+        }
+        mask
+    }
+
     /// bwbn's coordinates of a Bouc–Wen or bwbn element (a Bouc–Wen one
     /// without degradation; coordinates this space does not search are
     /// left out). Pinching off (ζ_s = 0) keeps the other pinching
@@ -664,6 +693,25 @@ pub fn shape_element(model: ModelKind, shape: &[f64]) -> Option<Element> {
 mod tests {
     use super::*;
     use crate::hysteresis::trace::z_along;
+
+    #[test]
+    fn a_start_without_an_effect_leaves_that_effects_coordinates_uninformed() {
+        // Full space: n, q, r | δ_ν~, δ_η~ | ζ_s, p~, c, ψ_p/X, λ
+        let s = ShapeSpace::bwbn(Stage::Full, 0.01, 4e-4);
+        let names: Vec<String> = s.bounds.iter().map(|b| b.name.to_string()).collect();
+        assert_eq!(names.len(), 10, "{names:?}");
+        let bw = crate::hysteresis::BoucWen::default();
+        let degrading = crate::hysteresis::BoucWenBaberNoori { bw, delta_nu: 1e-3, ..Default::default() };
+        let pinched = crate::hysteresis::BoucWenBaberNoori { bw, zeta_s: 0.5, p: 1.0, psi_p: 1e-3, lambda: 0.2, ..Default::default() };
+        assert_eq!(s.uninformed(&Element::Bw(bw)), 0b11111_11_000);
+        assert_eq!(s.uninformed(&Element::Bwbn(degrading)), 0b11111_00_000);
+        assert_eq!(s.uninformed(&Element::Bwbn(pinched)), 0b00000_11_000);
+        // the pinching stage has no rates: its five pinching coordinates
+        let p = ShapeSpace::bwbn(Stage::Pinching, 0.01, 4e-4);
+        assert_eq!(p.uninformed(&Element::Bw(bw)), 0b11111_000);
+        // other laws: nothing
+        assert_eq!(ShapeSpace::new(ModelKind::Bw, 0.01).uninformed(&Element::Bw(bw)), 0);
+    }
 
     #[test]
     fn natural_parameters_round_trip_for_every_law() {
