@@ -509,9 +509,9 @@ mod tests {
         // A degrading, pinching element along 50 growing cycles (5 000
         // samples, 0.5 → 10 mm): the sweeper's steps (1/200 of 2 X, 0.1 mm,
         // z_u/56 and ζ₂/5 at the start) against 64 RK4 steps per sample
-        // (0.003 mm or less). Measured MEASURED z_u; bound 1e-3 z_u, a
-        // twentieth of the 2 % noise floor (a fit's residual would not see
-        // it), and far above round-off. Consecutive sweeps carry ε.
+        // (0.003 mm or less). Measured 2.6e-6 z_u; bound 1e-4 z_u, a
+        // two-hundredth of the 2 % noise floor (a fit's residual would not
+        // see it), and far above round-off. Consecutive sweeps carry ε.
         let e = BoucWenBaberNoori {
             bw: BoucWen { n: 1.2, beta: 300.0, gamma: 200.0, ..Default::default() },
             delta_nu: 0.005,
@@ -539,7 +539,7 @@ mod tests {
         let zu = (1.0f64 / 500.0).powf(1.0 / 1.2);
         let err = z.iter().zip(&fine).map(|(a, b)| (a - b.z).abs()).fold(0.0f64, f64::max);
         eprintln!("max |Δz| = {:.2e} z_u", err / zu);
-        assert!(err < 1e-3 * zu, "max |Δz| = {:.2e} z_u", err / zu);
+        assert!(err < 1e-4 * zu, "max |Δz| = {:.2e} z_u", err / zu);
         assert!(fine.last().unwrap().eps > 50.0);
         // an element without degradation uses Bouc–Wen's own sweeps: the
         // same z to the bit along any path
