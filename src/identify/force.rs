@@ -404,9 +404,8 @@ fn bwbn_stages(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: 
         let full = ShapeSpace::for_record(model, record);
         let mut found = Vec::new();
         for stage in [Stage::Degradation, Stage::Pinching] {
-            let space = ShapeSpace::bwbn(stage, full.x, full.energy);
-            let prob = ForceProblem::in_space(space.clone(), record, opts.viscous);
-            let e = warm_start_in(record, space, opts, warm)?;
+            let prob = ForceProblem::in_space(ShapeSpace::bwbn(stage, full.x, full.energy), record, opts.viscous);
+            let e = warm_start_on(&prob, opts, warm)?;
             let cost = prob.space.coords_of(&e).map_or(f64::INFINITY, |c| prob.cost(&prob.space.unit(&c)));
             found.push((cost, e));
         }
@@ -570,13 +569,12 @@ pub const BWBN_FD_STEP: f64 = 1e-3;
 /// search on the thinned record only, without mirrors, final polish or
 /// intervals (none of which a warm start needs).
 fn warm_start(record: &Record, model: ModelKind, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
-    warm_start_in(record, ShapeSpace::for_record(model, record), opts, warm)
+    warm_start_on(&ForceProblem::new(model, record, opts.viscous), opts, warm)
 }
 
-/// [`warm_start`] in a given space (a stage of bwbn).
-fn warm_start_in(record: &Record, space: ShapeSpace, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
-    let prob = ForceProblem::in_space(space, record, opts.viscous);
-    let (shape, ..) = shape_search(&prob, opts, warm, Role::WarmStart)?;
+/// [`warm_start`] on a given problem (a stage of bwbn, in its own space).
+fn warm_start_on(prob: &ForceProblem, opts: &IdentifyOptions, warm: &[Element]) -> Result<Element> {
+    let (shape, ..) = shape_search(prob, opts, warm, Role::WarmStart)?;
     Ok(prob.fitted_element(&shape)?.1)
 }
 

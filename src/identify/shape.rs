@@ -409,9 +409,9 @@ impl ShapeSpace {
         if self.model != ModelKind::Bwbn {
             return 0;
         }
-        let value = |p: Param| if e.kind() == ModelKind::Bwbn { e.get(p) } else { 0.0 };
+        let value = |p: Param| bwbn_value(e, p);
         let degrades = value(Param::DeltaNu) != 0.0 || value(Param::DeltaEta) != 0.0;
-        let pinches = value(Param::ZetaS) != 0.0;
+        let pinches = value(Param::ZetaS) > 0.0;
         let mut mask = 0u64;
         for (j, b) in self.bounds.iter().enumerate() {
             let off = match b.name {
@@ -438,8 +438,7 @@ impl ShapeSpace {
         };
         let (n, psi) = phases(ModelKind::Bw, &natural_of(&bw, false)[2..]);
         let mut c = self.bw_part().coords_of_phases(n, psi)?;
-        // a Bouc–Wen element has every degradation and pinching value 0
-        let value = |p: Param| if e.kind() == ModelKind::Bwbn { e.get(p) } else { 0.0 };
+        let value = |p: Param| bwbn_value(e, p);
         let scale = e.hysteretic_stiffness() * self.energy;
         let pinched = value(Param::ZetaS) > 0.0;
         for b in &self.bounds[3..] {
@@ -533,6 +532,17 @@ impl ShapeSpace {
                 v
             }
         }
+    }
+}
+
+/// Parameter `p` of `e` as a bwbn element: its own value for a bwbn
+/// element; 0 for a Bouc–Wen one, which has every degradation and pinching
+/// value 0.
+fn bwbn_value(e: &Element, p: Param) -> f64 {
+    if e.kind() == ModelKind::Bwbn {
+        e.get(p)
+    } else {
+        0.0
     }
 }
 
