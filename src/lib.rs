@@ -13,6 +13,9 @@
 //!   records (Clarabel for the linear part, a multi-start search polished by
 //!   Levenberg–Marquardt for the shape, 95 % intervals, AIC/BIC) and from a
 //!   vehicle's response.
+//! * [`oscillator`]: a mass on any element law driven by a known force
+//!   (RK4 with the input resampled band-limited or by spline), its periodic
+//!   steady state and energy balance; the Bouc–Wen benchmark's system.
 //! * [`fit`]: solver choice (Nelder–Mead, particle swarm, both) over argmin's executor.
 //! * [`ode`]: Dormand–Prince 5(4) and RK4 steppers.
 //! * [`track`], [`vehicle`], [`signal`]: ORE B176 tracks, the 7-DOF vehicle,
@@ -35,6 +38,7 @@ pub mod fit;
 pub mod identify;
 pub mod io;
 pub mod limits;
+pub mod oscillator;
 pub mod plot;
 pub mod report;
 pub mod signal;
