@@ -10,6 +10,7 @@ mod calibrate;
 mod cycles;
 mod identify;
 mod loop_cmd;
+mod oscillate;
 mod reproduce;
 mod simulate;
 mod synth;
@@ -54,6 +55,10 @@ enum Command {
     /// amplitude, peak forces, secant stiffness, energy dissipated, and the
     /// backbone; what a test engineer reads before any fit.
     Cycles(cycles::Args),
+    /// The response of a mass on one element law to a force history: from
+    /// rest (the input a cubic spline between samples), or the periodic
+    /// steady state of one period of a band-limited input (--periodic).
+    Oscillate(oscillate::Args),
     /// The paper's whole study in one command: calibration, the varying-speed
     /// and the constant-speed rides of all five laws, figures (PNG and SVG),
     /// Tables 1–4 (CSV and Markdown) and a report (Markdown and HTML) that
@@ -422,6 +427,7 @@ pub fn run() -> ExitCode {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Cycles(a) => cycles::run(a),
+        Command::Oscillate(a) => oscillate::run(a),
     };
     match result {
         Ok(Outcome::Converged) => ExitCode::SUCCESS,

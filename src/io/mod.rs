@@ -8,10 +8,12 @@
 pub mod config;
 pub mod cycles_csv;
 pub mod elements;
+pub mod oscillator_csv;
 pub mod output;
 pub mod record_csv;
 pub mod response_csv;
 pub mod ride_csv;
+pub mod system;
 pub mod track_csv;
 
 use crate::error::{Error, Result};

@@ -138,7 +138,7 @@ fn si(f: f64, role: Role) -> String {
 
 /// The three quantities of a record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Role {
+pub(crate) enum Role {
     Displacement,
     Force,
     Time,
@@ -234,6 +234,24 @@ struct Column {
 /// holds the factors to SI. The record is validated by [`Record::new`]
 /// (at least 20 samples, displacement not constant).
 pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, units: &RecordUnits) -> Result<Record> {
+    let mut it = read_roles(text, origin, &[Role::Displacement, Role::Force], Some(Role::Time), columns, units)?.into_iter();
+    let delta = it.next().unwrap_or_default();
+    let force = it.next().unwrap_or_default();
+    let time = it.next();
+    Record::new(delta, force, time).map_err(|e| Error::Input(super::one_line(&format!("{origin}: {e}"))))
+}
+
+/// The columns of `roles` (in that order, the order of a `columns` list),
+/// and of `optional` after them when the file has it, as SI values, by the
+/// rules of the module docs.
+pub(crate) fn read_roles(
+    text: &str,
+    origin: &str,
+    roles: &[Role],
+    optional: Option<Role>,
+    columns: Option<&[String]>,
+    units: &RecordUnits,
+) -> Result<Vec<Vec<f64>>> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let err = |msg: String| Error::Input(super::one_line(&format!("{origin}: {msg}")));
     let mut lines = text
@@ -250,18 +268,32 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
     let header: Option<Vec<String>> = is_header.then(|| first_cells.iter().map(|c| c.to_string()).collect());
     let header_list = || header.as_ref().map(|h| h.join(",")).unwrap_or_default();
 
-    let roles = [Role::Displacement, Role::Force, Role::Time];
+    let all: Vec<Role> = roles.iter().copied().chain(optional).collect();
+    let role_list = || {
+        let mut s: Vec<&str> = roles.iter().map(|r| r.name()).collect();
+        if let Some(o) = optional {
+            s.push(o.name());
+        }
+        let mut list = s[..roles.len()].join(",");
+        if optional.is_some() {
+            list.push_str(&format!("[,{}]", s[roles.len()]));
+        }
+        list
+    };
     let mut chosen: Vec<(Role, usize)> = Vec::with_capacity(3);
     match columns {
         Some(list) => {
-            if !(2..=3).contains(&list.len()) {
+            if !(roles.len()..=all.len()).contains(&list.len()) {
+                let counts =
+                    if all.len() > roles.len() { format!("{} or {}", roles.len(), all.len()) } else { roles.len().to_string() };
                 return Err(err(format!(
-                    "columns `{}`: expected 2 or 3 entries (displacement,force[,time]), got {}",
+                    "columns `{}`: expected {counts} entries ({}), got {}",
                     list.join(","),
+                    role_list(),
                     list.len()
                 )));
             }
-            for (entry, &role) in list.iter().zip(&roles) {
+            for (entry, &role) in list.iter().zip(&all) {
                 let entry = entry.trim();
                 let index = match entry.parse::<usize>() {
                     Ok(0) => return Err(err(format!("column `0` for {}: positions count from 1", role.name()))),
@@ -306,22 +338,26 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
         }
         None => {
             let Some(h) = &header else {
+                let positions: Vec<String> = (1..=roles.len()).map(|i| i.to_string()).collect();
                 return Err(err(format!(
-                    "line {first_no}: no header (the first line is all numbers): give the columns by position, e.g. --columns 1,2 (displacement,force) or 1,2,3 (with time)"
+                    "line {first_no}: no header (the first line is all numbers): give the columns by position, e.g. --columns {} ({})",
+                    positions.join(","),
+                    role_list()
                 )));
             };
-            for role in roles {
+            for &role in &all {
                 let found: Vec<usize> = (0..h.len()).filter(|&i| role.matches(&h[i])).collect();
                 match found.as_slice() {
                     [i] => chosen.push((role, *i)),
-                    [] if role == Role::Time => {}
+                    [] if Some(role) == optional => {}
                     [] => {
                         return Err(err(format!(
                             "line {first_no}: no {} column in the header (a name starting with {}); available: {}; or name the columns with --columns",
                             role.name(),
                             match role {
                                 Role::Displacement => "displacement, delta or disp",
-                                _ => "force or F",
+                                Role::Force => "force or F",
+                                Role::Time => "time or t_, or t",
                             },
                             header_list()
                         )))
@@ -430,11 +466,7 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
             )));
         }
     }
-    let mut it = values.into_iter();
-    let delta = it.next().unwrap_or_default();
-    let force = it.next().unwrap_or_default();
-    let time = it.next();
-    Record::new(delta, force, time).map_err(|e| err(e.to_string()))
+    Ok(values)
 }
 
 /// The record as CSV `time_s,displacement_m,force_N` (without `time_s`

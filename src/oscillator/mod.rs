@@ -30,6 +30,37 @@ pub use forcing::Forcing;
 use crate::error::{Error, Result};
 use crate::hysteresis::{Element, Hysteresis};
 
+/// A sampled force input u(t) and, for identification, the measured
+/// displacement y(t), at a uniform rate.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Record {
+    /// Sample rate f_s (Hz).
+    pub rate_hz: f64,
+    /// Time of the first sample (s).
+    pub start_s: f64,
+    /// Input force u at each sample (N).
+    pub force: Vec<f64>,
+    /// Measured displacement y at each sample (m); empty for an input alone.
+    pub displacement: Vec<f64>,
+}
+
+impl Record {
+    /// Time of sample i (s).
+    pub fn time(&self, i: usize) -> f64 {
+        self.start_s + i as f64 / self.rate_hz
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.force.len()
+    }
+
+    /// Whether the record has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.force.is_empty()
+    }
+}
+
 /// A mass on one element.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Oscillator {
