@@ -19,6 +19,7 @@
 pub mod cycles;
 pub mod damage;
 pub mod force;
+pub mod oscillator;
 pub mod recovery;
 pub mod report;
 pub mod response;

@@ -1,0 +1,404 @@
+//! Output-error identification of an oscillator (docs/model.md §9): the
+//! mass m, an element law and all its parameters θ from a force input u and
+//! the measured displacement y,
+//!
+//! ```text
+//! S(m, θ) = Σᵢ (y_meas,i − y_sim,i(m, θ))²,   m ÿ + F(y, ẏ, z; θ) = u(t).
+//! ```
+//!
+//! Starts come from the data alone, never from published values:
+//!
+//! 1. **Linear equation error.** ẏ and ÿ by spectral differentiation below
+//!    the input's band edge (1.5× the highest frequency carrying 10⁻³ of
+//!    the input's peak amplitude), then u = m ÿ + c ẏ + k y by non-negative
+//!    least squares: m₀, c₀, k₀.
+//! 2. **Nonlinear equation error.** The restoring force F = u − m₀ ÿ against
+//!    y is a force–displacement record; the record identification
+//!    ([`super::identify`], its nested multi-start search) fits the law to
+//!    it, and m is re-estimated by least squares on u − F_law = m ÿ.
+//! 3. **Output error.** A multi-start search ([`crate::fit::multistart`])
+//!    in a box around that start (m within ×3, k within ×4, α ∈ [0, 1], b up
+//!    to 10× the linear fit's, n within ×4, rates within ± three times the
+//!    start's largest), each start polished by Levenberg–Marquardt on the
+//!    residual with 2 RK4 steps a sample; the best is polished again with
+//!    8 (the simulation error falls from 1.0·10⁻⁶ to 6.5·10⁻⁸ m RMS on the
+//!    benchmark, [`crate::oscillator`]).
+//!
+//! A periodic record (`periodic_samples` = N: whole periods in steady
+//! state) is averaged over its periods and fitted as one period of the
+//! periodic steady state, reached from rest in a fixed number of periods
+//! (those the start system needs to settle within 10⁻¹⁰, plus one). A
+//! record that is not periodic is simulated from rest. Intervals, AIC/BIC
+//! and the agreement of starts are as for records ([`super::uncertainty`]).
+
+use super::force::{identify, IdentifyOptions, Metrics};
+use super::shape::{element_from_natural, natural_names, natural_of};
+use super::uncertainty::{check_finite, confidence_intervals_with, Estimate};
+use super::Record as ForceRecord;
+use crate::error::{Error, Result};
+use crate::fit::linear_ls::nonnegative_least_squares;
+use crate::fit::{lm, multistart, BoxProblem, FitResult, LmOptions, MultiStartOptions, ResidualProblem};
+use crate::hysteresis::{Element, Hysteresis, ModelKind};
+use crate::oscillator::{Forcing, Oscillator, Record, State, SteadyOptions};
+use realfft::num_complex::Complex;
+use realfft::RealFftPlanner;
+use std::sync::atomic::AtomicU64;
+
+/// RK4 steps a sample in the multi-start search.
+pub const SEARCH_SUBSTEPS: usize = 2;
+/// RK4 steps a sample in the final polish, the intervals and the reported fit.
+pub const FINAL_SUBSTEPS: usize = 8;
+
+/// Settings of an oscillator identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OscillatorOptions {
+    /// Samples per period of a periodic record in steady state (the record
+    /// holds whole periods); None for a record from rest. Default None.
+    pub periodic_samples: Option<usize>,
+    /// The output-error multi-start search. Default: 12 starts at most in
+    /// batches of 4, 3 to agree within 0.1 %, the design in a box of
+    /// half-width 0.25 (unit coordinates) around the equation-error start.
+    pub search: MultiStartOptions,
+    /// Levenberg–Marquardt settings. Default: [`LmOptions::default`] with
+    /// a finite-difference step of 10⁻⁵.
+    pub lm: LmOptions,
+    /// Seed of the design (–). Default 2026.
+    pub seed: u64,
+}
+
+impl Default for OscillatorOptions {
+    fn default() -> Self {
+        OscillatorOptions {
+            periodic_samples: None,
+            search: MultiStartOptions { max_starts: 12, radius: Some(0.25), design_per_dim: 24, ..MultiStartOptions::default() },
+            lm: LmOptions { fd_step: 1e-5, ..LmOptions::default() },
+            seed: 2026,
+        }
+    }
+}
+
+/// An identified oscillator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OscillatorFit {
+    /// The identified system.
+    pub system: Oscillator,
+    /// mass_kg and the law's parameters with 95 % intervals (SI).
+    pub params: Vec<Estimate>,
+    /// Goodness of fit on the displacement (RMSE in m: `rmse_newton` holds it).
+    pub metrics: Metrics,
+    /// The simulated displacement on the fitted samples (m): one averaged
+    /// period of a periodic record, every sample otherwise.
+    pub simulated: Vec<f64>,
+    /// The measured displacement it is compared with (m).
+    pub measured: Vec<f64>,
+    /// The input it was driven by (N).
+    pub input: Vec<f64>,
+    /// The equation-error start (before the output-error search).
+    pub start: Oscillator,
+    /// Periods run from rest to the steady state (periodic records).
+    pub periods: Option<usize>,
+    /// Periods averaged (periodic records).
+    pub periods_averaged: Option<usize>,
+    /// Noise RMS of one period's displacement from the scatter between
+    /// periods (m), when at least two were averaged; the floor of a fit to
+    /// one period is this over √(periods averaged).
+    pub noise_rms_m: Option<f64>,
+    /// Simulations run.
+    pub evaluations: u64,
+    /// Starts polished by the output-error search.
+    pub starts: usize,
+    /// Starts whose S agrees with the best.
+    pub starts_agreeing: usize,
+    /// Whether the final polish met its tolerance.
+    pub converged: bool,
+}
+
+impl OscillatorFit {
+    /// The law.
+    pub fn model(&self) -> ModelKind {
+        self.system.element.kind()
+    }
+}
+
+/// The data of a fit: one averaged period, or the whole record.
+struct Data {
+    force: Vec<f64>,
+    y: Vec<f64>,
+    rate_hz: f64,
+    periodic: bool,
+    averaged: Option<usize>,
+    noise: Option<f64>,
+}
+
+fn prepare(record: &Record, opts: &OscillatorOptions) -> Result<Data> {
+    let n = record.len();
+    if record.displacement.len() != n {
+        return Err(Error::Input("an oscillator identification needs the measured displacement beside the force".into()));
+    }
+    let Some(p) = opts.periodic_samples else {
+        if n < super::MIN_POINTS {
+            return Err(Error::Input(format!("{n} samples: at least {} are needed", super::MIN_POINTS)));
+        }
+        return Ok(Data { force: record.force.clone(), y: record.displacement.clone(), rate_hz: record.rate_hz, periodic: false, averaged: None, noise: None });
+    };
+    if p < super::MIN_POINTS || n % p != 0 {
+        return Err(Error::Input(format!(
+            "--periodic-samples {p}: the record's {n} samples must be whole periods of at least {} samples (N divides {n})",
+            super::MIN_POINTS
+        )));
+    }
+    let periods = n / p;
+    let mean = |x: &[f64]| -> Vec<f64> { (0..p).map(|i| (0..periods).map(|k| x[i + k * p]).sum::<f64>() / periods as f64).collect() };
+    let (force, y) = (mean(&record.force), mean(&record.displacement));
+    let noise = (periods >= 2).then(|| {
+        let ss: f64 = (0..n).map(|i| (record.displacement[i] - y[i % p]).powi(2)).sum();
+        (ss / (p * (periods - 1)) as f64).sqrt()
+    });
+    Ok(Data { force, y, rate_hz: record.rate_hz, periodic: true, averaged: Some(periods), noise })
+}
+
+/// The band edge of `u` (Hz): the highest frequency whose amplitude is at
+/// least 10⁻³ of the largest.
+fn band_edge(u: &[f64], rate_hz: f64) -> f64 {
+    let spec = spectrum(u);
+    let peak = spec.iter().skip(1).map(|c| c.norm()).fold(0.0, f64::max);
+    let last = spec.iter().enumerate().skip(1).filter(|(_, c)| c.norm() >= 1e-3 * peak).map(|(j, _)| j).max().unwrap_or(1);
+    last as f64 * rate_hz / u.len() as f64
+}
+
+fn spectrum(x: &[f64]) -> Vec<Complex<f64>> {
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(x.len());
+    let mut input = x.to_vec();
+    let mut out = fwd.make_output_vec();
+    fwd.process(&mut input, &mut out).expect("lengths come from the plan");
+    out
+}
+
+/// The first and second derivatives of `x` (one period when `periodic`,
+/// else mirrored into one) below `cut_hz`, spectrally.
+fn derivatives(x: &[f64], rate_hz: f64, cut_hz: f64, periodic: bool) -> (Vec<f64>, Vec<f64>) {
+    let n = x.len();
+    let ext: Vec<f64> = if periodic { x.to_vec() } else { x.iter().chain(x.iter().rev()).copied().collect() };
+    let m = ext.len();
+    let spec = spectrum(&ext);
+    let mut planner = RealFftPlanner::<f64>::new();
+    let inv = planner.plan_fft_inverse(m);
+    let run = |power: i32| {
+        let mut s: Vec<Complex<f64>> = spec
+            .iter()
+            .enumerate()
+            .map(|(j, c)| {
+                let f = j as f64 * rate_hz / m as f64;
+                if f > cut_hz || (m % 2 == 0 && j == m / 2) {
+                    return Complex::new(0.0, 0.0);
+                }
+                let iw = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+                c * iw.powi(power)
+            })
+            .collect();
+        s[0] = Complex::new(0.0, 0.0);
+        let mut out = inv.make_output_vec();
+        inv.process(&mut s, &mut out).expect("lengths come from the plan");
+        out.truncate(n);
+        out.iter_mut().for_each(|v| *v /= m as f64);
+        out
+    };
+    (run(1), run(2))
+}
+
+/// The output-error problem in the unit box of `bounds`.
+struct OeProblem<'a> {
+    model: ModelKind,
+    data: &'a Data,
+    forcing: Forcing,
+    periods: usize,
+    bounds: Vec<(f64, f64)>,
+    start: Vec<f64>,
+    scale: f64,
+}
+
+impl OeProblem<'_> {
+    fn theta(&self, u: &[f64]) -> Vec<f64> {
+        self.bounds.iter().zip(u).map(|(&(lo, hi), &u)| lo + (hi - lo) * u).collect()
+    }
+
+    fn unit(&self, theta: &[f64]) -> Vec<f64> {
+        self.bounds.iter().zip(theta).map(|(&(lo, hi), &t)| ((t - lo) / (hi - lo)).clamp(0.0, 1.0)).collect()
+    }
+
+    fn system(&self, theta: &[f64]) -> Result<Oscillator> {
+        let e = element_from_natural(self.model, true, &theta[1..])?;
+        Oscillator::new(theta[0], e)
+    }
+
+    /// The simulated displacement at physical θ = (m, natural parameters).
+    fn simulate(&self, theta: &[f64]) -> Option<Vec<f64>> {
+        let o = self.system(theta).ok()?;
+        let r = if self.data.periodic { o.after_periods(&self.forcing, self.periods) } else { o.respond(&self.forcing, State::default()) };
+        r.ok().map(|r| r.displacement)
+    }
+}
+
+impl BoxProblem for OeProblem<'_> {
+    fn dim(&self) -> usize {
+        self.bounds.len()
+    }
+    fn cost(&self, u: &[f64]) -> f64 {
+        self.residuals(u).map_or(4.0, |r| r.iter().map(|x| x * x).sum())
+    }
+    fn start(&self) -> Vec<f64> {
+        self.start.clone()
+    }
+}
+
+impl ResidualProblem for OeProblem<'_> {
+    fn residuals(&self, u: &[f64]) -> Option<Vec<f64>> {
+        let y = self.simulate(&self.theta(u))?;
+        let r: Vec<f64> = y.iter().zip(&self.data.y).map(|(s, m)| (m - s) * self.scale).collect();
+        // a run-away that stayed finite is still worse than no model at all
+        r.iter().all(|v| v.is_finite()).then_some(r)
+    }
+}
+
+/// The search box of the output-error fit around the start θ₀ = (m, natural).
+fn search_bounds(names: &[&str], theta: &[f64], c_lin: f64) -> Vec<(f64, f64)> {
+    let rate_scale = names
+        .iter()
+        .zip(theta)
+        .filter(|(n, _)| matches!(**n, "beta" | "gamma" | "phi") || n.starts_with("psi_"))
+        .map(|(_, v)| v.abs())
+        .fold(0.0, f64::max);
+    names
+        .iter()
+        .zip(theta)
+        .map(|(&name, &v)| match name {
+            "mass_kg" => (v / 3.0, 3.0 * v),
+            "k" => (v / 4.0, 4.0 * v),
+            "alpha" => (0.0, 1.0),
+            "b" => (0.0, 10.0 * v.max(c_lin).max(f64::MIN_POSITIVE)),
+            "n" => ((v / 4.0).max(0.1), (4.0 * v).min(10.0)),
+            "x_y" => (v / 10.0, 10.0 * v),
+            _ => {
+                let w = 3.0 * rate_scale.max(v.abs()).max(f64::MIN_POSITIVE);
+                (v - w, v + w)
+            }
+        })
+        .collect()
+}
+
+/// The laws `--oscillator --model auto` tries: those with a periodic steady
+/// state (not the degrading bwbn).
+pub const AUTO_LAWS: [ModelKind; 5] = [ModelKind::Linear, ModelKind::Bilinear, ModelKind::Bw, ModelKind::Ww, ModelKind::Gbw];
+
+/// Identify the oscillator of law `model` from `record` (force and
+/// displacement). bwbn is not offered here (its 13 parameters need the
+/// nested stages of the record identification and no steady state exists).
+pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorOptions) -> Result<OscillatorFit> {
+    if model == ModelKind::Bwbn {
+        return Err(Error::Input("--oscillator: the law bwbn is not offered (use linear, bilinear, bw, ww or gbw)".into()));
+    }
+    let data = prepare(record, opts)?;
+    let n = data.y.len();
+    let fs = data.rate_hz;
+    // 1. the linear equation error
+    let cut = 1.5 * band_edge(&data.force, fs);
+    let (yd, ydd) = derivatives(&data.y, fs, cut, data.periodic);
+    let lin = nonnegative_least_squares(&[&ydd, &yd, &data.y], &data.force)?;
+    let (m_lin, c_lin) = (lin.p[0], lin.p[1]);
+    if !(m_lin > 0.0) {
+        return Err(Error::NoConvergence {
+            what: "identification of the oscillator".into(),
+            detail: "the linear equation-error fit finds no mass (the input does not excite inertia in the record's band)".into(),
+        });
+    }
+    // 2. the law's equation error on the restoring force (a periodic
+    // record twice over, so that z is settled in the second period)
+    let reps = if data.periodic { 2 } else { 1 };
+    let rep = |x: &[f64]| -> Vec<f64> { (0..reps).flat_map(|_| x.iter().copied()).collect() };
+    let start_element = if model == ModelKind::Linear {
+        Element::Linear(crate::hysteresis::Linear { k: lin.p[2].max(f64::MIN_POSITIVE), b: c_lin })
+    } else {
+        let f: Vec<f64> = data.force.iter().zip(&ydd).map(|(u, a)| u - m_lin * a).collect();
+        let time: Vec<f64> = (0..n * reps).map(|i| i as f64 / fs).collect();
+        let fr = ForceRecord::new(rep(&data.y), rep(&f), Some(time))?;
+        identify(&fr, model, &IdentifyOptions::default())?.element
+    };
+    let m_start = {
+        let o = Oscillator::new(m_lin, start_element.clone())?;
+        let mut z = Vec::new();
+        crate::hysteresis::trace::z_along(&o.element, &rep(&data.y), 0.0, &mut z);
+        let z = if z.is_empty() { vec![0.0; n] } else { z[(reps - 1) * n..].to_vec() };
+        let rest: Vec<f64> = (0..n).map(|i| data.force[i] - o.element.force(data.y[i], yd[i], z[i])).collect();
+        let num: f64 = rest.iter().zip(&ydd).map(|(r, a)| r * a).sum();
+        let den: f64 = ydd.iter().map(|a| a * a).sum();
+        if num > 0.0 && den > 0.0 { num / den } else { m_lin }
+    };
+    let start = Oscillator::new(m_start, start_element)?;
+    // 3. the output error
+    let periods = if data.periodic {
+        let forcing = Forcing::new(data.force.clone(), fs, true, SEARCH_SUBSTEPS)?;
+        match start.steady_state(&forcing, &SteadyOptions { tol: 1e-10, max_periods: 50 }) {
+            Ok(ss) => ss.periods + 1,
+            Err(_) => 50,
+        }
+    } else {
+        1
+    };
+    let mut names: Vec<&str> = vec!["mass_kg"];
+    names.extend(natural_names(model, true));
+    let mut theta0 = vec![start.mass_kg];
+    theta0.extend(natural_of(&start.element, true));
+    let bounds = search_bounds(&names, &theta0, c_lin);
+    let yy: f64 = data.y.iter().map(|v| v * v).sum::<f64>().max(f64::MIN_POSITIVE);
+    let problem = |substeps: usize| -> Result<OeProblem> {
+        let forcing = Forcing::new(data.force.clone(), fs, data.periodic, substeps)?;
+        let mut p = OeProblem { model, data: &data, forcing, periods, bounds: bounds.clone(), start: Vec::new(), scale: 1.0 / yy.sqrt() };
+        p.start = p.unit(&theta0);
+        Ok(p)
+    };
+    let search = problem(SEARCH_SUBSTEPS)?;
+    let count = AtomicU64::new(0);
+    let polish = |u: &[f64]| -> Result<FitResult> { Ok(lm::polish(&search, u, &opts.lm, &count)) };
+    let ms = multistart(&search, &search, &[search.start.clone()], polish, &opts.search, opts.seed)?;
+    let fine = problem(FINAL_SUBSTEPS)?;
+    let best = lm::polish(&fine, &ms.best.u, &opts.lm, &count);
+    let theta = fine.theta(&best.u);
+    let system = fine.system(&theta)?;
+    let simulated = fine.simulate(&theta).ok_or_else(|| Error::NoConvergence {
+        what: "identification of the oscillator".into(),
+        detail: "the identified system does not run over the record".into(),
+    })?;
+    let residual: Vec<f64> = data.y.iter().zip(&simulated).map(|(m, s)| m - s).collect();
+    let sse: f64 = residual.iter().map(|r| r * r).sum();
+    let params = confidence_intervals_with(&names, &theta, &residual, |t| fine.simulate(t), 1e-5, &[], &[])?;
+    let metrics = Metrics::new(&data.y, sse, theta.len());
+    let evaluations = count.load(std::sync::atomic::Ordering::Relaxed);
+    check_finite("identification of the oscillator", params.iter().map(|e| (e.name.as_str(), e.value)).chain([("RMSE", metrics.rmse_newton)]))?;
+    Ok(OscillatorFit {
+        system,
+        params,
+        metrics,
+        simulated,
+        measured: data.y.clone(),
+        input: data.force.clone(),
+        start,
+        periods: data.periodic.then_some(periods),
+        periods_averaged: data.averaged,
+        noise_rms_m: data.noise,
+        evaluations,
+        starts: ms.starts,
+        starts_agreeing: ms.agreeing,
+        converged: best.converged || ms.best.converged,
+    })
+}
+
+/// Identify every law of `models` and pick the smallest BIC; returns the
+/// fits and the index of the best.
+pub fn identify_oscillator_auto(record: &Record, models: &[ModelKind], opts: &OscillatorOptions) -> Result<(Vec<OscillatorFit>, usize)> {
+    let fits: Vec<OscillatorFit> = models.iter().map(|&m| identify_oscillator(record, m, opts)).collect::<Result<_>>()?;
+    let best = (0..fits.len())
+        .min_by(|&a, &b| fits[a].metrics.bic.total_cmp(&fits[b].metrics.bic))
+        .ok_or_else(|| Error::Input("no law to identify".into()))?;
+    Ok((fits, best))
+}
