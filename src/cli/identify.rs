@@ -2,6 +2,9 @@
 //! record, or one element of the vehicle to a measured ride response
 //! (docs/model.md §7).
 
+#[path = "identify_oscillator.rs"]
+mod oscillator;
+
 use super::say;
 use super::units::{parse_length, show_interval, show_param, show_value};
 use super::{Outcome, UsageError};
@@ -118,6 +121,23 @@ pub struct Args {
     /// the ride); linear k, b).
     #[arg(long, value_delimiter = ',', value_name = "NAME,…")]
     free: Option<Vec<String>>,
+    /// Identify a mass on one element law from its force input and
+    /// displacement output (CSV: time_s, force_N, displacement_m by header,
+    /// or --columns TIME,FORCE,DISPLACEMENT; FORCE,DISPLACEMENT with --rate):
+    /// output error on the simulated displacement, from starts found in the
+    /// data (a linear fit, then the law on the restoring force). --model:
+    /// linear, bilinear, bw, ww, gbw or auto (those five); --out writes a
+    /// system TOML that `hysfit oscillate` reads.
+    #[arg(long, value_name = "FILE.csv")]
+    oscillator: Option<PathBuf>,
+    /// With --oscillator: the record is whole periods of N samples in
+    /// steady state; they are averaged and fitted as one period of the
+    /// periodic steady state.
+    #[arg(long, value_name = "N")]
+    periodic_samples: Option<usize>,
+    /// With --oscillator: the sample rate (Hz) of a record without a time column.
+    #[arg(long, value_name = "HZ")]
+    rate: Option<f64>,
 }
 
 /// A spinner with elapsed time on stderr (hidden when stderr is not a
@@ -181,7 +201,11 @@ fn warn_unused(a: &Args) -> Result<()> {
         flag(a.baseline.is_some(), "--baseline", a.baseline.as_deref());
         flag(a.amplitudes.is_some(), "--amplitudes (needs a record and --baseline)", None);
         flag(a.free.is_some() && a.element.is_none(), "--free (needs --element)", None);
+        flag(a.periodic_samples.is_some(), "--periodic-samples (needs --oscillator)", None);
+        flag(a.rate.is_some(), "--rate (needs --oscillator)", None);
     } else {
+        flag(a.periodic_samples.is_some(), "--periodic-samples (needs --oscillator)", None);
+        flag(a.rate.is_some(), "--rate (needs --oscillator)", None);
         flag(a.calibrated.is_some(), "--calibrated", a.calibrated.as_deref());
         flag(a.track.is_some(), "--track", a.track.as_deref());
         flag(a.channels.is_some(), "--channels", None);
@@ -207,6 +231,7 @@ pub fn run(a: Args) -> Result<Outcome> {
             ("record", a.file.as_deref()),
             ("--baseline", a.baseline.as_deref()),
             ("--response", a.response.as_deref()),
+            ("--oscillator", a.oscillator.as_deref()),
             ("--config", a.config.as_deref()),
             ("--calibrated", a.calibrated.as_deref()),
             ("--track", a.track.as_deref()),
@@ -216,6 +241,9 @@ pub fn run(a: Args) -> Result<Outcome> {
     )?;
     if let Some(p) = &a.plot {
         Format::from_path(p)?;
+    }
+    if a.oscillator.is_some() {
+        return oscillator::run(&a);
     }
     warn_unused(&a)?;
     if a.response.is_some() {

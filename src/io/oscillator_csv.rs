@@ -63,7 +63,12 @@ pub fn parse_oscillator_csv(
                     t[i]
                 )));
             }
-            (1.0 / dt, t[0])
+            // time stamps written to ~14 digits give a rate off by ~1e-12:
+            // the nearest value of 9 significant digits, when within 1e-9
+            let rate = 1.0 / dt;
+            let mag = 10f64.powi(8 - rate.log10().floor() as i32);
+            let snapped = (rate * mag).round() / mag;
+            (if (snapped - rate).abs() <= 1e-9 * rate { snapped } else { rate }, t[0])
         }
         (None, None) => unreachable!("a time column is read when no rate is given"),
     };
