@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 const LAYERS: [(&str, &[&str]); 5] = [
     ("base", &["error", "limits"]),
     ("laws and numerics", &["hysteresis", "ode", "fit", "signal"]),
-    ("domain", &["track", "vehicle", "calibrate", "identify"]),
+    ("domain", &["track", "vehicle", "calibrate", "oscillator", "identify"]),
     ("pipelines and formats", &["study", "io", "plot", "report"]),
     ("binary", &["cli", "main"]),
 ];

@@ -10,7 +10,9 @@
 //!
 //! 1. **Linear equation error.** ẏ and ÿ by spectral differentiation below
 //!    the input's band edge (1.5× the highest frequency carrying 10⁻³ of
-//!    the input's peak amplitude), then u = m ÿ + c ẏ + k y by non-negative
+//!    the input's peak amplitude) and below the frequency where the output's
+//!    amplitude falls to 1 % of its peak (beyond it ÿ = −ω²y is mostly
+//!    noise, which would bias m towards 0), then u = m ÿ + c ẏ + k y by non-negative
 //!    least squares: m₀, c₀, k₀.
 //! 2. **Nonlinear equation error.** The restoring force F = u − m₀ ÿ against
 //!    y is a force–displacement record; the record identification
@@ -158,11 +160,11 @@ fn prepare(record: &Record, opts: &OscillatorOptions) -> Result<Data> {
 }
 
 /// The band edge of `u` (Hz): the highest frequency whose amplitude is at
-/// least 10⁻³ of the largest.
-fn band_edge(u: &[f64], rate_hz: f64) -> f64 {
+/// least `share` of the largest.
+fn band_edge(u: &[f64], rate_hz: f64, share: f64) -> f64 {
     let spec = spectrum(u);
     let peak = spec.iter().skip(1).map(|c| c.norm()).fold(0.0, f64::max);
-    let last = spec.iter().enumerate().skip(1).filter(|(_, c)| c.norm() >= 1e-3 * peak).map(|(j, _)| j).max().unwrap_or(1);
+    let last = spec.iter().enumerate().skip(1).filter(|(_, c)| c.norm() >= share * peak).map(|(j, _)| j).max().unwrap_or(1);
     last as f64 * rate_hz / u.len() as f64
 }
 
@@ -302,7 +304,10 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
     let n = data.y.len();
     let fs = data.rate_hz;
     // 1. the linear equation error
-    let cut = 1.5 * band_edge(&data.force, fs);
+    // below the input's band edge, and below where the output falls to 1 %
+    // of its peak: beyond, ÿ = −ω² y is mostly differentiated noise, which
+    // biases m towards 0 (errors in the variables)
+    let cut = (1.5 * band_edge(&data.force, fs, 1e-3)).min(band_edge(&data.y, fs, 1e-2));
     let (yd, ydd) = derivatives(&data.y, fs, cut, data.periodic);
     let lin = nonnegative_least_squares(&[&ydd, &yd, &data.y], &data.force)?;
     let (m_lin, c_lin) = (lin.p[0], lin.p[1]);

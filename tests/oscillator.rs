@@ -1,0 +1,138 @@
+//! The oscillator and its identification (docs/model.md §9) against the
+//! Bouc–Wen benchmark's training record and against systems simulated here.
+
+use hysfit::hysteresis::{BoucWen, Element, Linear, ModelKind};
+use hysfit::identify::oscillator::{identify_oscillator, OscillatorOptions, FINAL_SUBSTEPS};
+use hysfit::oscillator::{Forcing, Oscillator, Record, SteadyOptions};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use std::f64::consts::PI;
+
+const FS: f64 = 750.0;
+
+/// One period of a random-phase multisine, 5–150 Hz, 50 N RMS (the
+/// benchmark's kind of input), seeded.
+fn multisine(n: usize, seed: u64) -> Vec<f64> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let bins: Vec<(f64, f64)> =
+        (1..n / 2).filter(|&j| (5.0..=150.0).contains(&(j as f64 * FS / n as f64))).map(|j| (j as f64, rng.random::<f64>() * 2.0 * PI)).collect();
+    let mut u: Vec<f64> = (0..n).map(|i| bins.iter().map(|&(j, ph)| (2.0 * PI * j * i as f64 / n as f64 + ph).cos()).sum()).collect();
+    let rms = (u.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+    u.iter_mut().for_each(|v| *v *= 50.0 / rms);
+    u
+}
+
+fn steady(o: &Oscillator, u: &[f64]) -> Vec<f64> {
+    let f = Forcing::new(u.to_vec(), FS, true, FINAL_SUBSTEPS).unwrap();
+    o.steady_state(&f, &SteadyOptions::default()).unwrap().response.displacement
+}
+
+fn rms(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+/// `periods` periods of the steady response to `u` with white noise of
+/// RMS `noise` (m), seeded.
+fn record(o: &Oscillator, u: &[f64], periods: usize, noise: f64, seed: u64) -> Record {
+    let y = steady(o, u);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let normal = Normal::new(0.0, noise).unwrap();
+    let n = u.len() * periods;
+    Record {
+        rate_hz: FS,
+        start_s: 0.0,
+        force: (0..n).map(|i| u[i % u.len()]).collect(),
+        displacement: (0..n).map(|i| y[i % u.len()] + normal.sample(&mut rng)).collect(),
+    }
+}
+
+#[test]
+fn the_benchmark_fits_on_three_periods_and_predicts_the_fourth() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/datasets/boucwen_benchmark_train_multisine.csv")).unwrap();
+    let mut r = hysfit::io::oscillator_csv::parse_oscillator_csv(&text, "benchmark", None, None, true).unwrap();
+    assert_eq!((r.len(), r.rate_hz), (32768, 750.0));
+    let n = 8192;
+    let (u4, y4) = (r.force[3 * n..].to_vec(), r.displacement[3 * n..].to_vec());
+    r.force.truncate(3 * n);
+    r.displacement.truncate(3 * n);
+    let fit = identify_oscillator(&r, ModelKind::Bw, &OscillatorOptions { periodic_samples: Some(n), ..Default::default() }).unwrap();
+    assert!(fit.starts_agreeing >= 2, "{} of {} starts agree", fit.starts_agreeing, fit.starts);
+    // the held-out period: its error is its own noise (7.35e-6 m RMS a
+    // period from the scatter between periods), so the model adds nothing
+    // visible. Pinned: 7.312045608e-6 m, measured by this test on
+    // 2026-12-18 (fit from the default starts, 8 RK4 steps a sample);
+    // 1e-6 relative leaves room for the platform's libm
+    let held_out = rms(&steady(&fit.system, &u4), &y4);
+    assert!((held_out / 7.312045608e-6 - 1.0).abs() < 1e-6, "held-out RMS {held_out:e} m");
+    let noise = fit.noise_rms_m.unwrap();
+    assert!((held_out - noise).abs() < 0.02 * noise, "held-out {held_out:e} vs noise {noise:e}");
+    // the published system (Noël & Schoukens 2016, in hysfit's form,
+    // docs/model.md §9), never a start of the search, fits the same
+    // averaged periods no better than the fit from the data's own starts
+    let published = Oscillator::new(2.0, Element::Bw(BoucWen { k: 1e5, alpha: 0.5, n: 1.0, beta: 800.0, gamma: -1100.0, a: 1.0, b: 10.0 })).unwrap();
+    let averaged: Vec<f64> = (0..n).map(|i| (0..3).map(|k| r.displacement[i + k * n]).sum::<f64>() / 3.0).collect();
+    let u_avg: Vec<f64> = r.force[..n].to_vec();
+    let rms_published = rms(&steady(&published, &u_avg), &averaged);
+    assert!(fit.metrics.rmse_newton <= rms_published * (1.0 + 1e-6), "fit {:e} vs published {rms_published:e}", fit.metrics.rmse_newton);
+    // and the published values lie inside the fit's 95 % intervals, or
+    // within 1 % where the interval is narrower (the record's noise is
+    // band-limited, so white-noise intervals are optimistic)
+    for (name, truth) in [("mass_kg", 2.0), ("k", 1e5), ("alpha", 0.5), ("n", 1.0), ("beta", 800.0), ("gamma", -1100.0), ("b", 10.0)] {
+        let e = fit.params.iter().find(|e| e.name == name).unwrap();
+        let (lo, hi) = e.ci95.unwrap();
+        assert!((lo <= truth && truth <= hi) || (e.value / truth - 1.0).abs() < 0.01, "{name}: {} [{lo}, {hi}] vs {truth}", e.value);
+    }
+}
+
+#[test]
+fn a_noisy_benchmark_like_record_predicts_a_new_input_within_1e_6_m() {
+    // the 1e-6 m level, checked against a noise-free truth: a
+    // hardening Bouc–Wen drawn here (not the published one), three 8192-
+    // sample periods with 8e-6 m of white noise (the benchmark's level),
+    // identified, then driven by a multisine it has never seen
+    let truth = Oscillator::new(1.7, Element::Bw(BoucWen { k: 8e4, alpha: 0.6, n: 1.2, beta: 3000.0, gamma: -4500.0, a: 1.0, b: 14.0 })).unwrap();
+    let u = multisine(8192, 11);
+    let r = record(&truth, &u, 3, 8e-6, 12);
+    let fit = identify_oscillator(&r, ModelKind::Bw, &OscillatorOptions { periodic_samples: Some(8192), ..Default::default() }).unwrap();
+    assert!(fit.starts_agreeing >= 2);
+    let test = multisine(8192, 99);
+    let err = rms(&steady(&fit.system, &test), &steady(&truth, &test));
+    assert!(err < 1e-6, "prediction error {err:e} m RMS against the noise-free truth");
+    for e in &fit.params {
+        let t = match e.name.as_str() {
+            "mass_kg" => 1.7,
+            "k" => 8e4,
+            "alpha" => 0.6,
+            "n" => 1.2,
+            "beta" => 3000.0,
+            "gamma" => -4500.0,
+            _ => 14.0,
+        };
+        let (lo, hi) = e.ci95.unwrap();
+        assert!(lo <= t && t <= hi, "{}: {} [{lo}, {hi}] vs truth {t}", e.name, e.value);
+    }
+}
+
+#[test]
+fn a_linear_oscillator_from_rest_is_identified_back_within_its_intervals() {
+    // a record from rest (not periodic): m = 3 kg, k = 2e4 N/m, b = 25 N s/m
+    // under a random force, 1 % output noise
+    let truth = Oscillator::new(3.0, Element::Linear(Linear { k: 2e4, b: 25.0 })).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let u: Vec<f64> = {
+        let ms = multisine(3000, 6);
+        ms.iter().enumerate().map(|(i, v)| v * (i as f64 / 300.0).min(1.0)).collect()
+    };
+    let f = Forcing::new(u.clone(), FS, false, FINAL_SUBSTEPS).unwrap();
+    let y = truth.respond(&f, Default::default()).unwrap().displacement;
+    let sd = 0.01 * (y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64).sqrt();
+    let normal = Normal::new(0.0, sd).unwrap();
+    let r = Record { rate_hz: FS, start_s: 0.0, force: u, displacement: y.iter().map(|v| v + normal.sample(&mut rng)).collect() };
+    let fit = identify_oscillator(&r, ModelKind::Linear, &OscillatorOptions::default()).unwrap();
+    for (name, t) in [("mass_kg", 3.0), ("k", 2e4), ("b", 25.0)] {
+        let e = fit.params.iter().find(|e| e.name == name).unwrap();
+        let (lo, hi) = e.ci95.unwrap();
+        assert!(lo <= t && t <= hi, "{name}: {} [{lo}, {hi}] vs truth {t}", e.value);
+    }
+    assert!((fit.metrics.rmse_newton / sd - 1.0).abs() < 0.05, "RMSE {:e} vs noise {sd:e}", fit.metrics.rmse_newton);
+}
