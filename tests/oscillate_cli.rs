@@ -80,6 +80,70 @@ fn an_identified_system_is_written_and_read_back_by_oscillate() {
     assert_eq!(r.code, 0, "{}", r.stderr);
 }
 
+/// A MAT-file (Level 5, every variable a zlib-compressed double column)
+/// written here from the format's definition (MathWorks, "MAT-File
+/// Format", 2024: a 128-byte header, then miCOMPRESSED elements each
+/// holding one miMATRIX).
+fn mat_file(vars: &[(&str, &[f64])]) -> Vec<u8> {
+    use std::io::Write;
+    let tag = |ty: u32, n: usize| [ty.to_le_bytes(), (n as u32).to_le_bytes()].concat();
+    let mut out = vec![b' '; 116];
+    let text = b"MATLAB 5.0 MAT-file, written by the hysfit tests";
+    out[..text.len()].copy_from_slice(text);
+    out.extend([0u8; 8]);
+    out.extend([0x00, 0x01, b'I', b'M']);
+    for (name, values) in vars {
+        let mut body = Vec::new();
+        body.extend(tag(6, 8));
+        body.extend([6u32.to_le_bytes(), 0u32.to_le_bytes()].concat()); // mxDOUBLE_CLASS
+        body.extend(tag(5, 8));
+        body.extend([(values.len() as i32).to_le_bytes(), 1i32.to_le_bytes()].concat());
+        body.extend(tag(1, name.len()));
+        body.extend(name.as_bytes());
+        body.resize(body.len().div_ceil(8) * 8, 0);
+        body.extend(tag(9, 8 * values.len()));
+        values.iter().for_each(|v| body.extend(v.to_le_bytes()));
+        let matrix = [tag(14, body.len()), body].concat();
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+        z.write_all(&matrix).unwrap();
+        let packed = z.finish().unwrap();
+        out.extend(tag(15, packed.len()));
+        out.extend(packed);
+    }
+    out
+}
+
+#[test]
+fn a_compressed_mat_file_is_read_by_its_variable_names() {
+    // the steady response of the closed-form test as u and y of a
+    // MAT-file, identified with --vars u,y at --rate 750: the same
+    // dynamic stiffness as from the CSV (1e-6)
+    let d = tmp();
+    write_sine(d.path());
+    let r = hysfit(d.path(), &["oscillate", "--system", "system.toml", "--input", "sine.csv", "--periodic", "--out", "resp.csv"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(d.path().join("resp.csv")).unwrap();
+    let cols: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let u: Vec<f64> = (0..2).flat_map(|_| cols.iter().map(|c| c[1])).collect();
+    let y: Vec<f64> = (0..2).flat_map(|_| cols.iter().map(|c| c[2])).collect();
+    std::fs::write(d.path().join("rec.mat"), mat_file(&[("u", &u), ("y", &y)])).unwrap();
+    let r = hysfit(d.path(), &["identify", "--oscillator", "rec.mat", "--vars", "u,y", "--rate", "750", "--periodic-samples", "750", "--model", "linear", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let (m, k) = (j["mass_kg"].as_f64().unwrap(), j["models"][0]["params"]["k"].as_f64().unwrap());
+    let w = 2.0 * PI * 20.0;
+    assert!(((k - m * w * w) / (5e4 - 2.0 * w * w) - 1.0).abs() < 1e-6, "m {m}, k {k}");
+    // a variable it does not have: the error lists those it has
+    let r = hysfit(d.path(), &["identify", "--oscillator", "rec.mat", "--vars", "u,x", "--rate", "750"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("no numeric variable `x`") && r.stderr.contains("u (1500 × 1), y (1500 × 1)"), "{}", r.stderr);
+    // a file that is not a MAT-file
+    std::fs::write(d.path().join("bad.mat"), "not a mat file").unwrap();
+    let r = hysfit(d.path(), &["oscillate", "--system", "system.toml", "--input", "bad.mat", "--rate", "750"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("bad.mat: not a MAT-file"), "{}", r.stderr);
+}
+
 #[test]
 fn bad_input_gets_one_line_and_exit_2() {
     let d = tmp();

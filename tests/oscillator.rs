@@ -97,7 +97,21 @@ fn a_noisy_benchmark_like_record_predicts_a_new_input_within_1e_6_m() {
     assert!(fit.starts_agreeing >= 2);
     let test = multisine(8192, 99);
     let err = rms(&steady(&fit.system, &test), &steady(&truth, &test));
+    // measured 1.40e-7 m RMS (2026-12-18)
     assert!(err < 1e-6, "prediction error {err:e} m RMS against the noise-free truth");
+    // and a sine sweep from rest (the benchmark's other test: 5 → 150 Hz,
+    // 50 N; 40 s here, the official one is 204 s): ≤ 5e-6 m is the
+    // target; measured 9.2e-8 m RMS
+    let n = 30_000;
+    let sweep: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / FS;
+            50.0 * (2.0 * PI * (5.0 * t + 0.5 * 145.0 / (n as f64 / FS) * t * t)).sin()
+        })
+        .collect();
+    let from_rest = |o: &Oscillator| o.respond(&Forcing::new(sweep.clone(), FS, false, FINAL_SUBSTEPS).unwrap(), Default::default()).unwrap().displacement;
+    let err = rms(&from_rest(&fit.system), &from_rest(&truth));
+    assert!(err < 5e-6, "sweep prediction error {err:e} m RMS against the noise-free truth");
     for e in &fit.params {
         let t = match e.name.as_str() {
             "mass_kg" => 1.7,

@@ -135,6 +135,11 @@ pub struct Args {
     /// periodic steady state.
     #[arg(long, value_name = "N")]
     periodic_samples: Option<usize>,
+    /// With --oscillator and a MAT-file (.mat, Level 5, compressed or not):
+    /// its variables FORCE,DISPLACEMENT[,TIME], each a numeric vector.
+    /// Default: u,y (the benchmark's names; then --rate is needed).
+    #[arg(long, value_delimiter = ',', value_name = "U,Y[,T]")]
+    vars: Option<Vec<String>>,
     /// With --oscillator: the sample rate (Hz) of a record without a time column.
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
@@ -203,7 +208,9 @@ fn warn_unused(a: &Args) -> Result<()> {
         flag(a.free.is_some() && a.element.is_none(), "--free (needs --element)", None);
         flag(a.periodic_samples.is_some(), "--periodic-samples (needs --oscillator)", None);
         flag(a.rate.is_some(), "--rate (needs --oscillator)", None);
+        flag(a.vars.is_some(), "--vars (needs --oscillator)", None);
     } else {
+        flag(a.vars.is_some(), "--vars (needs --oscillator)", None);
         flag(a.periodic_samples.is_some(), "--periodic-samples (needs --oscillator)", None);
         flag(a.rate.is_some(), "--rate (needs --oscillator)", None);
         flag(a.calibrated.is_some(), "--calibrated", a.calibrated.as_deref());

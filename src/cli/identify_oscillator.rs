@@ -15,11 +15,6 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
     if a.file.is_some() || a.response.is_some() {
         return Err(UsageError("give one of a record FILE.csv, --response or --oscillator".into()).into());
     }
-    if let Some(r) = a.rate {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(UsageError(format!("--rate {r}: must be a finite frequency > 0 Hz")).into());
-        }
-    }
     let unused: Vec<&str> = [
         (a.baseline.is_some(), "--baseline"),
         (a.no_viscous, "--no-viscous"),
@@ -49,8 +44,7 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
         }
         vec![m]
     };
-    let text = hysfit::io::read_text(path)?;
-    let record = hysfit::io::oscillator_csv::parse_oscillator_csv(&text, &path.display().to_string(), a.record.columns.as_deref(), a.rate, true)?;
+    let record = crate::cli::read_oscillator_record(path, a.record.columns.as_deref(), a.vars.as_deref(), a.rate, true)?;
     let opts = OscillatorOptions { periodic_samples: a.periodic_samples, seed: a.seed, ..Default::default() };
     let bar = spinner(a, format!("fitting {} law(s) to {} samples of {}", models.len(), record.len(), path.display()));
     let started = std::time::Instant::now();

@@ -162,6 +162,36 @@ impl RecordColumns {
     }
 }
 
+/// An oscillator record (`oscillate --input`, `identify --oscillator`):
+/// a MAT-file (by its `.mat` extension) with `vars`, else a CSV with
+/// `columns`; at `rate` Hz when there is no time.
+pub(crate) fn read_oscillator_record(
+    path: &Path,
+    columns: Option<&[String]>,
+    vars: Option<&[String]>,
+    rate: Option<f64>,
+    with_displacement: bool,
+) -> anyhow::Result<hysfit::oscillator::Record> {
+    if let Some(r) = rate {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(UsageError(format!("--rate {r}: must be a finite frequency > 0 Hz")).into());
+        }
+    }
+    let origin = path.display().to_string();
+    if hysfit::io::mat::is_mat(path) {
+        if columns.is_some() {
+            return Err(UsageError(format!("--columns: {origin} is a MAT-file; name its variables with --vars")).into());
+        }
+        let bytes = std::fs::read(path).map_err(|err| hysfit::Error::Io { path: origin.clone(), err })?;
+        return Ok(hysfit::io::mat::parse_oscillator_mat(&bytes, &origin, vars, rate, with_displacement)?);
+    }
+    if vars.is_some() {
+        return Err(UsageError(format!("--vars: {origin} is not a MAT-file (.mat); name CSV columns with --columns")).into());
+    }
+    let text = hysfit::io::read_text(path)?;
+    Ok(hysfit::io::oscillator_csv::parse_oscillator_csv(&text, &origin, columns, rate, with_displacement)?)
+}
+
 /// The table and the backbone as JSON (SI, unit in each key).
 pub(crate) fn cycles_json(cycles: &[hysfit::identify::cycles::Cycle]) -> serde_json::Value {
     let rows: Vec<serde_json::Value> = cycles

@@ -1,7 +1,7 @@
 //! `hysfit oscillate`: the response of a mass on one element to a force
 //! history (docs/model.md §9).
 
-use super::{say, Outcome, UsageError};
+use super::{say, Outcome};
 use anyhow::Result;
 use hysfit::oscillator::{Forcing, Oscillator, Record, Response, State, SteadyOptions};
 use std::path::PathBuf;
@@ -17,15 +17,20 @@ pub struct Args {
     /// the form `hysfit identify --out` writes (model = "bw", k = …, SI).
     #[arg(long, value_name = "SYSTEM.toml")]
     system: PathBuf,
-    /// The input force (CSV): columns time_s and force_N by header (a unit
-    /// suffix such as _ms or _kN is honoured), or by --columns. Time must be
-    /// uniform; without a time column give --rate.
+    /// The input force: a CSV with columns time_s and force_N by header (a
+    /// unit suffix such as _ms or _kN is honoured) or by --columns, or a
+    /// MAT-file (.mat) with --vars. Time must be uniform; without a time
+    /// column give --rate.
     #[arg(long, value_name = "FILE.csv")]
     input: PathBuf,
     /// Columns TIME,FORCE (FORCE alone with --rate): header names or 1-based
     /// positions.
     #[arg(long, value_delimiter = ',', value_name = "TIME,FORCE")]
     columns: Option<Vec<String>>,
+    /// A MAT-file input (.mat, Level 5, compressed or not): its variables
+    /// FORCE[,TIME], each a numeric vector. Default: u (then --rate is needed).
+    #[arg(long, value_delimiter = ',', value_name = "FORCE[,TIME]")]
+    vars: Option<Vec<String>>,
     /// Sample rate (Hz) of an input without a time column (time then starts at 0).
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
@@ -54,14 +59,8 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<Outcome> {
     super::check_outputs(&[("--system", Some(a.system.as_path())), ("--input", Some(a.input.as_path()))], &[("--out", a.out.as_deref())], a.json)?;
-    if let Some(r) = a.rate {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(UsageError(format!("--rate {r}: must be a finite frequency > 0 Hz")).into());
-        }
-    }
     let system = hysfit::io::system::parse_system(&hysfit::io::read_text(&a.system)?, &a.system.display().to_string())?;
-    let text = hysfit::io::read_text(&a.input)?;
-    let record = hysfit::io::oscillator_csv::parse_oscillator_csv(&text, &a.input.display().to_string(), a.columns.as_deref(), a.rate, false)?;
+    let record = super::read_oscillator_record(&a.input, a.columns.as_deref(), a.vars.as_deref(), a.rate, false)?;
     let forcing = Forcing::new(record.force.clone(), record.rate_hz, a.periodic, a.substeps as usize)?;
     let started = Instant::now();
     let (response, periods, mismatch) = if a.periodic {

@@ -8,6 +8,7 @@
 pub mod config;
 pub mod cycles_csv;
 pub mod elements;
+pub mod mat;
 pub mod oscillator_csv;
 pub mod output;
 pub mod record_csv;

@@ -30,7 +30,6 @@ pub fn parse_oscillator_csv(
     rate_hz: Option<f64>,
     with_displacement: bool,
 ) -> Result<Record> {
-    let err = |msg: String| Error::Input(super::one_line(&format!("{origin}: {msg}")));
     let mut roles = Vec::new();
     if rate_hz.is_none() {
         roles.push(Role::Time);
@@ -43,7 +42,20 @@ pub fn parse_oscillator_csv(
     let time = if rate_hz.is_none() { values.next() } else { None };
     let force = values.next().unwrap_or_default();
     let displacement = values.next().unwrap_or_default();
+    assemble(origin, time, force, displacement, rate_hz)
+}
+
+/// A record from its columns (SI), from a CSV or a MAT-file: at least 4
+/// samples, a rate that is finite and positive, or a uniform time column.
+pub(crate) fn assemble(origin: &str, time: Option<Vec<f64>>, force: Vec<f64>, displacement: Vec<f64>, rate_hz: Option<f64>) -> Result<Record> {
+    let err = |msg: String| Error::Input(super::one_line(&format!("{origin}: {msg}")));
     let n = force.len();
+    if !displacement.is_empty() && displacement.len() != n {
+        return Err(err(format!("{n} force samples but {} displacement samples", displacement.len())));
+    }
+    if time.as_ref().is_some_and(|t| t.len() != n) {
+        return Err(err(format!("{n} force samples but {} time samples", time.as_ref().map_or(0, |t| t.len()))));
+    }
     if n < 4 {
         return Err(err(format!("{n} samples: at least 4 are needed")));
     }
@@ -70,7 +82,7 @@ pub fn parse_oscillator_csv(
             let snapped = (rate * mag).round() / mag;
             (if (snapped - rate).abs() <= 1e-9 * rate { snapped } else { rate }, t[0])
         }
-        (None, None) => unreachable!("a time column is read when no rate is given"),
+        (None, None) => return Err(err("no time: give a time column or a sample rate (--rate)".into())),
     };
     Ok(Record { rate_hz, start_s, force, displacement })
 }
