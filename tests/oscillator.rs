@@ -150,3 +150,59 @@ fn a_linear_oscillator_from_rest_is_identified_back_within_its_intervals() {
     }
     assert!((fit.metrics.rmse_newton / sd - 1.0).abs() < 0.05, "RMSE {:e} vs noise {sd:e}", fit.metrics.rmse_newton);
 }
+
+/// A random system of law `model`: m ~ U[1, 3] kg, k ~ U[5e4, 1.5e5] N/m,
+/// α ~ U[0.3, 0.7], b ~ U[5, 20] N s/m; bw and ww: n ~ U[1, 2], β Xⁿ ~
+/// U[0.5, 2] and γ Xⁿ ~ U[−0.3, 0.6] β Xⁿ with X = 1.5 mm (saturating or
+/// close to linear at the record's range), ww φ ~ U[−0.5, 0.5] β;
+/// bilinear x_y ~ U[0.2, 0.6] X.
+fn random_system(model: ModelKind, seed: u64) -> Oscillator {
+    use hysfit::hysteresis::{Bilinear, WangWen};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
+    let (m, k, alpha, b) = (u(1.0, 3.0), u(5e4, 1.5e5), u(0.3, 0.7), u(5.0, 20.0));
+    let x: f64 = 1.5e-3;
+    let n = u(1.0, 2.0);
+    let beta = u(0.5, 2.0) / x.powf(n);
+    let gamma = u(-0.3, 0.6) * beta;
+    let phi = u(-0.5, 0.5) * beta;
+    let x_y = u(0.2, 0.6) * x;
+    let e = match model {
+        ModelKind::Bw => Element::Bw(BoucWen { k, alpha, n, beta, gamma, a: 1.0, b }),
+        ModelKind::Ww => Element::Ww(WangWen { k, alpha, n, beta, gamma, phi, a: 1.0, b }),
+        ModelKind::Bilinear => Element::Bilinear(Bilinear { k, alpha, x_y, b }),
+        _ => Element::Linear(Linear { k, b }),
+    };
+    Oscillator::new(m, e).unwrap()
+}
+
+#[test]
+fn random_systems_of_several_laws_are_identified_back_within_their_intervals() {
+    // one random system of each of bw and ww (seeded draws, see
+    // random_system), two 2048-sample periods of their steady response with
+    // 1 % white output noise: the fit reaches the noise floor and every
+    // parameter's 95 % interval holds its truth. (The bilinear law is left
+    // out: its oscillator has no unique periodic steady state, the start
+    // state still moves by ~5e-3 of its range after 200 periods.)
+    for (i, model) in [ModelKind::Bw, ModelKind::Ww].into_iter().enumerate() {
+        let truth = random_system(model, 40 + i as u64);
+        let u = multisine(2048, 50 + i as u64);
+        let clean = steady(&truth, &u);
+        let sd = 0.01 * (clean.iter().map(|v| v * v).sum::<f64>() / clean.len() as f64).sqrt();
+        let r = record(&truth, &u, 2, sd, 60 + i as u64);
+        let fit = identify_oscillator(&r, model, &OscillatorOptions { periodic_samples: Some(2048), ..Default::default() }).unwrap();
+        assert!(fit.converged && fit.starts_agreeing >= 2, "{model}: converged {}, {}/{} agree", fit.converged, fit.starts_agreeing, fit.starts);
+        // no worse than the truth itself on the averaged record (the truth
+        // is never a start)
+        let avg: Vec<f64> = (0..2048).map(|j| 0.5 * (r.displacement[j] + r.displacement[j + 2048])).collect();
+        let floor = rms(&clean, &avg);
+        assert!(fit.metrics.rmse_newton <= floor * (1.0 + 1e-6), "{model}: RMSE {:e} vs the truth's {floor:e}", fit.metrics.rmse_newton);
+        let mut want = vec![("mass_kg".to_string(), truth.mass_kg)];
+        want.extend(truth.element.params().into_iter().filter(|(n, _)| *n != "A").map(|(n, v)| (n.to_string(), v)));
+        for (name, t) in want {
+            let e = fit.params.iter().find(|e| e.name == name).unwrap();
+            let (lo, hi) = e.ci95.unwrap();
+            assert!(lo <= t && t <= hi, "{model} {name}: {} [{lo}, {hi}] vs truth {t}", e.value);
+        }
+    }
+}

@@ -51,6 +51,12 @@ pub const SEARCH_SUBSTEPS: usize = 2;
 /// RK4 steps a sample in the final polish, the intervals and the reported fit.
 pub const FINAL_SUBSTEPS: usize = 8;
 
+/// A best point closer than this (unit coordinates) to an edge of its
+/// search box starts a new search around it.
+pub const EDGE: f64 = 1e-3;
+/// Most search boxes, the first included.
+pub const MAX_BOXES: usize = 4;
+
 /// Settings of an oscillator identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OscillatorOptions {
@@ -111,8 +117,12 @@ pub struct OscillatorFit {
     pub starts: usize,
     /// Starts whose S agrees with the best.
     pub starts_agreeing: usize,
-    /// Whether the final polish met its tolerance.
+    /// Whether the final polish met its tolerance inside its search box
+    /// (a best still on an edge of its box after [`MAX_BOXES`] is not).
     pub converged: bool,
+    /// Search boxes tried: one, and one more around the best each time the
+    /// best lay on an edge of its box.
+    pub boxes: usize,
 }
 
 impl OscillatorFit {
@@ -215,18 +225,52 @@ struct OeProblem<'a> {
     data: &'a Data,
     forcing: Forcing,
     periods: usize,
+    coords: Coords,
     bounds: Vec<(f64, f64)>,
     start: Vec<f64>,
     scale: f64,
 }
 
+/// The search coordinates: θ itself, but each rate (β, γ, φ, ψᵢ, in m⁻ⁿ)
+/// as the dimensionless θ Xⁿ (X = the record's largest |y|), so that a
+/// change of n does not move the rates' scale out of their box.
+#[derive(Clone)]
+struct Coords {
+    rates: Vec<bool>,
+    n_index: Option<usize>,
+    x: f64,
+}
+
+impl Coords {
+    fn new(names: &[&str], x: f64) -> Coords {
+        let rates = names.iter().map(|n| matches!(*n, "beta" | "gamma" | "phi") || n.starts_with("psi_")).collect();
+        Coords { rates, n_index: names.iter().position(|n| *n == "n"), x: x.max(f64::MIN_POSITIVE) }
+    }
+
+    fn xn(&self, s: &[f64]) -> f64 {
+        self.n_index.map_or(1.0, |i| self.x.powf(s[i]))
+    }
+
+    fn theta(&self, s: &[f64]) -> Vec<f64> {
+        let xn = self.xn(s);
+        s.iter().zip(&self.rates).map(|(&v, &r)| if r { v / xn } else { v }).collect()
+    }
+
+    fn search(&self, theta: &[f64]) -> Vec<f64> {
+        let xn = self.xn(theta);
+        theta.iter().zip(&self.rates).map(|(&v, &r)| if r { v * xn } else { v }).collect()
+    }
+}
+
 impl OeProblem<'_> {
     fn theta(&self, u: &[f64]) -> Vec<f64> {
-        self.bounds.iter().zip(u).map(|(&(lo, hi), &u)| lo + (hi - lo) * u).collect()
+        let s: Vec<f64> = self.bounds.iter().zip(u).map(|(&(lo, hi), &u)| lo + (hi - lo) * u).collect();
+        self.coords.theta(&s)
     }
 
     fn unit(&self, theta: &[f64]) -> Vec<f64> {
-        self.bounds.iter().zip(theta).map(|(&(lo, hi), &t)| ((t - lo) / (hi - lo)).clamp(0.0, 1.0)).collect()
+        let s = self.coords.search(theta);
+        self.bounds.iter().zip(&s).map(|(&(lo, hi), &t)| ((t - lo) / (hi - lo)).clamp(0.0, 1.0)).collect()
     }
 
     fn system(&self, theta: &[f64]) -> Result<Oscillator> {
@@ -263,17 +307,13 @@ impl ResidualProblem for OeProblem<'_> {
     }
 }
 
-/// The search box of the output-error fit around the start θ₀ = (m, natural).
-fn search_bounds(names: &[&str], theta: &[f64], c_lin: f64) -> Vec<(f64, f64)> {
-    let rate_scale = names
-        .iter()
-        .zip(theta)
-        .filter(|(n, _)| matches!(**n, "beta" | "gamma" | "phi") || n.starts_with("psi_"))
-        .map(|(_, v)| v.abs())
-        .fold(0.0, f64::max);
+/// The search box of the output-error fit around the start s₀ (search
+/// coordinates: θ with dimensionless rates, [`Coords`]).
+fn search_bounds(names: &[&str], s0: &[f64], c_lin: f64, coords: &Coords) -> Vec<(f64, f64)> {
+    let rate_scale = s0.iter().zip(&coords.rates).filter(|(_, &r)| r).map(|(v, _)| v.abs()).fold(1.0, f64::max);
     names
         .iter()
-        .zip(theta)
+        .zip(s0)
         .map(|(&name, &v)| match name {
             "mass_kg" => (v / 3.0, 3.0 * v),
             "k" => (v / 4.0, 4.0 * v),
@@ -354,20 +394,43 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
     names.extend(natural_names(model, true));
     let mut theta0 = vec![start.mass_kg];
     theta0.extend(natural_of(&start.element, true));
-    let bounds = search_bounds(&names, &theta0, c_lin);
+    let x_max = data.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let coords = Coords::new(&names, x_max);
     let yy: f64 = data.y.iter().map(|v| v * v).sum::<f64>().max(f64::MIN_POSITIVE);
-    let problem = |substeps: usize| -> Result<OeProblem> {
-        let forcing = Forcing::new(data.force.clone(), fs, data.periodic, substeps)?;
-        let mut p = OeProblem { model, data: &data, forcing, periods, bounds: bounds.clone(), start: Vec::new(), scale: 1.0 / yy.sqrt() };
-        p.start = p.unit(&theta0);
-        Ok(p)
-    };
-    let search = problem(SEARCH_SUBSTEPS)?;
     let count = AtomicU64::new(0);
-    let polish = |u: &[f64]| -> Result<FitResult> { Ok(lm::polish(&search, u, &opts.lm, &count)) };
-    let ms = multistart(&search, &search, &[search.start.clone()], polish, &opts.search, opts.seed)?;
-    let fine = problem(FINAL_SUBSTEPS)?;
-    let best = lm::polish(&fine, &ms.best.u, &opts.lm, &count);
+    let mut centre = theta0.clone();
+    let mut boxes = 0;
+    let (ms, best, fine, on_edge) = loop {
+        boxes += 1;
+        let bounds = search_bounds(&names, &coords.search(&centre), c_lin, &coords);
+        let problem = |substeps: usize| -> Result<OeProblem> {
+            let forcing = Forcing::new(data.force.clone(), fs, data.periodic, substeps)?;
+            let mut p = OeProblem {
+                model,
+                data: &data,
+                forcing,
+                periods,
+                coords: coords.clone(),
+                bounds: bounds.clone(),
+                start: Vec::new(),
+                scale: 1.0 / yy.sqrt(),
+            };
+            p.start = p.unit(&centre);
+            Ok(p)
+        };
+        let search = problem(SEARCH_SUBSTEPS)?;
+        let polish = |u: &[f64]| -> Result<FitResult> { Ok(lm::polish(&search, u, &opts.lm, &count)) };
+        let ms = multistart(&search, &search, &[search.start.clone()], polish, &opts.search, opts.seed)?;
+        let fine = problem(FINAL_SUBSTEPS)?;
+        let best = lm::polish(&fine, &ms.best.u, &opts.lm, &count);
+        // a best on an edge of its box (other than α's and b's physical
+        // ones) is not an optimum of the law: search again around it
+        let on_edge = best.u.iter().zip(&names).any(|(&u, &n)| !matches!(n, "alpha" | "b") && !(EDGE..=1.0 - EDGE).contains(&u));
+        if !on_edge || boxes == MAX_BOXES {
+            break (ms, best, fine, on_edge);
+        }
+        centre = fine.theta(&best.u);
+    };
     let theta = fine.theta(&best.u);
     let system = fine.system(&theta)?;
     let simulated = fine.simulate(&theta).ok_or_else(|| Error::NoConvergence {
@@ -394,7 +457,8 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
         evaluations,
         starts: ms.starts,
         starts_agreeing: ms.agreeing,
-        converged: best.converged || ms.best.converged,
+        converged: (best.converged || ms.best.converged) && !on_edge,
+        boxes,
     })
 }
 
