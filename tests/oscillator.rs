@@ -59,11 +59,12 @@ fn the_benchmark_fits_on_three_periods_and_predicts_the_fourth() {
     assert!(fit.starts_agreeing >= 2, "{} of {} starts agree", fit.starts_agreeing, fit.starts);
     // the held-out period: its error is its own noise (7.35e-6 m RMS a
     // period from the scatter between periods), so the model adds nothing
-    // visible. Pinned: 7.312045608e-6 m, measured by this test on
-    // 2026-12-18 (fit from the default starts, 8 RK4 steps a sample);
-    // 1e-6 relative leaves room for the platform's libm
+    // visible. Pinned: 7.31204197e-6 m, measured by this test on
+    // 2026-12-18 (fit from the default starts, 8 RK4 steps a sample). The
+    // search's own stopping tolerance moves it: 7.312045608e-6 with the
+    // first search box of the day, 5e-7 relative away; 1e-5 relative
     let held_out = rms(&steady(&fit.system, &u4), &y4);
-    assert!((held_out / 7.312045608e-6 - 1.0).abs() < 1e-6, "held-out RMS {held_out:e} m");
+    assert!((held_out / 7.31204197e-6 - 1.0).abs() < 1e-5, "held-out RMS {held_out:e} m");
     let noise = fit.noise_rms_m.unwrap();
     assert!((held_out - noise).abs() < 0.02 * noise, "held-out {held_out:e} vs noise {noise:e}");
     // the published system (Noël & Schoukens 2016, in hysfit's form,

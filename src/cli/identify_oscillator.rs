@@ -50,7 +50,11 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
     let started = std::time::Instant::now();
     let result = identify_oscillator_auto(&record, &models, &opts);
     bar.finish_and_clear();
-    let (fits, best) = result?;
+    let auto = result?;
+    for (m, why) in &auto.skipped {
+        eprintln!("hysfit: warning: {m} skipped: {why}");
+    }
+    let (fits, best, skipped) = (auto.fits, auto.best, auto.skipped);
     let seconds = started.elapsed().as_secs_f64();
     let chosen = &fits[best];
     if let Some(out) = &a.out {
@@ -68,6 +72,13 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
         hysfit::io::write_output(p, &bytes)?;
     }
     let trusted = chosen.starts_agreeing >= 2;
+    if !chosen.converged {
+        eprintln!(
+            "hysfit: warning: {}: the search did not converge inside its box after {} boxes (a parameter at the edge of its range)",
+            chosen.model().name(),
+            chosen.boxes
+        );
+    }
     if a.json {
         let doc = json!({
             "oscillator": path.display().to_string(),
@@ -77,11 +88,15 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
             "best_model": chosen.model().name(),
             "mass_kg": chosen.system.mass_kg,
             "models": fits.iter().map(fit_json).collect::<Vec<_>>(),
+            "skipped": skipped.iter().map(|(m, why)| json!({"model": m.name(), "reason": why})).collect::<Vec<_>>(),
             "seconds": seconds,
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
         print(a, &record, &fits, best, seconds);
+        for (m, _) in &skipped {
+            say!("  {:<10} skipped (the warning on stderr says why)", m.name());
+        }
     }
     if !trusted {
         eprintln!(
@@ -90,6 +105,8 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
             chosen.starts_agreeing,
             chosen.starts
         );
+    }
+    if !trusted || !chosen.converged {
         return Ok(Outcome::NotConverged);
     }
     Ok(Outcome::Converged)
@@ -114,6 +131,7 @@ fn fit_json(f: &OscillatorFit) -> Value {
         "free_params": f.metrics.free_params,
         "evaluations": f.evaluations,
         "converged": f.converged,
+        "search_boxes": f.boxes,
         "periods_to_steady_state": f.periods,
         "periods_averaged": f.periods_averaged,
         "noise_rms_m": f.noise_rms_m,

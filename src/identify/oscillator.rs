@@ -34,7 +34,7 @@
 //! and the agreement of starts are as for records ([`super::uncertainty`]).
 
 use super::force::{identify, IdentifyOptions, Metrics};
-use super::shape::{element_from_natural, natural_names, natural_of};
+use super::shape::{element_from_natural, natural_in, natural_names};
 use super::uncertainty::{check_finite, confidence_intervals_with, Estimate};
 use super::Record as ForceRecord;
 use crate::error::{Error, Result};
@@ -67,9 +67,13 @@ pub struct OscillatorOptions {
     /// batches of 4, 3 to agree within 0.1 %, the design in a box of
     /// half-width 0.25 (unit coordinates) around the equation-error start.
     pub search: MultiStartOptions,
-    /// Levenberg–Marquardt settings. Default: [`LmOptions::default`] with
-    /// a finite-difference step of 10⁻⁵.
+    /// Levenberg–Marquardt settings of the final polish. Default:
+    /// [`LmOptions::default`] with a finite-difference step of 10⁻⁵.
     pub lm: LmOptions,
+    /// Patience of each start's polish in the search, in evaluations per
+    /// parameter and one (–): the final polish continues from the best.
+    /// Default 20.
+    pub search_patience: usize,
     /// Seed of the design (–). Default 2026.
     pub seed: u64,
 }
@@ -80,6 +84,7 @@ impl Default for OscillatorOptions {
             periodic_samples: None,
             search: MultiStartOptions { max_starts: 12, radius: Some(0.25), design_per_dim: 24, ..MultiStartOptions::default() },
             lm: LmOptions { fd_step: 1e-5, ..LmOptions::default() },
+            search_patience: 20,
             seed: 2026,
         }
     }
@@ -336,11 +341,23 @@ pub const AUTO_LAWS: [ModelKind; 5] = [ModelKind::Linear, ModelKind::Bilinear, M
 /// Identify the oscillator of law `model` from `record` (force and
 /// displacement). bwbn is not offered here (its 13 parameters need the
 /// nested stages of the record identification and no steady state exists).
+/// The laws nested in `model` (bw ⊂ ww ⊂ gbw) are fitted first and their
+/// optima are warm starts of its search, as for records.
 pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorOptions) -> Result<OscillatorFit> {
     if model == ModelKind::Bwbn {
         return Err(Error::Input("--oscillator: the law bwbn is not offered (use linear, bilinear, bw, ww or gbw)".into()));
     }
     let data = prepare(record, opts)?;
+    let mut warm: Vec<Oscillator> = Vec::new();
+    for &m in super::force::nested_below(model) {
+        warm.push(fit_law(&data, m, opts, &warm)?.system);
+    }
+    fit_law(&data, model, opts, &warm)
+}
+
+/// The output-error fit of `model` to prepared data, with the systems of
+/// `warm` (laws nested in `model`) as further starts.
+fn fit_law(data: &Data, model: ModelKind, opts: &OscillatorOptions, warm: &[Oscillator]) -> Result<OscillatorFit> {
     let n = data.y.len();
     let fs = data.rate_hz;
     // 1. the linear equation error
@@ -381,24 +398,59 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
     };
     let start = Oscillator::new(m_start, start_element)?;
     // 3. the output error
+    let mut names: Vec<&str> = vec!["mass_kg"];
+    names.extend(natural_names(model, true));
+    let natural = |o: &Oscillator| -> Option<Vec<f64>> {
+        let mut t = vec![o.mass_kg];
+        t.extend(natural_in(&o.element, model, true)?);
+        Some(t)
+    };
+    let mut candidates: Vec<Vec<f64>> = vec![natural(&start).expect("a law is nested in itself")];
+    candidates.extend(warm.iter().filter_map(natural));
+    // the periods from rest to the steady state: those the candidates need
+    // to settle within 1e-10, plus one, fixed for the whole search
     let periods = if data.periodic {
         let forcing = Forcing::new(data.force.clone(), fs, true, SEARCH_SUBSTEPS)?;
-        match start.steady_state(&forcing, &SteadyOptions { tol: 1e-10, max_periods: 50 }) {
-            Ok(ss) => ss.periods + 1,
-            Err(_) => 50,
+        let settle = SteadyOptions { tol: 1e-10, max_periods: 50 };
+        let mut most = None;
+        let mut last_err = None;
+        for c in &candidates {
+            let Ok(o) = element_from_natural(model, true, &c[1..]).and_then(|e| Oscillator::new(c[0], e)) else { continue };
+            match o.steady_state(&forcing, &settle) {
+                Ok(ss) => most = Some(most.unwrap_or(0).max(ss.periods + 1)),
+                Err(e) => last_err = Some(e),
+            }
+        }
+        match (most, last_err) {
+            (Some(p), _) => p,
+            (None, e) => {
+                return Err(Error::NoConvergence {
+                    what: format!("identification of the oscillator on {model}"),
+                    detail: format!(
+                        "no start reaches a periodic steady state ({}); fit the record from rest, without --periodic-samples",
+                        e.map_or_else(|| "no admissible start".to_string(), |e| e.to_string())
+                    ),
+                })
+            }
         }
     } else {
         1
     };
-    let mut names: Vec<&str> = vec!["mass_kg"];
-    names.extend(natural_names(model, true));
-    let mut theta0 = vec![start.mass_kg];
-    theta0.extend(natural_of(&start.element, true));
     let x_max = data.y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let coords = Coords::new(&names, x_max);
     let yy: f64 = data.y.iter().map(|v| v * v).sum::<f64>().max(f64::MIN_POSITIVE);
     let count = AtomicU64::new(0);
-    let mut centre = theta0.clone();
+    let mut centre = {
+        let probe = Forcing::new(data.force.clone(), fs, data.periodic, SEARCH_SUBSTEPS)?;
+        let cost = |c: &Vec<f64>| -> f64 {
+            let Ok(o) = element_from_natural(model, true, &c[1..]).and_then(|e| Oscillator::new(c[0], e)) else { return f64::INFINITY };
+            let r = if data.periodic { o.after_periods(&probe, periods) } else { o.respond(&probe, State::default()) };
+            r.map_or(f64::INFINITY, |r| r.displacement.iter().zip(&data.y).map(|(s, m)| (s - m) * (s - m)).sum())
+        };
+        let costs: Vec<f64> = candidates.iter().map(cost).collect();
+        let best = (0..candidates.len()).min_by(|&a, &b| costs[a].total_cmp(&costs[b])).unwrap_or(0);
+        candidates[best].clone()
+    };
     let mut boxes = 0;
     let (ms, best, fine, on_edge) = loop {
         boxes += 1;
@@ -407,7 +459,7 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
             let forcing = Forcing::new(data.force.clone(), fs, data.periodic, substeps)?;
             let mut p = OeProblem {
                 model,
-                data: &data,
+                data,
                 forcing,
                 periods,
                 coords: coords.clone(),
@@ -419,8 +471,15 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
             Ok(p)
         };
         let search = problem(SEARCH_SUBSTEPS)?;
-        let polish = |u: &[f64]| -> Result<FitResult> { Ok(lm::polish(&search, u, &opts.lm, &count)) };
-        let ms = multistart(&search, &search, &[search.start.clone()], polish, &opts.search, opts.seed)?;
+        let search_lm = LmOptions { patience: opts.search_patience, ..opts.lm };
+        let polish = |u: &[f64]| -> Result<FitResult> { Ok(lm::polish(&search, u, &search_lm, &count)) };
+        // the centre first, then the other candidates (in the box), once
+        let mut starts = vec![search.start.clone()];
+        if boxes == 1 {
+            let first = search.start.clone();
+            starts.extend(candidates.iter().map(|c| search.unit(c)).filter(|u| *u != first));
+        }
+        let ms = multistart(&search, &search, &starts, polish, &opts.search, opts.seed)?;
         let fine = problem(FINAL_SUBSTEPS)?;
         let best = lm::polish(&fine, &ms.best.u, &opts.lm, &count);
         // a best on an edge of its box (other than α's and b's physical
@@ -464,10 +523,49 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
 
 /// Identify every law of `models` and pick the smallest BIC; returns the
 /// fits and the index of the best.
-pub fn identify_oscillator_auto(record: &Record, models: &[ModelKind], opts: &OscillatorOptions) -> Result<(Vec<OscillatorFit>, usize)> {
-    let fits: Vec<OscillatorFit> = models.iter().map(|&m| identify_oscillator(record, m, opts)).collect::<Result<_>>()?;
-    let best = (0..fits.len())
-        .min_by(|&a, &b| fits[a].metrics.bic.total_cmp(&fits[b].metrics.bic))
-        .ok_or_else(|| Error::Input("no law to identify".into()))?;
-    Ok((fits, best))
+/// Laws that could not be fitted are skipped with the reason (a law with
+/// no periodic steady state on a periodic record); none fitted is an error.
+/// Each law's nested laws among those fitted before it are its warm starts.
+pub fn identify_oscillator_auto(record: &Record, models: &[ModelKind], opts: &OscillatorOptions) -> Result<AutoFit> {
+    if models.contains(&ModelKind::Bwbn) {
+        return Err(Error::Input("--oscillator: the law bwbn is not offered (use linear, bilinear, bw, ww or gbw)".into()));
+    }
+    let data = prepare(record, opts)?;
+    let mut fits: Vec<OscillatorFit> = Vec::new();
+    let mut skipped = Vec::new();
+    for &m in models {
+        let mut warm: Vec<Oscillator> = Vec::new();
+        for &below in super::force::nested_below(m) {
+            match fits.iter().find(|f| f.model() == below) {
+                Some(f) => warm.push(f.system.clone()),
+                None => warm.push(fit_law(&data, below, opts, &warm)?.system),
+            }
+        }
+        let nests = warm.iter().any(|o| natural_in(&o.element, m, true).is_some_and(|t| element_from_natural(m, true, &t).is_ok()));
+        if !warm.is_empty() && !nests {
+            skipped.push((m, format!("the optima of its nested laws ({}) are not admissible {m} shapes, so {m} cannot start from them; fit it alone with --model {m}", warm.iter().map(|o| o.element.kind().name()).collect::<Vec<_>>().join(", "))));
+            continue;
+        }
+        match fit_law(&data, m, opts, &warm) {
+            Ok(f) => fits.push(f),
+            Err(e @ Error::NoConvergence { .. }) if models.len() > 1 => skipped.push((m, e.to_string())),
+            Err(e) => return Err(e),
+        }
+    }
+    let best = (0..fits.len()).min_by(|&a, &b| fits[a].metrics.bic.total_cmp(&fits[b].metrics.bic)).ok_or_else(|| Error::NoConvergence {
+        what: "identification of the oscillator".into(),
+        detail: skipped.iter().map(|(m, e)| format!("{m}: {e}")).collect::<Vec<_>>().join("; "),
+    })?;
+    Ok(AutoFit { fits, best, skipped })
+}
+
+/// The fits of several laws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoFit {
+    /// The laws fitted, in the order asked.
+    pub fits: Vec<OscillatorFit>,
+    /// Index of the smallest BIC in `fits`.
+    pub best: usize,
+    /// Laws not fitted, with the reason.
+    pub skipped: Vec<(ModelKind, String)>,
 }

@@ -153,6 +153,32 @@ fn phases(model: ModelKind, s: &[f64]) -> (f64, [f64; 6]) {
     }
 }
 
+/// The natural parameters ([`natural_names`] of `model`) of the element
+/// `e` of a law nested in `model` (bw in ww with φ = 0, bw and ww in gbw
+/// by their phases, a law in itself), the same element; None when `e`'s
+/// law is not nested in `model`.
+pub fn natural_in(e: &Element, model: ModelKind, viscous: bool) -> Option<Vec<f64>> {
+    let v = natural_of(e, viscous);
+    let from = e.kind();
+    if from == model {
+        return Some(v);
+    }
+    let tail = if viscous { vec![v[v.len() - 1]] } else { Vec::new() };
+    let shape = &v[2..v.len() - tail.len()];
+    let mut out = vec![v[0], v[1]];
+    match (from, model) {
+        (ModelKind::Bw, ModelKind::Ww) => out.extend([shape[0], shape[1], shape[2], 0.0]),
+        (ModelKind::Bw | ModelKind::Ww, ModelKind::Gbw) => {
+            let (n, psi) = phases(from, shape);
+            out.push(n);
+            out.extend(psi);
+        }
+        _ => return None,
+    }
+    out.extend(tail);
+    Some(out)
+}
+
 /// The phases whose ψ is an unloading value (δ̇ z < 0): 2 and 5.
 const UNLOADING_PHASES: [usize; 2] = [1, 4];
 
