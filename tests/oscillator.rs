@@ -2,24 +2,18 @@
 //! Bouc–Wen benchmark's training record and against systems simulated here.
 
 use hysfit::hysteresis::{BoucWen, Element, Linear, ModelKind};
-use hysfit::identify::oscillator::{identify_oscillator, OscillatorOptions, FINAL_SUBSTEPS};
+use hysfit::identify::oscillator::{identify_oscillator, random_system, synthetic_periodic_record, OscillatorOptions, FINAL_SUBSTEPS};
 use hysfit::oscillator::{Forcing, Oscillator, Record, SteadyOptions};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use std::f64::consts::PI;
 
 const FS: f64 = 750.0;
 
-/// One period of a random-phase multisine, 5–150 Hz, 50 N RMS (the
-/// benchmark's kind of input), seeded.
+/// One period of the benchmark's kind of input: a random-phase multisine,
+/// 5–150 Hz, 50 N RMS, seeded.
 fn multisine(n: usize, seed: u64) -> Vec<f64> {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let bins: Vec<(f64, f64)> =
-        (1..n / 2).filter(|&j| (5.0..=150.0).contains(&(j as f64 * FS / n as f64))).map(|j| (j as f64, rng.random::<f64>() * 2.0 * PI)).collect();
-    let mut u: Vec<f64> = (0..n).map(|i| bins.iter().map(|&(j, ph)| (2.0 * PI * j * i as f64 / n as f64 + ph).cos()).sum()).collect();
-    let rms = (u.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-    u.iter_mut().for_each(|v| *v *= 50.0 / rms);
-    u
+    hysfit::oscillator::multisine(n, FS, (5.0, 150.0), 50.0, seed)
 }
 
 fn steady(o: &Oscillator, u: &[f64]) -> Vec<f64> {
@@ -34,16 +28,7 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
 /// `periods` periods of the steady response to `u` with white noise of
 /// RMS `noise` (m), seeded.
 fn record(o: &Oscillator, u: &[f64], periods: usize, noise: f64, seed: u64) -> Record {
-    let y = steady(o, u);
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let normal = Normal::new(0.0, noise).unwrap();
-    let n = u.len() * periods;
-    Record {
-        rate_hz: FS,
-        start_s: 0.0,
-        force: (0..n).map(|i| u[i % u.len()]).collect(),
-        displacement: (0..n).map(|i| y[i % u.len()] + normal.sample(&mut rng)).collect(),
-    }
+    synthetic_periodic_record(o, u, FS, periods, noise, seed).unwrap().0
 }
 
 #[test]
@@ -152,41 +137,16 @@ fn a_linear_oscillator_from_rest_is_identified_back_within_its_intervals() {
     assert!((fit.metrics.rmse_newton / sd - 1.0).abs() < 0.05, "RMSE {:e} vs noise {sd:e}", fit.metrics.rmse_newton);
 }
 
-/// A random system of law `model`: m ~ U[1, 3] kg, k ~ U[5e4, 1.5e5] N/m,
-/// α ~ U[0.3, 0.7], b ~ U[5, 20] N s/m; bw and ww: n ~ U[1, 2], β Xⁿ ~
-/// U[0.5, 2] and γ Xⁿ ~ U[−0.3, 0.6] β Xⁿ with X = 1.5 mm (saturating or
-/// close to linear at the record's range), ww φ ~ U[−0.5, 0.5] β;
-/// bilinear x_y ~ U[0.2, 0.6] X.
-fn random_system(model: ModelKind, seed: u64) -> Oscillator {
-    use hysfit::hysteresis::{Bilinear, WangWen};
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
-    let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
-    let (m, k, alpha, b) = (u(1.0, 3.0), u(5e4, 1.5e5), u(0.3, 0.7), u(5.0, 20.0));
-    let x: f64 = 1.5e-3;
-    let n = u(1.0, 2.0);
-    let beta = u(0.5, 2.0) / x.powf(n);
-    let gamma = u(-0.3, 0.6) * beta;
-    let phi = u(-0.5, 0.5) * beta;
-    let x_y = u(0.2, 0.6) * x;
-    let e = match model {
-        ModelKind::Bw => Element::Bw(BoucWen { k, alpha, n, beta, gamma, a: 1.0, b }),
-        ModelKind::Ww => Element::Ww(WangWen { k, alpha, n, beta, gamma, phi, a: 1.0, b }),
-        ModelKind::Bilinear => Element::Bilinear(Bilinear { k, alpha, x_y, b }),
-        _ => Element::Linear(Linear { k, b }),
-    };
-    Oscillator::new(m, e).unwrap()
-}
-
 #[test]
 fn random_systems_of_several_laws_are_identified_back_within_their_intervals() {
-    // one random system of each of bw and ww (seeded draws, see
-    // random_system), two 2048-sample periods of their steady response with
+    // one random system of each of bw and ww (seeded draws from
+    // identify::oscillator::random_system), two 2048-sample periods of their steady response with
     // 1 % white output noise: the fit reaches the noise floor and every
     // parameter's 95 % interval holds its truth. (The bilinear law is left
     // out: its oscillator has no unique periodic steady state, the start
     // state still moves by ~5e-3 of its range after 200 periods.)
     for (i, model) in [ModelKind::Bw, ModelKind::Ww].into_iter().enumerate() {
-        let truth = random_system(model, 40 + i as u64);
+        let truth = random_system(model, 40 + i as u64).unwrap();
         let u = multisine(2048, 50 + i as u64);
         let clean = steady(&truth, &u);
         let sd = 0.01 * (clean.iter().map(|v| v * v).sum::<f64>() / clean.len() as f64).sqrt();

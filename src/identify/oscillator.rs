@@ -569,3 +569,64 @@ pub struct AutoFit {
     /// Laws not fitted, with the reason.
     pub skipped: Vec<(ModelKind, String)>,
 }
+
+/// The typical largest |y| (m) of the recovery study's records, the X of
+/// [`random_system`]'s dimensionless rates.
+pub const STUDY_X: f64 = 1.5e-3;
+
+/// A random oscillator of law `model` (linear, bilinear, bw or ww) for
+/// recovery studies, seeded: m ~ U[1, 3] kg, k ~ U[5·10⁴, 1.5·10⁵] N/m,
+/// α ~ U[0.3, 0.7], b ~ U[5, 20] N s/m; bw and ww n ~ U[1, 2], β Xⁿ ~
+/// U[0.5, 2], γ Xⁿ ~ U[−0.3, 0.6] β Xⁿ (saturating, or close to linear at
+/// the record's range), ww φ ~ U[−0.5, 0.5] β; bilinear x_y ~ U[0.2, 0.6] X;
+/// X = [`STUDY_X`]. Under a 50 N RMS multisine of 5–150 Hz the largest |y|
+/// is of the order of X.
+pub fn random_system(model: ModelKind, seed: u64) -> Result<Oscillator> {
+    use crate::hysteresis::{Bilinear, BoucWen, Linear, WangWen};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut u = |lo: f64, hi: f64| lo + (hi - lo) * rng.random::<f64>();
+    let (m, k, alpha, b) = (u(1.0, 3.0), u(5e4, 1.5e5), u(0.3, 0.7), u(5.0, 20.0));
+    let n = u(1.0, 2.0);
+    let beta = u(0.5, 2.0) / STUDY_X.powf(n);
+    let gamma = u(-0.3, 0.6) * beta;
+    let phi = u(-0.5, 0.5) * beta;
+    let x_y = u(0.2, 0.6) * STUDY_X;
+    let e = match model {
+        ModelKind::Linear => Element::Linear(Linear { k, b }),
+        ModelKind::Bilinear => Element::Bilinear(Bilinear { k, alpha, x_y, b }),
+        ModelKind::Bw => Element::Bw(BoucWen { k, alpha, n, beta, gamma, a: 1.0, b }),
+        ModelKind::Ww => Element::Ww(WangWen { k, alpha, n, beta, gamma, phi, a: 1.0, b }),
+        other => return Err(Error::Input(format!("random_system: no distribution for {other} (linear, bilinear, bw or ww)"))),
+    };
+    Oscillator::new(m, e)
+}
+
+/// A synthetic periodic record: `periods` repeats of `system`'s periodic
+/// steady state under the one-period `input` (at `rate_hz`, 8 RK4 steps a
+/// sample), with white Gaussian noise of RMS `noise_m` (m) on the
+/// displacement, seeded. Returns the record and the noise-free period.
+pub fn synthetic_periodic_record(
+    system: &Oscillator,
+    input: &[f64],
+    rate_hz: f64,
+    periods: usize,
+    noise_m: f64,
+    seed: u64,
+) -> Result<(Record, Vec<f64>)> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let f = Forcing::new(input.to_vec(), rate_hz, true, FINAL_SUBSTEPS)?;
+    let clean = system.steady_state(&f, &SteadyOptions::default())?.response.displacement;
+    let normal = Normal::new(0.0, noise_m).map_err(|_| Error::param("noise_m", noise_m, "must be finite and >= 0"))?;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let p = input.len();
+    let n = p * periods.max(1);
+    let record = Record {
+        rate_hz,
+        start_s: 0.0,
+        force: (0..n).map(|i| input[i % p]).collect(),
+        displacement: (0..n).map(|i| clean[i % p] + normal.sample(&mut rng)).collect(),
+    };
+    Ok((record, clean))
+}

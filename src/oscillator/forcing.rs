@@ -88,6 +88,29 @@ impl Forcing {
     }
 }
 
+/// One period of a random-phase multisine (Schroeder's test signal with
+/// random phases; Pintelon & Schoukens, *System Identification: A
+/// Frequency Domain Approach*, 2012, §2.5): every DFT bin of an `n`-sample
+/// period at `rate_hz` inside `band_hz` (Hz, inclusive) with the same
+/// amplitude and a phase uniform in [0, 2π) drawn from `seed`, scaled to
+/// `rms` (N). The Bouc–Wen benchmark's input is one (5–150 Hz, 50 N RMS).
+pub fn multisine(n: usize, rate_hz: f64, band_hz: (f64, f64), rms: f64, seed: u64) -> Vec<f64> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let bins: Vec<(f64, f64)> = (1..n.div_ceil(2))
+        .filter(|&j| (band_hz.0..=band_hz.1).contains(&(j as f64 * rate_hz / n as f64)))
+        .map(|j| (j as f64, rng.random::<f64>() * 2.0 * std::f64::consts::PI))
+        .collect();
+    let mut u: Vec<f64> = (0..n)
+        .map(|i| bins.iter().map(|&(j, ph)| (2.0 * std::f64::consts::PI * j * i as f64 / n as f64 + ph).cos()).sum())
+        .collect();
+    let now = (u.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64).sqrt();
+    if now > 0.0 {
+        u.iter_mut().for_each(|v| *v *= rms / now);
+    }
+    u
+}
+
 /// The trigonometric interpolant of one period on `factor` points per
 /// sample (factor N values, the first the first sample).
 fn trigonometric(u: &[f64], factor: usize) -> Vec<f64> {
@@ -200,6 +223,24 @@ mod tests {
         };
         let (e1, e2) = (err(20), err(40));
         assert!(e2 < 1e-5 && e1 / e2 > 12.0, "errors {e1:e}, {e2:e}");
+    }
+
+    #[test]
+    fn a_multisine_has_its_band_and_its_rms() {
+        // 1024 samples at 750 Hz, 5–150 Hz: the DFT is flat in the band
+        // (equal amplitudes to 1e-9) and empty outside (1e-9 of the band's)
+        let u = multisine(1024, 750.0, (5.0, 150.0), 50.0, 3);
+        let rms = (u.iter().map(|v| v * v).sum::<f64>() / 1024.0).sqrt();
+        assert!((rms - 50.0).abs() < 1e-9);
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fft = planner.plan_fft_forward(1024);
+        let (mut x, mut s) = (u.clone(), fft.make_output_vec());
+        fft.process(&mut x, &mut s).unwrap();
+        let f = |j: usize| j as f64 * 750.0 / 1024.0;
+        let inside: Vec<f64> = (0..s.len()).filter(|&j| (5.0..=150.0).contains(&f(j))).map(|j| s[j].norm()).collect();
+        let outside = (0..s.len()).filter(|&j| !(5.0..=150.0).contains(&f(j))).map(|j| s[j].norm()).fold(0.0, f64::max);
+        let (lo, hi) = inside.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(hi - lo < 1e-9 * hi && outside < 1e-9 * hi, "in band {lo}..{hi}, outside {outside}");
     }
 
     #[test]

@@ -25,7 +25,7 @@
 
 pub mod forcing;
 
-pub use forcing::Forcing;
+pub use forcing::{multisine, Forcing};
 
 use crate::error::{Error, Result};
 use crate::hysteresis::{Element, Hysteresis};
