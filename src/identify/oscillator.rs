@@ -350,7 +350,12 @@ pub fn identify_oscillator(record: &Record, model: ModelKind, opts: &OscillatorO
     let data = prepare(record, opts)?;
     let mut warm: Vec<Oscillator> = Vec::new();
     for &m in super::force::nested_below(model) {
-        warm.push(fit_law(&data, m, opts, &warm)?.system);
+        // a nested law that cannot be fitted only gives no warm start
+        match fit_law(&data, m, opts, &warm) {
+            Ok(f) => warm.push(f.system),
+            Err(Error::NoConvergence { .. }) => {}
+            Err(e) => return Err(e),
+        }
     }
     fit_law(&data, model, opts, &warm)
 }
@@ -538,7 +543,11 @@ pub fn identify_oscillator_auto(record: &Record, models: &[ModelKind], opts: &Os
         for &below in super::force::nested_below(m) {
             match fits.iter().find(|f| f.model() == below) {
                 Some(f) => warm.push(f.system.clone()),
-                None => warm.push(fit_law(&data, below, opts, &warm)?.system),
+                None => match fit_law(&data, below, opts, &warm) {
+                    Ok(f) => warm.push(f.system),
+                    Err(Error::NoConvergence { .. }) => {}
+                    Err(e) => return Err(e),
+                },
             }
         }
         let nests = warm.iter().any(|o| natural_in(&o.element, m, true).is_some_and(|t| element_from_natural(m, true, &t).is_ok()));
