@@ -94,11 +94,12 @@ struct Summary<'a> {
 }
 
 fn rms(x: &[f64]) -> f64 {
-    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
+    hysfit::signal::stats::stats(x).rms
 }
 
 fn peak(x: &[f64]) -> f64 {
-    x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    let s = hysfit::signal::stats::stats(x);
+    s.max.abs().max(s.min.abs())
 }
 
 impl Summary<'_> {

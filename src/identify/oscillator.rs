@@ -224,6 +224,18 @@ fn derivatives(x: &[f64], rate_hz: f64, cut_hz: f64, periodic: bool) -> (Vec<f64
     (run(1), run(2))
 }
 
+/// The oscillator at θ = (m, natural parameters of `model`), validated.
+fn system_at(model: ModelKind, theta: &[f64]) -> Result<Oscillator> {
+    Oscillator::new(theta[0], element_from_natural(model, true, &theta[1..])?)
+}
+
+/// The displacement of `o` on the fitted samples: the last of `periods`
+/// periods from rest for a periodic record, from rest otherwise.
+fn run(o: &Oscillator, periodic: bool, forcing: &Forcing, periods: usize) -> Result<Vec<f64>> {
+    let r = if periodic { o.after_periods(forcing, periods) } else { o.respond(forcing, State::default()) };
+    r.map(|r| r.displacement)
+}
+
 /// The output-error problem in the unit box of `bounds`.
 struct OeProblem<'a> {
     model: ModelKind,
@@ -279,15 +291,13 @@ impl OeProblem<'_> {
     }
 
     fn system(&self, theta: &[f64]) -> Result<Oscillator> {
-        let e = element_from_natural(self.model, true, &theta[1..])?;
-        Oscillator::new(theta[0], e)
+        system_at(self.model, theta)
     }
 
     /// The simulated displacement at physical θ = (m, natural parameters).
     fn simulate(&self, theta: &[f64]) -> Option<Vec<f64>> {
         let o = self.system(theta).ok()?;
-        let r = if self.data.periodic { o.after_periods(&self.forcing, self.periods) } else { o.respond(&self.forcing, State::default()) };
-        r.ok().map(|r| r.displacement)
+        run(&o, self.data.periodic, &self.forcing, self.periods).ok()
     }
 }
 
@@ -420,7 +430,7 @@ fn fit_law(data: &Data, model: ModelKind, opts: &OscillatorOptions, warm: &[Osci
         let mut most = None;
         let mut last_err = None;
         for c in &candidates {
-            let Ok(o) = element_from_natural(model, true, &c[1..]).and_then(|e| Oscillator::new(c[0], e)) else { continue };
+            let Ok(o) = system_at(model, c) else { continue };
             match o.steady_state(&forcing, &settle) {
                 Ok(ss) => most = Some(most.unwrap_or(0).max(ss.periods + 1)),
                 Err(e) => last_err = Some(e),
@@ -448,9 +458,8 @@ fn fit_law(data: &Data, model: ModelKind, opts: &OscillatorOptions, warm: &[Osci
     let mut centre = {
         let probe = Forcing::new(data.force.clone(), fs, data.periodic, SEARCH_SUBSTEPS)?;
         let cost = |c: &Vec<f64>| -> f64 {
-            let Ok(o) = element_from_natural(model, true, &c[1..]).and_then(|e| Oscillator::new(c[0], e)) else { return f64::INFINITY };
-            let r = if data.periodic { o.after_periods(&probe, periods) } else { o.respond(&probe, State::default()) };
-            r.map_or(f64::INFINITY, |r| r.displacement.iter().zip(&data.y).map(|(s, m)| (s - m) * (s - m)).sum())
+            let Ok(o) = system_at(model, c) else { return f64::INFINITY };
+            run(&o, data.periodic, &probe, periods).map_or(f64::INFINITY, |y| y.iter().zip(&data.y).map(|(s, m)| (s - m) * (s - m)).sum())
         };
         let costs: Vec<f64> = candidates.iter().map(cost).collect();
         let best = (0..candidates.len()).min_by(|&a, &b| costs[a].total_cmp(&costs[b])).unwrap_or(0);

@@ -184,12 +184,13 @@ impl Oscillator {
         (k / self.mass_kg).sqrt() / (2.0 * std::f64::consts::PI)
     }
 
-    /// The time derivative of the integrated state at input force `u`.
+    /// The time derivative of the integrated state at input force `u`;
+    /// `degrades` is [`Hysteresis::degrades`] of the element, read once a run.
     #[inline]
-    fn rhs(&self, u: f64, s: &[f64; N]) -> [f64; N] {
+    fn rhs(&self, degrades: bool, u: f64, s: &[f64; N]) -> [f64; N] {
         let e = &self.element;
         let (y, v, z) = (s[Y], s[V], s[Z]);
-        let zd = if e.degrades() { e.z_rate_eps(0, y, v, z, s[E]) } else { e.z_rate(y, v, z) };
+        let zd = if degrades { e.z_rate_eps(0, y, v, z, s[E]) } else { e.z_rate(y, v, z) };
         let f = e.force(y, v, z);
         let b = e.damping();
         [v, (u - f) / self.mass_kg, zd, e.hysteretic_stiffness() * z * v, u * v, b * v * v]
@@ -197,12 +198,12 @@ impl Oscillator {
 
     /// One RK4 step of length h with the input at its start, middle and end.
     #[inline]
-    fn step(&self, s: &[f64; N], h: f64, u0: f64, um: f64, u1: f64) -> [f64; N] {
+    fn step(&self, degrades: bool, s: &[f64; N], h: f64, u0: f64, um: f64, u1: f64) -> [f64; N] {
         let add = |a: &[f64; N], k: &[f64; N], c: f64| std::array::from_fn(|i| a[i] + c * k[i]);
-        let k1 = self.rhs(u0, s);
-        let k2 = self.rhs(um, &add(s, &k1, 0.5 * h));
-        let k3 = self.rhs(um, &add(s, &k2, 0.5 * h));
-        let k4 = self.rhs(u1, &add(s, &k3, h));
+        let k1 = self.rhs(degrades, u0, s);
+        let k2 = self.rhs(degrades, um, &add(s, &k1, 0.5 * h));
+        let k3 = self.rhs(degrades, um, &add(s, &k2, 0.5 * h));
+        let k4 = self.rhs(degrades, u1, &add(s, &k3, h));
         std::array::from_fn(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
     }
 
@@ -224,6 +225,7 @@ impl Oscillator {
             ..Default::default()
         };
         let e = &self.element;
+        let degrades = e.degrades();
         for i in 0..n {
             out.displacement.push(s[Y]);
             out.velocity.push(s[V]);
@@ -233,7 +235,7 @@ impl Oscillator {
                 break;
             }
             for k in 0..m {
-                s = self.step(&s, h, input.at(i, 2 * k), input.at(i, 2 * k + 1), input.at(i, 2 * k + 2));
+                s = self.step(degrades, &s, h, input.at(i, 2 * k), input.at(i, 2 * k + 1), input.at(i, 2 * k + 2));
             }
             if !s.iter().all(|v| v.is_finite()) {
                 return Err(Error::NoConvergence {
@@ -285,8 +287,8 @@ impl Oscillator {
         for periods in 1..=opts.max_periods {
             let r = self.respond(input, start)?;
             let range = |x: &[f64]| {
-                let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-                (hi - lo).max(f64::MIN_POSITIVE)
+                let s = crate::signal::stats::stats(x);
+                (s.max - s.min).max(f64::MIN_POSITIVE)
             };
             let d = [
                 (r.end.y - start.y).abs() / range(&r.displacement),
