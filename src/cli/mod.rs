@@ -7,6 +7,7 @@
 //! stderr naming the problem.
 
 mod calibrate;
+mod comfort;
 mod cycles;
 mod identify;
 mod loop_cmd;
@@ -55,6 +56,10 @@ enum Command {
     /// amplitude, peak forces, secant stiffness, energy dissipated, and the
     /// backbone; what a test engineer reads before any fit.
     Cycles(cycles::Args),
+    /// Ride-comfort indices of vertical acceleration records: Sperling's
+    /// W_z, ISO 2631-1 a_w, VDV and crest factor (W_k), EN 12299 continuous
+    /// comfort over 5 s windows, a_ZP95 and N_MV,z (W_b); one set per column.
+    Comfort(comfort::Args),
     /// The response of a mass on one element law to a force history: from
     /// rest (the input a cubic spline between samples), or the periodic
     /// steady state of one period of a band-limited input (--periodic).
@@ -457,6 +462,7 @@ pub fn run() -> ExitCode {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Cycles(a) => cycles::run(a),
+        Command::Comfort(a) => comfort::run(a),
         Command::Oscillate(a) => oscillate::run(a),
     };
     match result {

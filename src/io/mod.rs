@@ -5,6 +5,7 @@
 //! temporary file beside it and rename it, so a failed or interrupted run
 //! never leaves half a file, and write `-`, FIFOs and devices directly.
 
+pub mod accel_csv;
 pub mod config;
 pub mod cycles_csv;
 pub mod elements;

@@ -67,24 +67,39 @@ pub(crate) fn assemble(origin: &str, time: Option<Vec<f64>>, force: Vec<f64>, di
             (r, 0.0)
         }
         (None, Some(t)) => {
-            let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
-            if let Some(i) = (0..n).find(|&i| (t[i] - (t[0] + i as f64 * dt)).abs() > UNIFORM_TOL * dt) {
-                return Err(err(format!(
-                    "sample {}: time {} s is off the uniform grid t0 + i dt (dt = {dt:e} s from the first and last samples) by more than {UNIFORM_TOL} dt; the oscillator needs uniform samples",
-                    i + 1,
-                    t[i]
-                )));
-            }
-            // time stamps written to ~14 digits give a rate off by ~1e-12:
-            // the nearest value of 9 significant digits, when within 1e-9
-            let rate = 1.0 / dt;
-            let mag = 10f64.powi(8 - rate.log10().floor() as i32);
-            let snapped = (rate * mag).round() / mag;
-            (if (snapped - rate).abs() <= 1e-9 * rate { snapped } else { rate }, t[0])
+            let rate = uniform_rate(&t).map_err(|(i, why)| err(format!("sample {}: {why}; the oscillator needs uniform samples", i + 1)))?;
+            (rate, t[0])
         }
         (None, None) => return Err(err("no time: give a time column or a sample rate (--rate)".into())),
     };
     Ok(Record { rate_hz, start_s, force, displacement })
+}
+
+/// The sample rate (Hz) of a uniform time column (s), or the first stamp
+/// farther than [`UNIFORM_TOL`] Δt from t₀ + i Δt (Δt from the first and
+/// last samples): its 0-based index and `time … s is off the uniform grid
+/// …`. Shared with [`super::accel_csv`].
+pub(crate) fn uniform_rate(t: &[f64]) -> std::result::Result<f64, (usize, String)> {
+    let n = t.len();
+    if n < 2 {
+        return Err((0, format!("{n} time samples: a sample rate needs at least 2")));
+    }
+    let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+    if let Some(i) = (0..n).find(|&i| (t[i] - (t[0] + i as f64 * dt)).abs() > UNIFORM_TOL * dt) {
+        return Err((
+            i,
+            format!(
+                "time {} s is off the uniform grid t0 + i dt (dt = {dt:e} s from the first and last samples) by more than {UNIFORM_TOL} dt",
+                t[i]
+            ),
+        ));
+    }
+    // time stamps written to ~14 digits give a rate off by ~1e-12: the
+    // nearest value of 9 significant digits, when within 1e-9
+    let rate = 1.0 / dt;
+    let mag = 10f64.powi(8 - rate.log10().floor() as i32);
+    let snapped = (rate * mag).round() / mag;
+    Ok(if (snapped - rate).abs() <= 1e-9 * rate { snapped } else { rate })
 }
 
 /// The response as CSV with [`RESPONSE_COLUMNS`], one row per input sample,

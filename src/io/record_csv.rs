@@ -52,6 +52,9 @@ const LENGTH_UNITS: [(&str, f64); 5] = [("m", 1.0), ("mm", 1e-3), ("um", 1e-6), 
 const FORCE_UNITS: [(&str, f64); 4] = [("N", 1.0), ("kN", 1e3), ("lbf", 4.4482216152605), ("kip", 4448.2216152605)];
 /// Time units: name and seconds per unit.
 const TIME_UNITS: [(&str, f64); 2] = [("s", 1.0), ("ms", 1e-3)];
+/// Acceleration units (the comfort records of [`super::accel_csv`]): name
+/// and m/s² per unit (standard gravity g = 9.80665 m/s² exactly).
+const ACCEL_UNITS: [(&str, f64); 5] = [("mps2", 1.0), ("m/s2", 1.0), ("m/s^2", 1.0), ("m/s²", 1.0), ("g", 9.80665)];
 
 /// Factors that turn the file's numbers into SI, when given: δ (m) =
 /// displacement × cell, F (N) = force × cell, t (s) = time × cell. A
@@ -113,7 +116,7 @@ fn range_of(role: Role) -> Option<&'static (f64, f64, &'static str)> {
     match role {
         Role::Displacement => Some(&DISPLACEMENT_RANGE),
         Role::Force => Some(&FORCE_RANGE),
-        Role::Time => None,
+        Role::Time | Role::Acceleration => None,
     }
 }
 
@@ -132,6 +135,7 @@ fn si(f: f64, role: Role) -> String {
         Role::Displacement => "m",
         Role::Force => "N",
         Role::Time => "s",
+        Role::Acceleration => "m/s²",
     };
     format!("{f} {unit}")
 }
@@ -142,6 +146,8 @@ pub(crate) enum Role {
     Displacement,
     Force,
     Time,
+    /// An acceleration column of a comfort record ([`super::accel_csv`]).
+    Acceleration,
 }
 
 impl Role {
@@ -150,6 +156,7 @@ impl Role {
             Role::Displacement => "displacement",
             Role::Force => "force",
             Role::Time => "time",
+            Role::Acceleration => "acceleration",
         }
     }
 
@@ -158,11 +165,12 @@ impl Role {
             Role::Displacement => &LENGTH_UNITS,
             Role::Force => &FORCE_UNITS,
             Role::Time => &TIME_UNITS,
+            Role::Acceleration => &ACCEL_UNITS,
         }
     }
 
     /// Whether a header name looks like this quantity (the default lookup).
-    fn matches(self, name: &str) -> bool {
+    pub(crate) fn matches(self, name: &str) -> bool {
         let low = name.to_ascii_lowercase();
         match self {
             Role::Displacement => ["displacement", "delta", "disp"].iter().any(|p| low.starts_with(p)),
@@ -171,6 +179,7 @@ impl Role {
                     || name.strip_prefix('F').is_some_and(|rest| !rest.starts_with(|c: char| c.is_alphabetic()))
             }
             Role::Time => low.starts_with("time") || low.starts_with("t_") || low == "t",
+            Role::Acceleration => low.ends_with("_mps2"),
         }
     }
 }
@@ -239,6 +248,17 @@ pub fn parse_record_csv(text: &str, origin: &str, columns: Option<&[String]>, un
     let force = it.next().unwrap_or_default();
     let time = it.next();
     Record::new(delta, force, time).map_err(|e| Error::Input(super::one_line(&format!("{origin}: {e}"))))
+}
+
+/// The header of CSV text by the module's rules (BOM, blank and `#`
+/// lines skipped, delimiter from the first line, a header when one of its
+/// cells is not a number): its 1-based line and names; None for a file
+/// without a header or without lines.
+pub(crate) fn header_of(text: &str) -> Option<(usize, Vec<String>)> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let (no, first) = text.lines().enumerate().map(|(i, l)| (i + 1, l)).find(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))?;
+    let cells = Delimiter::detect(first).split(first);
+    cells.iter().any(|c| c.parse::<f64>().is_err()).then(|| (no, cells.iter().map(|c| c.to_string()).collect()))
 }
 
 /// The columns of `roles` (in that order, the order of a `columns` list),
@@ -358,6 +378,7 @@ pub(crate) fn read_roles(
                                 Role::Displacement => "displacement, delta or disp",
                                 Role::Force => "force or F",
                                 Role::Time => "time or t_, or t",
+                                Role::Acceleration => "any letters and ending in _mps2",
                             },
                             header_list()
                         )))
@@ -382,6 +403,7 @@ pub(crate) fn read_roles(
                 Role::Displacement => units.displacement,
                 Role::Force => units.force,
                 Role::Time => units.time,
+                Role::Acceleration => None,
             };
             let (label, suffix) = match &header {
                 Some(h) => (h[index].clone(), suffix_unit(&h[index], role)),

@@ -1,7 +1,10 @@
 //! Signal processing on in-memory series: statistics ([`stats`]), Welch
-//! power spectral densities with MATLAB `pwelch`'s defaults ([`welch`]), and
-//! peak picking for dominant frequencies ([`peaks`]). Pure functions.
+//! power spectral densities with MATLAB `pwelch`'s defaults ([`welch`]),
+//! peak picking for dominant frequencies ([`peaks`]), and ride-comfort
+//! indices of an acceleration record ([`comfort`]: ISO 2631-1, EN 12299,
+//! Sperling). Pure functions.
 
+pub mod comfort;
 pub mod peaks;
 pub mod stats;
 pub mod welch;
