@@ -2,9 +2,11 @@
 //! power spectral densities with MATLAB `pwelch`'s defaults ([`welch`]),
 //! peak picking for dominant frequencies ([`peaks`]), and ride-comfort
 //! indices of an acceleration record ([`comfort`]: ISO 2631-1, EN 12299,
-//! Sperling). Pure functions.
+//! Sperling), and summaries over an ensemble of realisations with t-intervals
+//! ([`ensemble`]). Pure functions.
 
 pub mod comfort;
+pub mod ensemble;
 pub mod peaks;
 pub mod stats;
 pub mod welch;
