@@ -11,6 +11,7 @@ mod comfort;
 mod cycles;
 mod identify;
 mod loop_cmd;
+mod merge;
 mod oscillate;
 mod reproduce;
 mod simulate;
@@ -60,6 +61,10 @@ enum Command {
     /// W_z, ISO 2631-1 a_w, VDV and crest factor (W_k), EN 12299 continuous
     /// comfort over 5 s windows, a_ZP95 and N_MV,z (W_b); one set per column.
     Comfort(comfort::Args),
+    /// Combine the partial results of an ensemble's shards (simulate
+    /// --realisations N --shard I/K --out DIR) into one ensemble.json,
+    /// reduced in realisation order: the same bytes as the single run.
+    Merge(merge::Args),
     /// The response of a mass on one element law to a force history: from
     /// rest (the input a cubic spline between samples), or the periodic
     /// steady state of one period of a band-limited input (--periodic).
@@ -335,6 +340,12 @@ macro_rules! say {
 }
 pub(crate) use say;
 
+/// The partial result a shard of an ensemble writes in its `--out` folder
+/// (`simulate --shard I/K`), which `merge` reads.
+pub(crate) const PARTIAL_FILE: &str = "ensemble_partial.json";
+/// The summary of a whole ensemble (`simulate --realisations N`, `merge`).
+pub(crate) const ENSEMBLE_FILE: &str = "ensemble.json";
+
 /// Check a run's outputs before any work starts: none is one of its
 /// inputs or another output (the same file however named, see
 /// [`hysfit::io::refuse_clobber`]), at most one is `-`, and a `-` output is
@@ -462,6 +473,7 @@ pub fn run() -> ExitCode {
         Command::Reproduce(a) => reproduce::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Cycles(a) => cycles::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Comfort(a) => comfort::run(a),
         Command::Oscillate(a) => oscillate::run(a),
     };

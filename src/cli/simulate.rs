@@ -1,20 +1,26 @@
 //! `hysfit simulate`: the 7-DOF vehicle over an ORE B176 track at varying
-//! speed (paper §3–6), for one law or all five.
+//! speed (paper §3–6), for one law or all five; with the ride comfort of
+//! the car body's accelerations (Sperling, ISO 2631-1, EN 12299).
 
 use super::say;
 use super::{Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::Config;
+use hysfit::io::accel_csv::comfort_series_csv;
 use hysfit::io::ride_csv::{dominant_csv, psd_csv, stats_csv, TimeseriesWriter};
+use hysfit::signal::comfort::{Comfort, MIN_RATE_HZ, WINDOW_S};
 use hysfit::study::{record_ride, Course, Recording, RideRecord};
 use hysfit::track::{Profile, SpeedProfile};
-use hysfit::vehicle::channels::Recorder;
+use hysfit::vehicle::channels::{Recorder, COMFORT_CHANNELS};
 use hysfit::vehicle::excitation::TrackExcitation;
 use hysfit::vehicle::{SimOptions, Vehicle};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+
+#[path = "simulate_ensemble.rs"]
+mod ensemble;
 
 /// Arguments of `hysfit simulate`.
 #[derive(Debug, clap::Args)]
@@ -62,19 +68,52 @@ pub struct Args {
     /// Write the track profile used (distance_m,left_m,right_m).
     #[arg(long, value_name = "FILE.csv")]
     export_track: Option<PathBuf>,
-    /// Time-series rate (Hz) of the CSV and the PSDs (default: the config's
-    /// 100 Hz). The series kept for the PSDs may take at most 2 GB (duration
-    /// × rate × PSD channels × rides × 8 bytes).
+    /// Time-series rate (Hz) of the CSV, the PSDs and the comfort indices
+    /// (default: the config's 100 Hz). The series kept for the PSDs and
+    /// for comfort may take at most 2 GB (duration × rate × kept channels
+    /// × rides × 8 bytes; kept: the PSD channels and the 3 centre-line
+    /// body accelerations). Comfort needs at least 60 Hz and a ride of at least
+    /// 5 s; below that, or if its series alone would pass the 2 GB, it is
+    /// left out with a note on stderr.
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
-    /// A further channel for the PSD and dominant frequencies (e.g. y_2_m). Repeatable.
+    /// A further channel for the PSD and dominant frequencies (e.g. y_2_m,
+    /// a_body_centre_mps2). Repeatable.
     #[arg(long, value_name = "CHANNEL")]
     psd: Vec<String>,
-    /// Folder for the outputs: per law, timeseries.csv, stats.csv, psd.csv,
-    /// dominant.csv; and summary.json.
+    /// Folder for the outputs: per law, timeseries.csv (every channel,
+    /// accelerations a_…_mps2 included), stats.csv, psd.csv, dominant.csv,
+    /// comfort.csv (window_start_s, window_end_s, then cc_<channel> per
+    /// body acceleration: EN 12299's C_Cz, one line per 5 s window); and
+    /// summary.json.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Print one JSON document on stdout (a summary per law) instead of tables.
+    /// Ride N realisations of the track (seeds derived from the track seed,
+    /// --seed or the config's; realisation r is the same in every N) and
+    /// report every statistic, PSD band, dominant frequency and comfort
+    /// index as its mean over them with the 95 % t-interval of the mean and
+    /// the spread; each law's difference from the linear law is paired on
+    /// the same tracks. Writes DIR/ensemble.json, not the per-ride files
+    /// (see --keep-timeseries). Not with --track or --export-track.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    realisations: usize,
+    /// Ride only shard I of K of the --realisations (those with r mod K =
+    /// I − 1) and write the partial result DIR/ensemble_partial.json (needs
+    /// --out); `hysfit merge` combines the shards into the ensemble.json of
+    /// the single run, byte for byte (docs/ensembles.md, a Slurm array
+    /// script in configs/slurm_ensemble.sh).
+    #[arg(long, value_name = "I/K")]
+    shard: Option<String>,
+    /// With --realisations: also write each realisation's rides (time
+    /// series, stats, PSD, dominant frequencies, comfort) to
+    /// DIR/realisation_R/LAW/ (needs --out).
+    #[arg(long)]
+    keep_timeseries: bool,
+    /// Print one JSON document on stdout (a summary per law; with
+    /// --realisations the ensemble.json) instead of tables; its `comfort` holds, per body acceleration channel,
+    /// sperling_wz, iso2631_aw_mps2, iso2631_vdv_mps1_75,
+    /// iso2631_crest_factor, en12299_azp95_mps2, en12299_nmv_vertical
+    /// (null when comfort is left out).
     #[arg(long)]
     json: bool,
 }
@@ -91,7 +130,8 @@ pub const ENERGY_RESIDUAL_WARN: f64 = 1e-3;
 const MIN_RIDE_SAMPLES: usize = 64;
 
 /// The files a ride writes in `--out DIR` (and its per-law subfolders).
-const OUTPUT_FILES: [&str; 5] = ["summary.json", "timeseries.csv", "stats.csv", "psd.csv", "dominant.csv"];
+const OUTPUT_FILES: [&str; 8] =
+    ["summary.json", "timeseries.csv", "stats.csv", "psd.csv", "dominant.csv", "comfort.csv", super::ENSEMBLE_FILE, super::PARTIAL_FILE];
 
 pub(crate) fn parse_element_overrides(list: &[String]) -> Result<Vec<(usize, Element)>> {
     let mut out = Vec::new();
@@ -136,6 +176,11 @@ struct Setup {
     speed: SpeedProfile,
     opts: SimOptions,
     psd_channels: Vec<String>,
+    /// The body accelerations whose comfort is computed: all of
+    /// [`COMFORT_CHANNELS`], or none (see `comfort_note`).
+    comfort_channels: Vec<String>,
+    /// Why comfort is left out, for a note on stderr; None when computed.
+    comfort_note: Option<String>,
     overrides: Vec<(usize, Element)>,
 }
 
@@ -177,12 +222,45 @@ fn setup(a: &Args) -> Result<Setup> {
     psd_channels.extend(a.psd.iter().cloned());
     Recorder::new(&psd_channels).map_err(|e| UsageError(format!("--psd: {e}")))?;
     let overrides = parse_element_overrides(&a.element)?;
-    Ok(Setup { models, cfg, duration, speed, opts, psd_channels, overrides })
+    let comfort_note = comfort_gap(duration, opts.rate_hz);
+    let comfort_channels = if comfort_note.is_none() { COMFORT_CHANNELS.map(String::from).to_vec() } else { Vec::new() };
+    Ok(Setup { models, cfg, duration, speed, opts, psd_channels, comfort_channels, comfort_note, overrides })
+}
+
+/// Why a ride of `duration` s sampled at `rate` Hz gets no comfort indices
+/// (a rate below [`MIN_RATE_HZ`], fewer samples than one 5 s window), or
+/// None when it gets them.
+fn comfort_gap(duration: f64, rate: f64) -> Option<String> {
+    if rate < MIN_RATE_HZ {
+        return Some(format!(
+            "the output rate is {rate} Hz, and Sperling's band up to 30 Hz needs at least {MIN_RATE_HZ} Hz (give --rate {MIN_RATE_HZ} or more)"
+        ));
+    }
+    let samples = (duration * rate).floor() + 1.0;
+    let window = (WINDOW_S * rate).round();
+    if samples < window {
+        return Some(format!("the ride of {duration} s ({samples} samples) is shorter than one {WINDOW_S} s comfort window ({window} samples)"));
+    }
+    None
+}
+
+/// Distinct channels whose series a ride keeps: the PSD channels and the
+/// comfort channels.
+fn kept_channels(psd: &[String], comfort: &[String]) -> usize {
+    let mut all: Vec<&String> = Vec::new();
+    for c in psd.iter().chain(comfort) {
+        if !all.contains(&c) {
+            all.push(c);
+        }
+    }
+    all.len()
 }
 
 /// The samples the rides keep (each law, and its healthy comparison when
-/// elements are replaced; 8 bytes a sample) within the limits.
-fn check_size(s: &Setup) -> Result<()> {
+/// elements are replaced; 8 bytes a sample) within the limits. When the
+/// PSD series fit but the comfort series would not, comfort is left out
+/// (with a note) rather than the run refused.
+fn check_size(s: &mut Setup) -> Result<()> {
     let (duration, rate) = (s.duration, s.opts.rate_hz);
     let rides = s.models.len() * if s.overrides.is_empty() { 1 } else { 2 };
     let samples = duration * rate + 1.0;
@@ -194,12 +272,19 @@ fn check_size(s: &Setup) -> Result<()> {
         ))
         .into());
     }
-    hysfit::limits::check_memory(
-        &format!("--duration {duration} s at --rate {rate} Hz"),
-        "kept samples",
-        samples * s.psd_channels.len() as f64 * rides as f64,
-        8.0,
-    )?;
+    let setting = format!("--duration {duration} s at --rate {rate} Hz");
+    let per_channel = samples * rides as f64;
+    hysfit::limits::check_memory(&setting, "kept samples", per_channel * kept_channels(&s.psd_channels, &[]) as f64, 8.0)?;
+    let with_comfort = per_channel * kept_channels(&s.psd_channels, &s.comfort_channels) as f64;
+    if !s.comfort_channels.is_empty() && hysfit::limits::check_memory(&setting, "kept samples", with_comfort, 8.0).is_err() {
+        s.comfort_note = Some(format!(
+            "the series of the {} body accelerations would take the kept samples to {} (at most {})",
+            s.comfort_channels.len(),
+            hysfit::limits::human_bytes(with_comfort * 8.0),
+            hysfit::limits::human_bytes(hysfit::limits::MAX_MEMORY_BYTES)
+        ));
+        s.comfort_channels.clear();
+    }
     Ok(())
 }
 
@@ -287,7 +372,7 @@ fn ride(r: &Rider, s: &Setup, profile: &Profile, out: Option<&Path>, bar: &Progr
         None => None,
     };
     let course = Course { profile, speed: s.speed, duration_s: s.duration };
-    let recording = Recording { psd_channels: s.psd_channels.clone(), window: None };
+    let recording = Recording { psd_channels: s.psd_channels.clone(), window: None, comfort_channels: s.comfort_channels.clone() };
     let mut last_tick = 0u64;
     let record = record_ride(r.model, &r.vehicle, &course, &s.opts, &recording, &mut |sample| {
         if let Some(w) = csv.as_mut() {
@@ -305,6 +390,10 @@ fn ride(r: &Rider, s: &Setup, profile: &Profile, out: Option<&Path>, bar: &Progr
         hysfit::io::write_output(&d.join("stats.csv"), stats_csv(&record.stats).as_bytes())?;
         hysfit::io::write_output(&d.join("psd.csv"), psd_csv(&record.psd).as_bytes())?;
         hysfit::io::write_output(&d.join("dominant.csv"), dominant_csv(&record.dominant).as_bytes())?;
+        if let Some((_, first)) = record.comfort.first() {
+            let series: Vec<(&str, &[f64])> = record.comfort.iter().map(|(n, c)| (n.as_str(), c.en12299_cc_mps2.as_slice())).collect();
+            hysfit::io::write_output(&d.join("comfort.csv"), comfort_series_csv(0.0, first.window_s, &series).as_bytes())?;
+        }
     }
     Ok(Ridden { label: r.label.clone(), record })
 }
@@ -325,23 +414,69 @@ fn ride_all(a: &Args, s: &Setup, profile: &Profile, riders: &[Rider]) -> Result<
     rides.into_iter().collect()
 }
 
+/// Warn on stderr when a ride's energy balance is off by more than
+/// [`ENERGY_RESIDUAL_WARN`].
+fn warn_energy(label: &str, residual: f64) {
+    if !(residual.abs() <= ENERGY_RESIDUAL_WARN) {
+        eprintln!(
+            "hysfit: warning: {label}: the energy balance is off by {:.2} % of the work done (above {} %): the integrator ([integrator] method, rtol) is too coarse for this ride",
+            100.0 * residual,
+            100.0 * ENERGY_RESIDUAL_WARN
+        );
+    }
+}
+
+/// The ensemble flags, checked before any work: N ≥ 1, --shard a valid
+/// I/K with --out, --keep-timeseries with --out and N > 1, and no measured
+/// track (one realisation) in an ensemble.
+fn check_ensemble(a: &Args) -> Result<bool> {
+    if a.realisations == 0 {
+        return Err(UsageError("--realisations 0: must be at least 1".into()).into());
+    }
+    let ensemble = a.realisations > 1 || a.shard.is_some();
+    if let Some(sh) = &a.shard {
+        hysfit::study::ensemble::Shard::parse(sh).map_err(|e| UsageError(e.to_string()))?;
+        if a.out.is_none() {
+            return Err(UsageError(format!("--shard {sh}: needs --out DIR for the partial result (ensemble_partial.json)")).into());
+        }
+    }
+    if a.keep_timeseries && (a.out.is_none() || !ensemble) {
+        return Err(UsageError("--keep-timeseries: needs --realisations N (N > 1) and --out DIR".into()).into());
+    }
+    if ensemble {
+        if let Some(t) = &a.track {
+            return Err(UsageError(format!("--track {}: a measured track is one realisation; --realisations and --shard need the generated track", t.display())).into());
+        }
+        if let Some(t) = &a.export_track {
+            return Err(UsageError(format!("--export-track {}: an ensemble rides many tracks; export one with a single ride (--seed S)", t.display())).into());
+        }
+    }
+    Ok(ensemble)
+}
+
 pub fn run(a: Args) -> Result<Outcome> {
-    let s = setup(&a)?;
-    check_size(&s)?;
+    let ensemble = check_ensemble(&a)?;
+    let mut s = setup(&a)?;
+    check_size(&mut s)?;
     check_files(&a)?;
+    if let Some(why) = &s.comfort_note {
+        eprintln!("hysfit: note: no comfort indices: {why}");
+    }
+    if ensemble {
+        let riders = riders(&a, &s)?;
+        if let Some(dir) = &a.out {
+            hysfit::io::create_dir(dir)?;
+        }
+        return ensemble::run(&a, &s, &riders);
+    }
     let profile = track(&a, &s)?;
     let riders = riders(&a, &s)?;
     if let Some(dir) = &a.out {
         hysfit::io::create_dir(dir)?;
     }
     let rides = ride_all(&a, &s, &profile, &riders)?;
-    for r in rides.iter().filter(|r| !(r.record.energy_residual.abs() <= ENERGY_RESIDUAL_WARN)) {
-        eprintln!(
-            "hysfit: warning: {}: the energy balance is off by {:.2} % of the work done (above {} %): the integrator ([integrator] method, rtol) is too coarse for this ride",
-            r.label,
-            100.0 * r.record.energy_residual,
-            100.0 * ENERGY_RESIDUAL_WARN
-        );
+    for r in &rides {
+        warn_energy(&r.label, r.record.energy_residual);
     }
     let json = summary_json(&rides);
     if let Some(dir) = &a.out {
@@ -371,6 +506,7 @@ fn summary_json(rides: &[Ridden]) -> serde_json::Value {
             "energy_balance_residual": rec.energy_residual,
             "stats": rec.stats,
             "dominant_hz": rec.dominant,
+            "comfort": comfort_json(&rec.comfort),
         })
     };
     if rides.len() == 1 {
@@ -378,6 +514,26 @@ fn summary_json(rides: &[Ridden]) -> serde_json::Value {
     } else {
         serde_json::Value::Array(rides.iter().map(one).collect())
     }
+}
+
+/// The comfort indices by channel (the 5 s series is in comfort.csv), or
+/// null when none were computed.
+fn comfort_json(comfort: &[(String, Comfort)]) -> serde_json::Value {
+    if comfort.is_empty() {
+        return serde_json::Value::Null;
+    }
+    let by_channel = comfort.iter().map(|(name, c)| {
+        let v = serde_json::json!({
+            "sperling_wz": c.sperling_wz,
+            "iso2631_aw_mps2": c.iso2631_aw_mps2,
+            "iso2631_vdv_mps1_75": c.iso2631_vdv_mps1_75,
+            "iso2631_crest_factor": c.iso2631_crest_factor,
+            "en12299_azp95_mps2": c.en12299_azp95_mps2,
+            "en12299_nmv_vertical": c.en12299_nmv_vertical,
+        });
+        (name.clone(), v)
+    });
+    serde_json::Value::Object(by_channel.collect())
 }
 
 fn print_tables(rides: &[Ridden], duration: f64, speed: &SpeedProfile) {
@@ -423,6 +579,20 @@ fn print_tables(rides: &[Ridden], duration: f64, speed: &SpeedProfile) {
             })
             .collect();
         say!("  {:<20}{}", n, cells.join(""));
+    }
+    if !r0.comfort.is_empty() {
+        say!("\nRide comfort of the car body (vertical; W_z / a_w (m/s²) / N_MV,z)\n  {:<26}{}", "channel", head.join(""));
+        for (n, _) in &r0.comfort {
+            let cells: Vec<String> = rides
+                .iter()
+                .map(|r| match r.record.comfort_of(n) {
+                    Some(c) => format!("{:>w$}", format!("{:.2} / {:.3} / {:.2}", c.sperling_wz, c.iso2631_aw_mps2, c.en12299_nmv_vertical)),
+                    None => format!("{:>w$}", "-"),
+                })
+                .collect();
+            say!("  {:<26}{}", n, cells.join(""));
+        }
+        say!("  W_z: Sperling (0.5–30 Hz); a_w: ISO 2631-1, W_k-weighted RMS; N_MV,z = 6 a_ZP95: EN 12299, vertical part (W_b, 5 s windows); per 5 s window in comfort.csv");
     }
     say!("\ncost:");
     for r in rides {

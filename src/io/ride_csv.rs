@@ -9,6 +9,9 @@
 //!   channel, in the order asked for ([`psd_csv`]).
 //! * `dominant.csv`: `channel,f1_hz,f2_hz,f3_hz`, highest peak first
 //!   ([`dominant_csv`]).
+//! * `comfort.csv`: `window_start_s,window_end_s,cc_<channel>…`, EN 12299's
+//!   continuous comfort of each body acceleration per 5 s window, written by
+//!   [`super::accel_csv::comfort_series_csv`] (as `hysfit comfort --out`).
 
 use super::OutputFile;
 use crate::error::{Error, Result};

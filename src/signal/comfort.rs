@@ -10,7 +10,10 @@
 //! * Sperling's ride index W_z (Sperling 1941, in the form UIC 513 and
 //!   rail practice use), from the amplitude spectrum of the whole record.
 //!
-//! [`comfort`] computes them all ([`Comfort`]).
+//! [`comfort`] computes them all ([`Comfort`]); [`comfort_all`] the same
+//! for several records of one length and rate, planning each FFT and
+//! evaluating each weighting's response once for all of them (a ride's nine
+//! body accelerations: planning and the responses are most of the cost).
 //!
 //! # The weighting as a digital filter
 //!
@@ -136,6 +139,44 @@ impl Weighting {
     /// docs). The result has the record's length. Errors for a rate that is
     /// not finite and positive or a sample that is not finite.
     pub fn apply(&self, signal: &[f64], rate_hz: f64) -> Result<Vec<f64>> {
+        Workspace::default().apply(self, signal, rate_hz)
+    }
+}
+
+/// FFT plans and weighting responses kept between records: a record of a
+/// length and rate seen before reuses them (the same plans and the same
+/// numbers, so the results are those of a fresh start, bit for bit).
+#[derive(Default)]
+struct Workspace {
+    planner: RealFftPlanner<f64>,
+    /// (weighting, padded length, rate) → the factor of each bin.
+    responses: Vec<(Weighting, usize, f64, Vec<Complex64>)>,
+}
+
+impl Workspace {
+    /// The factor of each bin of a padded length `m` at `rate_hz`: H(f_k),
+    /// real at 0 Hz and at the Nyquist bin of an even length ([`Weighting`]).
+    fn response(&mut self, w: &Weighting, m: usize, rate_hz: f64) -> &[Complex64] {
+        let at = match self.responses.iter().position(|(v, len, r, _)| v == w && *len == m && *r == rate_hz) {
+            Some(i) => i,
+            None => {
+                let bins = m / 2 + 1;
+                let last = bins - 1;
+                let h = (0..bins)
+                    .map(|k| {
+                        let h = w.response(k as f64 * rate_hz / m as f64);
+                        if k == 0 || (k == last && m % 2 == 0) { Complex64::new(h.re, 0.0) } else { h }
+                    })
+                    .collect();
+                self.responses.push((*w, m, rate_hz, h));
+                self.responses.len() - 1
+            }
+        };
+        &self.responses[at].3
+    }
+
+    /// [`Weighting::apply`].
+    fn apply(&mut self, w: &Weighting, signal: &[f64], rate_hz: f64) -> Result<Vec<f64>> {
         check_rate(rate_hz, 0.0)?;
         check_finite(signal)?;
         let n = signal.len();
@@ -146,9 +187,8 @@ impl Weighting {
         let pad = n.max(((MIN_PAD_S * rate_hz).ceil() as usize).min(1 << 26));
         let m = fast_len(n.saturating_add(pad));
         let mean = signal.iter().sum::<f64>() / n as f64;
-        let mut planner = RealFftPlanner::<f64>::new();
-        let forward = planner.plan_fft_forward(m);
-        let inverse = planner.plan_fft_inverse(m);
+        let forward = self.planner.plan_fft_forward(m);
+        let inverse = self.planner.plan_fft_inverse(m);
         let mut x = forward.make_input_vec();
         for (v, s) in x.iter_mut().zip(signal) {
             *v = s - mean;
@@ -156,9 +196,8 @@ impl Weighting {
         let mut spec = forward.make_output_vec();
         forward.process(&mut x, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
         let last = spec.len() - 1;
-        for (k, c) in spec.iter_mut().enumerate() {
-            let h = self.response(k as f64 * rate_hz / m as f64);
-            *c *= if k == 0 || (k == last && m % 2 == 0) { Complex64::new(h.re, 0.0) } else { h };
+        for (c, h) in spec.iter_mut().zip(self.response(w, m, rate_hz)) {
+            *c *= h;
         }
         spec[0].im = 0.0;
         if m % 2 == 0 {
@@ -168,6 +207,66 @@ impl Weighting {
         x.truncate(n);
         x.iter_mut().for_each(|v| *v /= m as f64);
         Ok(x)
+    }
+
+    /// [`sperling_wz`].
+    fn sperling_wz(&mut self, signal: &[f64], rate_hz: f64) -> Result<f64> {
+        check_rate(rate_hz, MIN_RATE_HZ)?;
+        check_finite(signal)?;
+        let n = signal.len();
+        if n < 2 {
+            return Err(Error::Input(format!("{n} samples: Sperling's index needs at least 2")));
+        }
+        let fft = self.planner.plan_fft_forward(n);
+        let mut x = signal.to_vec();
+        let mut spec = fft.make_output_vec();
+        fft.process(&mut x, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+        let df = rate_hz / n as f64;
+        // the band's lines, both ends inclusive (a relative 1e-9 for rounding)
+        let lo = ((SPERLING_BAND_HZ.0 / df) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+        let hi = (((SPERLING_BAND_HZ.1 / df) * (1.0 + 1e-9)).floor() as usize).min(spec.len() - 1);
+        let sum: f64 = (lo..=hi)
+            .map(|k| {
+                let nyquist = n % 2 == 0 && k == n / 2;
+                let a_cm = 100.0 * spec[k].norm() * if nyquist { 1.0 } else { 2.0 } / n as f64;
+                (a_cm * sperling_b(k as f64 * df)).powi(3)
+            })
+            .sum();
+        Ok(sum.powf(0.1))
+    }
+
+    /// [`comfort`].
+    fn comfort(&mut self, signal: &[f64], rate_hz: f64) -> Result<Comfort> {
+        check_rate(rate_hz, MIN_RATE_HZ)?;
+        check_finite(signal)?;
+        let n = signal.len();
+        let window = (WINDOW_S * rate_hz).round() as usize;
+        if n < window {
+            return Err(Error::Input(format!(
+                "record of {n} samples ({:.3} s at {rate_hz} Hz) is shorter than one {WINDOW_S} s comfort window: at least {window} samples are needed",
+                n as f64 / rate_hz
+            )));
+        }
+        let aw = self.apply(&Weighting::wk(), signal, rate_hz)?;
+        let a_w = rms(&aw);
+        let vdv = (aw.iter().map(|v| v.powi(4)).sum::<f64>() / rate_hz).powf(0.25);
+        let peak = aw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let crest = if a_w > 0.0 { peak / a_w } else { f64::NAN };
+        drop(aw);
+        let bw = self.apply(&Weighting::wb(), signal, rate_hz)?;
+        let cc: Vec<f64> = bw.chunks_exact(window).map(rms).collect();
+        drop(bw);
+        let azp95 = percentile(&cc, PERCENTILE);
+        Ok(Comfort {
+            sperling_wz: self.sperling_wz(signal, rate_hz)?,
+            iso2631_aw_mps2: a_w,
+            iso2631_vdv_mps1_75: vdv,
+            iso2631_crest_factor: crest,
+            en12299_azp95_mps2: azp95,
+            en12299_nmv_vertical: 6.0 * azp95,
+            en12299_cc_mps2: cc,
+            window_s: window as f64 / rate_hz,
+        })
     }
 }
 
@@ -239,29 +338,7 @@ pub fn sperling_b(f_hz: f64) -> f64 {
 /// peak at 1 Hz gives W_z = 3.21; W_z scales as the amplitude to the power
 /// 0.3. The rate must be at least [`MIN_RATE_HZ`]; samples finite.
 pub fn sperling_wz(signal: &[f64], rate_hz: f64) -> Result<f64> {
-    check_rate(rate_hz, MIN_RATE_HZ)?;
-    check_finite(signal)?;
-    let n = signal.len();
-    if n < 2 {
-        return Err(Error::Input(format!("{n} samples: Sperling's index needs at least 2")));
-    }
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(n);
-    let mut x = signal.to_vec();
-    let mut spec = fft.make_output_vec();
-    fft.process(&mut x, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
-    let df = rate_hz / n as f64;
-    // the band's lines, both ends inclusive (a relative 1e-9 for rounding)
-    let lo = ((SPERLING_BAND_HZ.0 / df) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
-    let hi = (((SPERLING_BAND_HZ.1 / df) * (1.0 + 1e-9)).floor() as usize).min(spec.len() - 1);
-    let sum: f64 = (lo..=hi)
-        .map(|k| {
-            let nyquist = n % 2 == 0 && k == n / 2;
-            let a_cm = 100.0 * spec[k].norm() * if nyquist { 1.0 } else { 2.0 } / n as f64;
-            (a_cm * sperling_b(k as f64 * df)).powi(3)
-        })
-        .sum();
-    Ok(sum.powf(0.1))
+    Workspace::default().sperling_wz(signal, rate_hz)
 }
 
 /// The `p` quantile (0 ≤ p ≤ 1) of `values` by linear interpolation
@@ -336,34 +413,16 @@ fn rms(x: &[f64]) -> f64 {
 /// Errors (input errors): a rate below [`MIN_RATE_HZ`] or not finite; a
 /// sample that is not finite; a record shorter than one 5 s window.
 pub fn comfort(signal: &[f64], rate_hz: f64) -> Result<Comfort> {
-    check_rate(rate_hz, MIN_RATE_HZ)?;
-    check_finite(signal)?;
-    let n = signal.len();
-    let window = (WINDOW_S * rate_hz).round() as usize;
-    if n < window {
-        return Err(Error::Input(format!(
-            "record of {n} samples ({:.3} s at {rate_hz} Hz) is shorter than one {WINDOW_S} s comfort window: at least {window} samples are needed",
-            n as f64 / rate_hz
-        )));
-    }
-    let aw = Weighting::wk().apply(signal, rate_hz)?;
-    let a_w = rms(&aw);
-    let vdv = (aw.iter().map(|v| v.powi(4)).sum::<f64>() / rate_hz).powf(0.25);
-    let peak = aw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let crest = if a_w > 0.0 { peak / a_w } else { f64::NAN };
-    let bw = Weighting::wb().apply(signal, rate_hz)?;
-    let cc: Vec<f64> = bw.chunks_exact(window).map(rms).collect();
-    let azp95 = percentile(&cc, PERCENTILE);
-    Ok(Comfort {
-        sperling_wz: sperling_wz(signal, rate_hz)?,
-        iso2631_aw_mps2: a_w,
-        iso2631_vdv_mps1_75: vdv,
-        iso2631_crest_factor: crest,
-        en12299_azp95_mps2: azp95,
-        en12299_nmv_vertical: 6.0 * azp95,
-        en12299_cc_mps2: cc,
-        window_s: window as f64 / rate_hz,
-    })
+    Workspace::default().comfort(signal, rate_hz)
+}
+
+/// [`comfort`] of each of `signals`, all sampled at `rate_hz`: the same
+/// results, bit for bit, with the FFTs planned and the weightings'
+/// responses evaluated once per record length instead of once per record.
+/// The first error stops it.
+pub fn comfort_all(signals: &[&[f64]], rate_hz: f64) -> Result<Vec<Comfort>> {
+    let mut ws = Workspace::default();
+    signals.iter().map(|s| ws.comfort(s, rate_hz)).collect()
 }
 
 #[cfg(test)]
@@ -533,6 +592,20 @@ mod tests {
         let c = comfort(&x, rate).unwrap();
         let want = SQRT_2 / (1.0 - 5.0 * tau / (8.0 * secs)).sqrt();
         assert!((c.iso2631_crest_factor / want - 1.0).abs() < 1e-3, "crest {} vs {want}", c.iso2631_crest_factor);
+    }
+
+    #[test]
+    fn comfort_all_is_comfort_of_each() {
+        // shared plans and responses change nothing: equal bit for bit,
+        // for records of one length and of another
+        let a = sine(1.0, 2.0, 100.0, 12.3);
+        let b: Vec<f64> = sine(0.5, 7.0, 100.0, 12.3).iter().zip(&a).map(|(x, y)| x + 0.1 * y * y).collect();
+        let c = sine(0.8, 1.3, 100.0, 7.0);
+        let all = comfort_all(&[&a, &b, &c, &a], 100.0).unwrap();
+        for (got, x) in all.iter().zip([&a, &b, &c, &a]) {
+            assert_eq!(*got, comfort(x, 100.0).unwrap());
+        }
+        assert!(comfort_all(&[&a, &[1.0; 10]], 100.0).unwrap_err().to_string().contains("shorter than one 5 s"));
     }
 
     #[test]

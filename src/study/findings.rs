@@ -247,6 +247,7 @@ mod tests {
             stats,
             psd,
             dominant,
+            comfort: vec![],
             window_time: vec![],
             window: BTreeMap::new(),
             duration_s: 0.0,

@@ -12,6 +12,7 @@
 //! * [`findings`](mod@findings): the paper's findings, checked.
 //! * [`figures`], [`tables`], [`report`]: the study's output as data.
 
+pub mod ensemble;
 pub mod figures;
 pub mod findings;
 pub mod report;
@@ -183,7 +184,7 @@ pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<St
     let course_v = Course { profile: &profile_v, speed, duration_s: duration };
     let course_c = Course { profile: &profile_c, speed: constant, duration_s: duration };
     let window = plot_window(duration);
-    let recording = Recording { psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(), window: Some(window) };
+    let recording = Recording { psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(), window: Some(window), ..Default::default() };
 
     progress(&format!("riding 5 laws × 2 rides of {duration} s"));
     let loop_rate = o.loop_rate_hz;

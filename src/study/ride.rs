@@ -1,11 +1,13 @@
 //! A recorded ride: one ride of the vehicle, reduced as it runs to what the
 //! study and `hysfit simulate` report: statistics of every channel, the
 //! Welch PSD and the three dominant frequencies of chosen channels, the
-//! energy balance, and (for the study's figures) the channels of a
-//! plotting window. One function, [`record_ride`], serves both.
+//! ride comfort of chosen acceleration channels, the energy balance, and
+//! (for the study's figures) the channels of a plotting window. One
+//! function, [`record_ride`], serves both.
 
 use crate::error::Result;
 use crate::hysteresis::ModelKind;
+use crate::signal::comfort::{comfort, comfort_all, Comfort};
 use crate::signal::peaks::dominant;
 use crate::signal::stats::Stats;
 use crate::signal::welch::{welch, Psd};
@@ -62,6 +64,13 @@ pub struct Recording {
     pub psd_channels: Vec<String>,
     /// Keep [`WINDOW_CHANNELS`] for t ∈ [t₀, t₁] (s); none by default.
     pub window: Option<(f64, f64)>,
+    /// Acceleration channels (m/s²) whose ride comfort
+    /// ([`crate::signal::comfort::comfort`]) is computed over the whole
+    /// ride; their series are kept (once, if also a PSD channel). Empty by
+    /// default. The output rate must then be at least
+    /// [`crate::signal::comfort::MIN_RATE_HZ`] and the ride at least one
+    /// 5 s window long, or [`record_ride`] fails with an input error.
+    pub comfort_channels: Vec<String>,
 }
 
 /// One recorded ride: the result of [`record_ride`].
@@ -78,6 +87,9 @@ pub struct RideRecord {
     pub psd: Vec<(String, Psd)>,
     /// The three dominant frequencies (Hz) of each PSD channel, highest peak first.
     pub dominant: BTreeMap<String, Vec<f64>>,
+    /// The comfort indices of each of [`Recording::comfort_channels`], in
+    /// that order (duplicates once); empty when none were asked for.
+    pub comfort: Vec<(String, Comfort)>,
     /// Times of the plotting window (s); empty without [`Recording::window`].
     pub window_time: Vec<f64>,
     /// [`WINDOW_CHANNELS`] over the window.
@@ -96,6 +108,22 @@ impl RideRecord {
     pub fn psd_of(&self, channel: &str) -> Option<&Psd> {
         self.psd.iter().find(|(n, _)| n == channel).map(|(_, p)| p)
     }
+
+    /// The comfort indices of `channel`, if they were computed.
+    pub fn comfort_of(&self, channel: &str) -> Option<&Comfort> {
+        self.comfort.iter().find(|(n, _)| n == channel).map(|(_, c)| c)
+    }
+}
+
+/// `names` without repeats, in their first order.
+fn distinct(names: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        if !out.contains(n) {
+            out.push(n.clone());
+        }
+    }
+    out
 }
 
 /// Ride `vehicle` (of law `model`) over `course` and record it as
@@ -111,7 +139,10 @@ pub fn record_ride(
 ) -> Result<RideRecord> {
     let duration = course.duration_s;
     let mut ex = TrackExcitation::new(course.profile, course.speed, vehicle.params.wheelbase(), duration)?;
-    let mut rec = Recorder::new(&recording.psd_channels)?;
+    let psd_names = distinct(&recording.psd_channels);
+    let comfort_names = distinct(&recording.comfort_channels);
+    let kept: Vec<String> = psd_names.iter().chain(&comfort_names).cloned().collect();
+    let mut rec = Recorder::new(&kept)?;
     let names = channel_names();
     let idx: Vec<usize> = WINDOW_CHANNELS.iter().map(|c| names.iter().position(|n| n == c).expect("known channel")).collect();
     let (w0, w1) = recording.window.unwrap_or((f64::INFINITY, f64::NEG_INFINITY));
@@ -130,11 +161,26 @@ pub fn record_ride(
     })?;
     let mut psd = Vec::new();
     let mut dom = BTreeMap::new();
-    for (name, series) in rec.series() {
+    for name in &psd_names {
+        let series = rec.series_of(name).expect("a kept channel");
         let p = welch(series, opts.rate_hz)?;
         dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
         psd.push((name.to_string(), p));
     }
+    // one record length for all: comfort_all plans each FFT once
+    let series: Vec<&[f64]> = comfort_names.iter().map(|n| rec.series_of(n).expect("a kept channel")).collect();
+    let comforts: Vec<(String, Comfort)> = match comfort_all(&series, opts.rate_hz) {
+        Ok(c) => comfort_names.iter().cloned().zip(c).collect(),
+        Err(e) => {
+            // name the channel that fails (the error path: each again alone)
+            let (name, e) = comfort_names
+                .iter()
+                .zip(&series)
+                .find_map(|(n, s)| comfort(s, opts.rate_hz).err().map(|e| (n.as_str(), e)))
+                .unwrap_or((comfort_names[0].as_str(), e));
+            return Err(crate::Error::Input(format!("comfort of {name}: {e}")));
+        }
+    };
     let last = rec.last.clone().expect("a ride delivers its first sample at t = 0");
     let window = if recording.window.is_some() {
         WINDOW_CHANNELS.iter().map(|c| c.to_string()).zip(win).collect()
@@ -147,6 +193,7 @@ pub fn record_ride(
         stats: rec.stats(),
         psd,
         dominant: dom,
+        comfort: comforts,
         window_time,
         window,
         duration_s: duration,
@@ -218,20 +265,38 @@ mod tests {
         let profile = cfg.track.generate(v.params.wheelbase(), &speed, 12.0).unwrap();
         let course = Course { profile: &profile, speed, duration_s: 12.0 };
         let opts = cfg.sim_options().unwrap();
-        let recording = Recording { psd_channels: vec!["F_7_N".into(), "y_C_m".into()], window: Some((4.0, 6.0)) };
+        let recording = Recording {
+            psd_channels: vec!["F_7_N".into(), "y_C_m".into()],
+            window: Some((4.0, 6.0)),
+            comfort_channels: vec!["a_body_front_mps2".into(), "y_C_m".into()],
+        };
         let mut samples = Vec::new();
         let r = record_ride(ModelKind::Linear, &v, &course, &opts, &recording, &mut |s| samples.push(s.clone())).unwrap();
-        // statistics, PSD and dominant frequencies as computed separately
-        let mut rec = Recorder::new(&recording.psd_channels).unwrap();
+        // statistics, PSD, dominant frequencies and comfort as computed separately
+        let mut rec = Recorder::new(&["F_7_N".into(), "y_C_m".into(), "a_body_front_mps2".into()]).unwrap();
         samples.iter().for_each(|s| rec.push(s));
         assert_eq!(r.stats, rec.stats());
         let names: Vec<&str> = r.psd.iter().map(|(n, _)| n.as_str()).collect();
         assert_eq!(names, ["F_7_N", "y_C_m"]);
-        for (name, series) in rec.series() {
-            let p = welch(series, opts.rate_hz).unwrap();
+        for name in ["F_7_N", "y_C_m"] {
+            let p = welch(rec.series_of(name).unwrap(), opts.rate_hz).unwrap();
             assert_eq!(r.psd_of(name), Some(&p));
             assert_eq!(r.dominant[name], dominant(&p, 3).into_iter().map(|(f, _)| f).collect::<Vec<f64>>());
         }
+        // comfort of the asked channels, in their order (y_C_m is a PSD
+        // channel too, kept once), and of those only
+        let names: Vec<&str> = r.comfort.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a_body_front_mps2", "y_C_m"]);
+        for name in names {
+            assert_eq!(r.comfort_of(name), Some(&comfort(rec.series_of(name).unwrap(), opts.rate_hz).unwrap()));
+        }
+        assert!(r.psd_of("a_body_front_mps2").is_none() && r.comfort_of("F_7_N").is_none());
+        // 12 s: two whole 5 s windows
+        assert_eq!(r.comfort[0].1.en12299_cc_mps2.len(), 2);
+        // comfort needs 60 Hz: an input error naming the channel
+        let slow = SimOptions { rate_hz: 50.0, ..opts.clone() };
+        let e = record_ride(ModelKind::Linear, &v, &course, &slow, &recording, &mut |_| {}).unwrap_err();
+        assert!(e.is_input_error() && e.to_string().contains("comfort of a_body_front_mps2"), "{e}");
         assert_eq!(r.summary.samples as usize, samples.len());
         assert_eq!(r.distance_m, samples.last().unwrap().s);
         assert!(r.energy_residual.abs() < 1e-3, "{}", r.energy_residual);

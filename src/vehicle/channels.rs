@@ -1,13 +1,42 @@
 //! Output channels of a ride, named with their units (docs/model.md §6), and a
 //! recorder that keeps per-channel statistics for every channel and the
-//! full series of the channels whose PSD is wanted.
+//! full series of the channels whose PSD (or comfort) is wanted.
+//!
+//! The last [`ACCEL_CHANNELS`] are vertical accelerations (m/s²) from the
+//! equations of motion at each output instant ([`Sample::accel`],
+//! [`super::model::floor_accelerations`]): the car body at x = −a₁ (rear,
+//! over bogie 1), 0 and +a₂ (front, over bogie 2), a(x) = ÿ_C + x θ̈_C;
+//! the bogies ÿ₁, ÿ₂; and the body's left and right sides at ±c₁ (over the
+//! spring seats), a(x) + c₁ φ̈_C on the left, a(x) − c₁ φ̈_C on the right.
 
-use super::model::Sample;
+use super::model::{Sample, NA};
 use crate::signal::stats::{Accumulator, Stats};
 use std::collections::BTreeMap;
 
 /// Number of channels.
-pub const CHANNEL_COUNT: usize = 1 + 7 + 7 + 8 + 8 + 8 + 4 + 2;
+pub const CHANNEL_COUNT: usize = 1 + 7 + 7 + 8 + 8 + 8 + 4 + 2 + NA;
+
+/// The acceleration channels (m/s²), last in [`channel_names`], in the
+/// order of [`Sample::accel`].
+pub const ACCEL_CHANNELS: [&str; NA] = [
+    "a_body_rear_mps2",
+    "a_body_centre_mps2",
+    "a_body_front_mps2",
+    "a_bogie1_mps2",
+    "a_bogie2_mps2",
+    "a_body_rear_left_mps2",
+    "a_body_rear_right_mps2",
+    "a_body_centre_left_mps2",
+    "a_body_centre_right_mps2",
+    "a_body_front_left_mps2",
+    "a_body_front_right_mps2",
+];
+
+/// The car-body accelerations whose ride comfort `hysfit simulate` reports:
+/// the three floor points of the centre line (EN 12299's vertical
+/// positions; the sides add the roll term, and `hysfit comfort` on the
+/// time series gives their indices).
+pub const COMFORT_CHANNELS: [&str; 3] = ["a_body_rear_mps2", "a_body_centre_mps2", "a_body_front_mps2"];
 
 /// Channel names in CSV column order.
 pub fn channel_names() -> Vec<String> {
@@ -30,6 +59,9 @@ pub fn channel_names() -> Vec<String> {
     for n in ["u_rear_left_m", "u_rear_right_m", "u_front_left_m", "u_front_right_m", "v_mps", "s_m"] {
         v.push(n.into());
     }
+    for n in ACCEL_CHANNELS {
+        v.push(n.into());
+    }
     v
 }
 
@@ -45,6 +77,7 @@ pub fn channel_values(s: &Sample) -> [f64; CHANNEL_COUNT] {
     out[39..43].copy_from_slice(&s.u);
     out[43] = s.v;
     out[44] = s.s;
+    out[45..45 + NA].copy_from_slice(&s.accel);
     out
 }
 
@@ -98,5 +131,55 @@ impl Recorder {
     /// The kept series, by channel name.
     pub fn series(&self) -> Vec<(&str, &[f64])> {
         self.keep.iter().map(|(i, s)| (self.names[*i].as_str(), s.as_slice())).collect()
+    }
+
+    /// The kept series of `name`, if it is kept.
+    pub fn series_of(&self, name: &str) -> Option<&[f64]> {
+        self.keep.iter().find(|(i, _)| self.names[*i] == name).map(|(_, s)| s.as_slice())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_values_line_up() {
+        let names = channel_names();
+        assert_eq!(names.len(), CHANNEL_COUNT);
+        for (i, n) in names.iter().enumerate() {
+            assert!(!names[..i].contains(n), "{n} twice");
+        }
+        // the accelerations close the list, in the order of Sample::accel
+        assert_eq!(&names[CHANNEL_COUNT - NA..], ACCEL_CHANNELS.map(String::from).as_slice());
+        assert!(COMFORT_CHANNELS.iter().all(|c| ACCEL_CHANNELS.contains(c) && c.starts_with("a_body_")));
+        let s = Sample {
+            t: 1.0,
+            q: [2.0; 7],
+            qd: [3.0; 7],
+            qdd: [4.0; 7],
+            accel: std::array::from_fn(|i| 100.0 + i as f64),
+            delta: [5.0; 8],
+            force: [6.0; 8],
+            z: [7.0; 8],
+            eps: [0.0; 8],
+            u: [8.0; 4],
+            v: 9.0,
+            s: 10.0,
+            work_in: 0.0,
+            dissipated: 0.0,
+            stored_change: 0.0,
+        };
+        let v = channel_values(&s);
+        let at = |n: &str| v[names.iter().position(|c| c == n).unwrap()];
+        assert_eq!((at("time_s"), at("phi_2_radps"), at("z_8_m"), at("s_m")), (1.0, 3.0, 7.0, 10.0));
+        for (i, n) in ACCEL_CHANNELS.iter().enumerate() {
+            assert_eq!(at(n), 100.0 + i as f64, "{n}");
+        }
+        let mut r = Recorder::new(&["a_body_front_mps2".into(), "y_C_m".into(), "a_body_front_mps2".into()]).unwrap();
+        r.push(&s);
+        assert_eq!(r.series().len(), 2);
+        assert_eq!(r.series_of("a_body_front_mps2"), Some(&[102.0][..]));
+        assert_eq!(r.series_of("F_1_N"), None);
     }
 }

@@ -12,7 +12,10 @@
 //! rail heights under the wheels. Gravity and static preload are left out
 //! (motion about static equilibrium), as in the paper. The state carries
 //! q, q̇, the eight z and two energy integrals (work done by the wheel
-//! inputs, energy dissipated), 24 numbers in all.
+//! inputs, energy dissipated), 24 numbers in all. Each output sample also
+//! carries q̈, the right-hand side at its state and time, and from it the
+//! vertical accelerations of the body's floor points and of the bogies
+//! ([`model::floor_accelerations`]).
 
 pub mod channels;
 pub mod excitation;

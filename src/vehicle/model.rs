@@ -100,6 +100,15 @@ impl Vehicle {
         ]
     }
 
+    /// q̈ = M⁻¹ (−D_qᵀ F) (m/s², rad/s²) for the element forces `force`
+    /// (N, element order): the accelerations of the equations of motion,
+    /// computed as the ride's right-hand side computes them (the same
+    /// arithmetic: a sample's [`Sample::qdd`] is this of its
+    /// [`Sample::force`]).
+    pub fn accelerations(&self, force: &[f64; NE]) -> [f64; NQ] {
+        qdd_of(&self.params, &self.params.mass_diagonal().map(|m| 1.0 / m), force)
+    }
+
     /// Check geometry and every element.
     pub fn validate(&self) -> Result<()> {
         self.params.validate()?;
@@ -149,6 +158,47 @@ fn generalized_forces(p: &VehicleParams, f: &[f64; NE]) -> [f64; NQ] {
     ]
 }
 
+/// q̈ = M⁻¹ (−D_qᵀ F) from the generalised forces and the inverse masses:
+/// the one expression of both the integrator's right-hand side and the
+/// samples' accelerations.
+#[inline]
+fn qdd_of(p: &VehicleParams, minv: &[f64; NQ], f: &[f64; NE]) -> [f64; NQ] {
+    let qf = generalized_forces(p, f);
+    std::array::from_fn(|j| qf[j] * minv[j])
+}
+
+/// Number of acceleration output channels ([`floor_accelerations`]).
+pub const NA: usize = 11;
+
+/// The vertical accelerations a ride reports (m/s²), from q̈
+/// ([`Vehicle::accelerations`]) and the geometry, in the order of the
+/// channels `a_body_rear_mps2` … `a_body_front_right_mps2`
+/// ([`crate::vehicle::channels`]):
+///
+/// ```text
+/// [0..3]   car body on its centre line, a(x) = ÿ_C + x θ̈_C, at
+///          x = −a₁ (rear, over bogie 1), x = 0 (centre), x = +a₂ (front, over bogie 2)
+/// [3..5]   bogie 1 (rear) ÿ₁, bogie 2 (front) ÿ₂
+/// [5..11]  the body's sides over the body–bogie spring seats, y = ±c₁:
+///          rear left, rear right, centre left, centre right, front left,
+///          front right, a(x) + c₁ φ̈_C on the left, a(x) − c₁ φ̈_C on the right
+/// ```
+///
+/// Signs as docs/model.md §3: θ_C front up positive, so the front of the
+/// body rises by +a₂ θ_C and the rear by −a₁ θ_C; φ_C left up positive, so
+/// the left side (elements 1 and 3, the rails u_*_left) rises by +c₁ φ_C.
+/// These are the accelerations of the upper points of elements 1–4 (the
+/// δ table's y_C ∓ a θ_C ± c₁ φ_C) and of the centre line between them.
+pub fn floor_accelerations(p: &VehicleParams, qdd: &[f64; NQ]) -> [f64; NA] {
+    let (a1, a2, c1) = (p.a1_m, p.a2_m, p.c1_m);
+    let (yc, th, ph) = (qdd[0], qdd[1], qdd[2]);
+    let rear = yc - a1 * th;
+    let centre = yc;
+    let front = yc + a2 * th;
+    let side = c1 * ph;
+    [rear, centre, front, qdd[3], qdd[5], rear + side, rear - side, centre + side, centre - side, front + side, front - side]
+}
+
 /// One output sample of a ride.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
@@ -158,6 +208,12 @@ pub struct Sample {
     pub q: [f64; NQ],
     /// q̇ (m/s, rad/s).
     pub qd: [f64; NQ],
+    /// q̈ (m/s², rad/s²) = M⁻¹ (−D_qᵀ F) at this state and time: the
+    /// right-hand side the integrator uses, not a difference of q̇.
+    pub qdd: [f64; NQ],
+    /// The vertical accelerations of the car body's floor points and of
+    /// the bogies (m/s²), [`floor_accelerations`] of [`Self::qdd`].
+    pub accel: [f64; NA],
     /// Deflections δ (m).
     pub delta: [f64; NE],
     /// Forces F (N).
@@ -272,11 +328,8 @@ impl<E: Excitation> System<'_, E> {
 impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
     fn eval(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let (_d, dd, f, zd, _u, ud) = self.forces(t, y);
-        let qf = generalized_forces(&self.v.params, &f);
-        for j in 0..NQ {
-            dy[j] = y[NQ + j];
-            dy[NQ + j] = qf[j] * self.minv[j];
-        }
+        dy[..NQ].copy_from_slice(&y[NQ..2 * NQ]);
+        dy[NQ..2 * NQ].copy_from_slice(&qdd_of(&self.v.params, &self.minv, &f));
         let mut p_in = 0.0;
         let mut p_diss = 0.0;
         for i in 0..NE {
@@ -414,6 +467,8 @@ fn ride<E: Excitation, const N: usize>(
 fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f64; N]) -> Sample {
     let (d, _dd, f, _zd, u, _ud) = sys.forces(t, y);
     let (v, s) = sys.ex.speed_distance(t);
+    // the integrator's right-hand side at this state and time
+    let qdd = qdd_of(&sys.v.params, &sys.minv, &f);
     let mut q = [0.0; NQ];
     let mut qd = [0.0; NQ];
     q.copy_from_slice(&y[..NQ]);
@@ -428,6 +483,8 @@ fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f
         t,
         q,
         qd,
+        qdd,
+        accel: floor_accelerations(&sys.v.params, &qdd),
         delta: d,
         force: f,
         z,
