@@ -35,6 +35,19 @@ pub struct Args {
     /// Speed of the constant-speed ride (m/s).
     #[arg(long, default_value_t = 25.0, value_name = "V")]
     constant_speed: f64,
+    /// Track realisations of the study (≥ 1). With N > 1 the rides of the
+    /// five laws (varying and constant speed) are repeated over N tracks,
+    /// realisation r (0 … N−1) on the track seed realisation_seed(S, r) of
+    /// the config's track seed S (SplitMix64, as `simulate --realisations`);
+    /// the calibration runs once. Each finding's margin is summarised over
+    /// the realisations (mean, 95 % t-interval, spread) and judged
+    /// reproduced (mean margin on the claimed side) and significant (the
+    /// interval excludes the threshold); Tables 1–4 give mean [95 % CI];
+    /// the PSD figures show the mean with its 95 % band, the bar figures
+    /// the mean; the time series and loops are realisation 0's. 1 (the
+    /// default): the single ride on the config's seed.
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    realisations: usize,
     /// Print the findings as one JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -59,6 +72,9 @@ impl Out {
 /// made only after the inputs passed); the rides' duration.
 fn check(a: &Args, cfg: &Config) -> Result<f64> {
     let duration = a.duration.unwrap_or(cfg.ride.duration_s);
+    if a.realisations == 0 {
+        return Err(super::UsageError("--realisations 0: must be at least 1".into()).into());
+    }
     if !(duration.is_finite() && duration >= MIN_DURATION_S) {
         return Err(super::UsageError(format!("--duration {duration}: must be at least {MIN_DURATION_S} s")).into());
     }
@@ -109,7 +125,7 @@ fn write_study(a: &Args, cfg: &Config, study: &Study, seconds: f64) -> Result<Ve
 fn print_findings(a: &Args, study: &Study, files: &[String], elapsed: f64) -> Result<()> {
     let duration = study.duration_s;
     if a.json {
-        let doc = serde_json::json!({
+        let mut doc = serde_json::json!({
             "out": a.out.display().to_string(),
             "duration_s": duration,
             "seconds": elapsed,
@@ -118,12 +134,40 @@ fn print_findings(a: &Args, study: &Study, files: &[String], elapsed: f64) -> Re
                 "number": f.number, "claim": f.claim, "reproduced": f.reproduced, "evidence": f.evidence,
             })).collect::<Vec<_>>(),
         });
+        if let Some(e) = &study.ensemble {
+            // each finding's verdicts over the realisations (the evidence is realisation 0's)
+            for (j, f) in doc["findings"].as_array_mut().expect("an array").iter_mut().zip(&e.findings) {
+                if let (Some(obj), serde_json::Value::Object(more)) = (j.as_object_mut(), f.to_json()) {
+                    obj.extend(more);
+                }
+            }
+            doc["realisations"] = serde_json::json!(e.realisations);
+            doc["track_seed"] = serde_json::json!(e.track_seed);
+            doc["seeds"] = serde_json::json!(e.seeds);
+        }
         println!("{}", serde_json::to_string_pretty(&doc)?);
         return Ok(());
     }
-    say!("The paper's findings with this configuration ({duration} s rides):");
-    for f in &study.findings {
-        say!("  {} {}: {}", f.number, if f.reproduced { "reproduced    " } else { "NOT reproduced" }, f.claim);
+    match &study.ensemble {
+        None => {
+            say!("The paper's findings with this configuration ({duration} s rides):");
+            for f in &study.findings {
+                say!("  {} {}: {}", f.number, if f.reproduced { "reproduced    " } else { "NOT reproduced" }, f.claim);
+            }
+        }
+        Some(e) => {
+            say!("The paper's findings with this configuration ({duration} s rides, {} track realisations):", e.realisations);
+            for f in &e.findings {
+                say!(
+                    "  {} {} {}: {}\n      {}",
+                    f.number,
+                    if f.reproduced() { "reproduced    " } else { "NOT reproduced" },
+                    if f.significant() { "(significant)    " } else { "(not significant)" },
+                    f.claim,
+                    f.describe()
+                );
+            }
+        }
     }
     say!(
         "\n{} files in {} ({} figures as PNG and SVG, {} tables as CSV and Markdown, report.md, report.html) in {elapsed:.1} s",
@@ -145,7 +189,7 @@ pub fn run(a: Args) -> Result<Outcome> {
         }
     };
     let options = StudyOptions { duration_s: duration, constant_speed_mps: a.constant_speed, loop_rate_hz: LOOP_RATE_HZ };
-    let study = hysfit::study::run(&cfg, &options, &say)?;
+    let study = hysfit::study::run_ensemble(&cfg, &options, a.realisations, &say)?;
     say("writing the figures, the tables and the report");
     let files = write_study(&a, &cfg, &study, t0.elapsed().as_secs_f64())?;
     print_findings(&a, &study, &files, t0.elapsed().as_secs_f64())?;

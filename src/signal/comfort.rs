@@ -24,8 +24,7 @@
 //! H(2πi f_k), f_k = k f_s / M, and transformed back; the first N samples
 //! are the weighted record. That is exact at every bin (a sine on a bin of
 //! the padded length comes out scaled by |H| and shifted by arg H). The
-//! padding, at least the record's own length and at least
-//! [`MIN_PAD_S`] seconds, holds the filter's tail after the record's end,
+//! padding, [`MIN_PAD_S`] seconds whatever the record's length, holds the filter's tail after the record's end,
 //! so that the circular convolution of the DFT does not wrap the end of
 //! the record into its start: the slowest pole of both weightings is the
 //! 0.4 Hz high pass (Q = 1/√2, decay rate 2π·0.4/√2 = 1.78 s⁻¹), which has
@@ -53,8 +52,8 @@ pub const SPERLING_BAND_HZ: (f64, f64) = (0.5, 30.0);
 /// The lowest sample rate [`comfort`] accepts (Hz): a Nyquist frequency of
 /// at least the top of Sperling's band.
 pub const MIN_RATE_HZ: f64 = 2.0 * SPERLING_BAND_HZ.1;
-/// The shortest zero padding of [`Weighting::apply`] (s), besides at least
-/// the record's own length.
+/// The zero padding of [`Weighting::apply`] (s): the weighting's impulse
+/// response has decayed to 10⁻¹⁵ of its start within it.
 pub const MIN_PAD_S: f64 = 20.0;
 
 /// Quality factor Q₁ = 1/√2 of the band-limiting high and low passes
@@ -183,8 +182,9 @@ impl Workspace {
         if n == 0 {
             return Ok(Vec::new());
         }
-        // (the fixed part capped at 2²⁶ samples, reached only above 3 MHz)
-        let pad = n.max(((MIN_PAD_S * rate_hz).ceil() as usize).min(1 << 26));
+        // the filter's tail dies within MIN_PAD_S whatever the record's
+        // length (capped at 2²⁶ samples, reached only above 3 MHz)
+        let pad = ((MIN_PAD_S * rate_hz).ceil() as usize).min(1 << 26);
         let m = fast_len(n.saturating_add(pad));
         let mean = signal.iter().sum::<f64>() / n as f64;
         let forward = self.planner.plan_fft_forward(m);

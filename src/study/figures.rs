@@ -62,7 +62,7 @@ fn figure(stem: &str, caption: &str, panels: Vec<Panel>, cols: usize, size: (u32
 
 /// How the profile's ride is named in titles: `varying speed` when it
 /// reaches the ramps, else the constant speed it rode (a short ride).
-fn ride_label(speed: &SpeedProfile, duration: f64) -> String {
+pub(crate) fn ride_label(speed: &SpeedProfile, duration: f64) -> String {
     let (lo, hi) = speed.range_over(duration);
     if hi - lo > 1e-9 * hi {
         "varying speed".into()
@@ -78,9 +78,22 @@ pub(crate) fn figures(d: &FigureData) -> Result<Vec<Figure>> {
     for (k, r) in d.varying.iter().enumerate() {
         figs.extend(law_figures_of(r, d.loops.get(k).and_then(Option::as_ref), &vl));
     }
-    figs.extend(stats_figures(d.varying, &vl));
-    figs.extend(psd_figures(d.varying, d.constant, &vl, d.constant_speed_mps));
-    figs.push(fig32(d.varying));
+    let laws: Vec<ModelKind> = d.varying.iter().map(|r| r.model).collect();
+    let of = |m: ModelKind| d.varying.iter().find(|r| r.model == m).expect("a ridden law");
+    figs.extend(stats_figures(&laws, &|m, c| of(m).stats[c].std, &vl));
+    let lines = |ride: &str, ch: &str| {
+        let rides = if ride == "varying" { d.varying } else { d.constant };
+        rides
+            .iter()
+            .map(|r| {
+                let p = r.psd_of(ch).expect("a PSD channel of the study");
+                let (f, d): (Vec<f64>, Vec<f64>) = p.freq.iter().zip(&p.density).filter(|(f, _)| psd_shown(**f)).map(|(f, d)| (*f, *d)).unzip();
+                series(r.model.name(), f, d)
+            })
+            .collect()
+    };
+    figs.extend(psd_figures(&lines, &vl, d.constant_speed_mps));
+    figs.push(fig32(&laws, &|m, c| of(m).dominant[c].first().copied().unwrap_or(0.0)));
     Ok(figs)
 }
 
@@ -250,7 +263,7 @@ fn law_figures_of(r: &RideRecord, fine: Option<&LoopWindow>, vl: &str) -> [Figur
 }
 
 /// Figs. 26–28: σ bars per law, one panel per unit (mm and mrad apart).
-fn stats_figures(varying: &[RideRecord], vl: &str) -> Vec<Figure> {
+pub(crate) fn stats_figures(laws: &[ModelKind], sd: &dyn Fn(ModelKind, &str) -> f64, vl: &str) -> Vec<Figure> {
     let mut figs = Vec::new();
     for (k, (stem, title, chans)) in CHANNEL_TABLES.iter().enumerate() {
         let what = title.split(": ").nth(1).unwrap_or(title);
@@ -264,11 +277,11 @@ fn stats_figures(varying: &[RideRecord], vl: &str) -> Vec<Figure> {
             .iter()
             .map(|&unit| {
                 let mine: Vec<_> = chans.iter().filter(|c| c.2 == unit).collect();
-                let series = varying
+                let series = laws
                     .iter()
-                    .map(|r| Series {
-                        label: r.model.name().into(),
-                        y: mine.iter().map(|(c, s, _, _)| r.stats[*c].std * s).collect(),
+                    .map(|&m| Series {
+                        label: m.name().into(),
+                        y: mine.iter().map(|(c, s, _, _)| sd(m, c) * s).collect(),
                         ..Default::default()
                     })
                     .collect();
@@ -296,38 +309,36 @@ fn stats_figures(varying: &[RideRecord], vl: &str) -> Vec<Figure> {
     figs
 }
 
-/// Figs. 29–31: PSDs of y_C (both rides) and of the forces.
-fn psd_figures(varying: &[RideRecord], constant: &[RideRecord], vl: &str, v_const: f64) -> [Figure; 3] {
-    let psd_panel = |title: &str, rides: &[RideRecord], ch: &str, unit: &str| {
-        let lines = rides
-            .iter()
-            .map(|r| {
-                let p = r.psd_of(ch).expect("a PSD channel of the study");
-                let (f, d): (Vec<f64>, Vec<f64>) = p.freq.iter().zip(&p.density).filter(|(f, _)| **f > 0.0 && **f <= 20.0).map(|(f, d)| (*f, *d)).unzip();
-                series(r.model.name(), f, d)
-            })
-            .collect();
-        Panel { log_y: true, ..panel(title, "frequency f (Hz)", &format!("PSD ({unit}²/Hz)"), lines) }
+/// The frequencies the PSD figures show (Hz): (0, 20].
+pub(crate) fn psd_shown(f: f64) -> bool {
+    f > 0.0 && f <= 20.0
+}
+
+/// Figs. 29–31: PSDs of y_C (both rides) and of the forces; `lines(ride,
+/// channel)` gives a panel's series (`ride` `varying` or `constant`).
+pub(crate) fn psd_figures(lines: &dyn Fn(&str, &str) -> Vec<Series>, vl: &str, v_const: f64) -> [Figure; 3] {
+    let psd_panel = |title: &str, ride: &str, ch: &str, unit: &str| {
+        Panel { log_y: true, ..panel(title, "frequency f (Hz)", &format!("PSD ({unit}²/Hz)"), lines(ride, ch)) }
     };
     [
         figure(
             "fig29_psd_yC",
             &format!("Fig. 29: PSD of the body displacement y_C, the profile's ride ({vl}) and the constant-speed ride"),
-            vec![psd_panel(&format!("y_C, {vl}"), varying, "y_C_m", "m"), psd_panel(&format!("y_C, constant {v_const} m/s"), constant, "y_C_m", "m")],
+            vec![psd_panel(&format!("y_C, {vl}"), "varying", "y_C_m", "m"), psd_panel(&format!("y_C, constant {v_const} m/s"), "constant", "y_C_m", "m")],
             2,
             (1400, 560),
         ),
         figure(
             "fig30_psd_F3_F4",
             &format!("Fig. 30: PSD of the body–bogie forces F_3 and F_4 (group A), {vl}"),
-            vec![psd_panel("F_3", varying, "F_3_N", "N"), psd_panel("F_4", varying, "F_4_N", "N")],
+            vec![psd_panel("F_3", "varying", "F_3_N", "N"), psd_panel("F_4", "varying", "F_4_N", "N")],
             2,
             (1400, 560),
         ),
         figure(
             "fig31_psd_F7_F8",
             &format!("Fig. 31: PSD of the bogie–wheel forces F_7 and F_8 (group B), {vl}"),
-            vec![psd_panel("F_7", varying, "F_7_N", "N"), psd_panel("F_8", varying, "F_8_N", "N")],
+            vec![psd_panel("F_7", "varying", "F_7_N", "N"), psd_panel("F_8", "varying", "F_8_N", "N")],
             2,
             (1400, 560),
         ),
@@ -335,13 +346,13 @@ fn psd_figures(varying: &[RideRecord], constant: &[RideRecord], vl: &str, v_cons
 }
 
 /// Fig. 32: dominant frequency per channel and law.
-fn fig32(varying: &[RideRecord]) -> Figure {
+pub(crate) fn fig32(laws: &[ModelKind], f1: &dyn Fn(ModelKind, &str) -> f64) -> Figure {
     let cats: Vec<String> = PSD_CHANNELS.iter().map(|c| c.trim_end_matches("_m").trim_end_matches("_N").to_string()).collect();
-    let series = varying
+    let series = laws
         .iter()
-        .map(|r| Series {
-            label: r.model.name().into(),
-            y: PSD_CHANNELS.iter().map(|c| r.dominant[*c].first().copied().unwrap_or(0.0)).collect(),
+        .map(|&m| Series {
+            label: m.name().into(),
+            y: PSD_CHANNELS.iter().map(|c| f1(m, c)).collect(),
             ..Default::default()
         })
         .collect();

@@ -17,7 +17,18 @@ pub struct Finding {
     pub reproduced: bool,
     /// The numbers behind the verdict.
     pub evidence: String,
+    /// The scalar the verdict rests on, oriented so that the claim holds
+    /// when it is above [`MARGIN_THRESHOLD`] (0): a difference of the
+    /// compared quantities, or a ratio's distance from its bound. Summarised
+    /// over track realisations by [`super::ensemble_findings`].
+    pub margin: f64,
+    /// Whether the finding rests on the calibration only (finding 1), so
+    /// that its margin is the same over every track realisation.
+    pub calibration_only: bool,
 }
+
+/// The threshold of every [`Finding::margin`]: the claim holds above it.
+pub const MARGIN_THRESHOLD: f64 = 0.0;
 
 fn ride(rides: &[RideRecord], m: ModelKind) -> Option<&RideRecord> {
     rides.iter().find(|r| r.model == m)
@@ -49,6 +60,9 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         let mut ok_gbw = true;
         let mut seen = false;
         let mut ev = Vec::new();
+        // min over the groups of rms(bilinear) − max rms(others), and of
+        // min rms(others) − rms(gbw)
+        let (mut m_bil, mut m_gbw) = (f64::INFINITY, f64::INFINITY);
         for g in crate::vehicle::Group::ALL {
             let rows: Vec<(ModelKind, f64)> =
                 calibration.iter().filter(|c| c.group == g).map(|c| (c.model, c.assessment.rms_j)).collect();
@@ -60,6 +74,10 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             let best = rows.iter().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
             ok_bil &= worst == ModelKind::Bilinear;
             ok_gbw &= best == ModelKind::Gbw;
+            let rms = |m: ModelKind| rows.iter().find(|r| r.0 == m).map_or(f64::NAN, |r| r.1);
+            let others = |x: ModelKind| rows.iter().filter(move |r| r.0 != x).map(|r| r.1);
+            m_bil = m_bil.min(rms(ModelKind::Bilinear) - others(ModelKind::Bilinear).fold(f64::NEG_INFINITY, f64::max));
+            m_gbw = m_gbw.min(others(ModelKind::Gbw).fold(f64::INFINITY, f64::min) - rms(ModelKind::Gbw));
             let list: Vec<String> = rows.iter().map(|(m, r)| format!("{m} {r:.4} J")).collect();
             ev.push(format!("group {g}: {} (largest {worst}, smallest {best})", list.join(", ")));
         }
@@ -69,12 +87,16 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
                 claim: "Bilinear has the largest RMS loop-area error in both groups".into(),
                 reproduced: ok_bil,
                 evidence: ev.join("; "),
+                margin: m_bil,
+                calibration_only: true,
             });
             out.push(Finding {
                 number: 1,
                 claim: "gbw has the smallest RMS loop-area error, despite the fewest calibrated parameters".into(),
                 reproduced: ok_gbw,
                 evidence: ev.join("; "),
+                margin: m_gbw,
+                calibration_only: true,
             });
         }
     }
@@ -101,6 +123,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
                 "largest |mean − linear mean| / linear σ over y_C, y_1, y_2: {} (symmetric at most {max_sym:.3}, asymmetric at least {min_asym:.3})",
                 list.join(", ")
             ),
+            margin: if sym.is_empty() || asym.is_empty() { f64::NAN } else { min_asym - max_sym },
+            calibration_only: false,
         });
     }
     // 3. hysteresis lowers force σ (bilinear ≈ linear in group A); group B displacements grow
@@ -108,10 +132,12 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         let forces = ["F_3_N", "F_4_N", "F_7_N", "F_8_N"];
         let mut lower = true;
         let mut ev = Vec::new();
+        let mut largest = f64::NEG_INFINITY;
         for &m in &hysteretic {
             if let Some(r) = ride(rides, m) {
                 let ratios: Vec<f64> = forces.iter().map(|c| sd(r, c) / sd(lin, c)).collect();
                 lower &= ratios.iter().all(|x| *x < 1.0);
+                largest = ratios.iter().fold(largest, |a, x| a.max(*x));
                 ev.push(format!("{m} σ_F/σ_F,lin = {}", ratios.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join("/")));
             }
         }
@@ -120,6 +146,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             claim: "Hysteretic laws lower the force σ against linear".into(),
             reproduced: lower,
             evidence: format!("{} (F3/F4/F7/F8)", ev.join("; ")),
+            margin: 1.0 - largest,
+            calibration_only: false,
         });
         if let Some(b) = ride(rides, ModelKind::Bilinear) {
             let r: Vec<f64> = ["F_3_N", "F_4_N"].iter().map(|c| sd(b, c) / sd(lin, c)).collect();
@@ -128,15 +156,19 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
                 claim: "Bilinear stays close to linear in group A (forces within 10 %)".into(),
                 reproduced: r.iter().all(|x| (x - 1.0).abs() < 0.1),
                 evidence: format!("bilinear σ_F3/σ_F3,lin = {:.3}, σ_F4/σ_F4,lin = {:.3}", r[0], r[1]),
+                margin: 0.1 - r.iter().map(|x| (x - 1.0).abs()).fold(f64::NEG_INFINITY, f64::max),
+                calibration_only: false,
             });
         }
         let disp = ["delta_7_m", "delta_8_m"];
         let mut grow = true;
         let mut ev = Vec::new();
+        let mut least = f64::INFINITY;
         for &m in &hysteretic {
             if let Some(r) = ride(rides, m) {
                 let ratios: Vec<f64> = disp.iter().map(|c| sd(r, c) / sd(lin, c)).collect();
                 grow &= ratios.iter().all(|x| *x > 1.0);
+                least = ratios.iter().fold(least, |a, x| a.min(*x));
                 ev.push(format!("{m} {:.3}/{:.3}", ratios[0], ratios[1]));
             }
         }
@@ -145,6 +177,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             claim: "Group B (bogie–wheel) displacements grow".into(),
             reproduced: grow,
             evidence: format!("σ_δ/σ_δ,lin of δ7/δ8: {}", ev.join("; ")),
+            margin: least - 1.0,
+            calibration_only: false,
         });
     }
     // 4. lower PSD at higher frequencies, dominant frequencies slightly down
@@ -156,6 +190,7 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
         let mut sum_f = 0.0;
         let mut count = 0.0;
         let mut ev = Vec::new();
+        let (mut largest_ratio, mut largest_f) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
         let f_lin = lin.dominant.get("y_C_m").and_then(|f| f.first().copied()).unwrap_or(f64::NAN);
         for &m in &hysteretic {
             if let Some(r) = ride(rides, m) {
@@ -163,6 +198,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
                 let f = r.dominant.get("y_C_m").and_then(|f| f.first().copied()).unwrap_or(f64::NAN);
                 lower &= ratio < 1.0;
                 down &= f <= f_lin;
+                largest_ratio = largest_ratio.max(ratio);
+                largest_f = largest_f.max(f);
                 sum_f += f;
                 count += 1.0;
                 ev.push(format!("{m}: power above {f0} Hz × {ratio:.3}, f1 = {f:.2} Hz"));
@@ -173,6 +210,8 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
             claim: format!("Hysteresis lowers the y_C PSD at higher frequencies (above {f0} Hz)"),
             reproduced: lower,
             evidence: ev.join("; "),
+            margin: 1.0 - largest_ratio,
+            calibration_only: false,
         });
         out.push(Finding {
             number: 4,
@@ -184,6 +223,10 @@ pub fn findings(calibration: &[CalibrationResult], rides: &[RideRecord]) -> Vec<
                 sum_f / count.max(1.0),
                 ev.join("; ")
             ),
+            // f_lin − mean f1 when no law is above linear, else how far the
+            // highest is above (negative)
+            margin: if down { f_lin - sum_f / count.max(1.0) } else { f_lin - largest_f },
+            calibration_only: false,
         });
     }
     // 5. bilinear and gbw take about 1.5× the time of the others; judged by
@@ -208,6 +251,8 @@ ww {:.2} s, gbw {:.2} s (MATLAB: 20–30 min per hour of ride)",
                 t(ModelKind::Ww),
                 t(ModelKind::Gbw)
             ),
+            margin: rb.min(rg) - 1.2,
+            calibration_only: false,
         });
     }
     out
@@ -257,7 +302,11 @@ mod tests {
     }
 
     fn verdict(f: &[Finding], claim_start: &str) -> bool {
-        f.iter().find(|x| x.claim.starts_with(claim_start)).unwrap_or_else(|| panic!("{claim_start}")).reproduced
+        let x = f.iter().find(|x| x.claim.starts_with(claim_start)).unwrap_or_else(|| panic!("{claim_start}"));
+        // the margin is on the claimed side exactly when the verdict says so
+        assert_eq!(x.reproduced, x.margin > MARGIN_THRESHOLD, "{x:?}");
+        assert!(!x.calibration_only);
+        x.reproduced
     }
 
     #[test]

@@ -9,17 +9,22 @@
 //! figures and writes them, the tables and the report.
 //!
 //! * [`ride`]: one recorded ride ([`record_ride`]) and the finer loop window.
-//! * [`findings`](mod@findings): the paper's findings, checked.
+//! * [`findings`](mod@findings): the paper's findings, checked;
+//!   [`ensemble_findings`] over track realisations ([`run_ensemble`],
+//!   reduced by [`realisations`]).
 //! * [`figures`], [`tables`], [`report`]: the study's output as data.
 
 pub mod ensemble;
+pub mod ensemble_findings;
 pub mod figures;
 pub mod findings;
+pub mod realisations;
 pub mod report;
 pub mod ride;
 pub mod tables;
 
 pub use figures::{energy_error_panel, energy_panel};
+pub use ensemble_findings::{EnsembleFinding, FindingsEnsemble};
 pub use findings::{findings, Finding};
 pub use report::report_blocks;
 pub use ride::{record_ride, Course, LoopWindow, Recording, RideRecord, PSD_CHANNELS, WINDOW_CHANNELS};
@@ -33,6 +38,7 @@ use crate::io::elements::ElementSet;
 use crate::plot::Figure;
 use crate::track::SpeedProfile;
 use crate::vehicle::{Group, Vehicle};
+use ensemble::realisation_seed;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 
@@ -124,8 +130,12 @@ pub struct Study {
     pub findings: Vec<Finding>,
     /// Figures 5–32, in the report's order.
     pub figures: Vec<Figure>,
-    /// The calibration table and Tables 1–4.
+    /// The calibration table and Tables 1–4 (over an ensemble: mean [95 %
+    /// CI] over the realisations).
     pub tables: Vec<Table>,
+    /// Over N > 1 track realisations ([`run_ensemble`]): the seeds and each
+    /// finding's margin over them; None for the single ride of [`run`].
+    pub ensemble: Option<realisations::StudyEnsemble>,
 }
 
 impl Study {
@@ -150,11 +160,28 @@ pub fn plot_window(duration: f64) -> (f64, f64) {
     (w0, w0 + 10.0)
 }
 
-/// Run the study on `cfg`: calibrate, generate both tracks, ride the five
-/// laws at varying and at constant speed (in parallel), check the
-/// findings, and assemble figures and tables. `progress` hears each stage
-/// as it starts (`"riding 5 laws × 2 rides of 3600 s"`).
-pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<Study> {
+/// The rides of one track realisation: the five laws at varying and at
+/// constant speed, and (for the figures) the loop windows and the track.
+struct Rides {
+    varying: Vec<RideRecord>,
+    constant: Vec<RideRecord>,
+    loops: Vec<Option<LoopWindow>>,
+    profile_v: crate::track::Profile,
+}
+
+/// What the rides of every realisation share: the calibrated elements, the
+/// speed profile and the integrator's settings.
+struct Setup<'a> {
+    cfg: &'a Config,
+    o: &'a StudyOptions,
+    elements: BTreeMap<(ModelKind, Group), Element>,
+    speed: SpeedProfile,
+    opts: crate::vehicle::SimOptions,
+}
+
+/// Check the options, calibrate (once: the calibration does not depend on
+/// the track) and gather the elements of every law.
+fn setup<'a>(cfg: &'a Config, o: &'a StudyOptions, progress: &dyn Fn(&str)) -> Result<(Setup<'a>, Vec<CalibrationResult>)> {
     let duration = o.duration_s;
     if !(duration.is_finite() && duration >= MIN_DURATION_S) {
         return Err(Error::param("duration_s", duration, format!("must be at least {MIN_DURATION_S} s")));
@@ -174,62 +201,165 @@ pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<St
     for r in &calibration {
         elements.insert((r.model, r.group), r.element.clone());
     }
-    let vehicle = |m: ModelKind| Vehicle { params: cfg.vehicle, elements: std::array::from_fn(|i| elements[&(m, Vehicle::group_of(i))].clone()) };
+    Ok((Setup { cfg, o, elements, speed, opts }, calibration))
+}
 
+impl Setup<'_> {
+    /// Ride the five laws at varying and at constant speed (in parallel)
+    /// over the tracks of `track`; with `full` also the plotting window and
+    /// the finer loop windows (for the figures).
+    fn ride(&self, track: &crate::io::config::TrackCfg, full: bool) -> Result<Rides> {
+        let (cfg, duration) = (self.cfg, self.o.duration_s);
+        let vehicle = |m: ModelKind| Vehicle { params: cfg.vehicle, elements: std::array::from_fn(|i| self.elements[&(m, Vehicle::group_of(i))].clone()) };
+        let constant = SpeedProfile::constant(self.o.constant_speed_mps);
+        let wheelbase = cfg.vehicle.wheelbase();
+        let profile_v = track.generate(wheelbase, &self.speed, duration)?;
+        let profile_c = track.generate(wheelbase, &constant, duration)?;
+        let course_v = Course { profile: &profile_v, speed: self.speed.clone(), duration_s: duration };
+        let course_c = Course { profile: &profile_c, speed: constant, duration_s: duration };
+        let window = plot_window(duration);
+        let recording = Recording {
+            psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(),
+            window: full.then_some(window),
+            ..Default::default()
+        };
+        let (opts, loop_rate) = (&self.opts, self.o.loop_rate_hz);
+        let rides: Vec<(RideRecord, RideRecord, Option<LoopWindow>)> = ModelKind::ALL
+            .par_iter()
+            .map(|&m| -> Result<_> {
+                let v = vehicle(m);
+                let ride = |c: &Course| record_ride(m, &v, c, opts, &recording, &mut |_| {}).map_err(|e| in_ride(m, e));
+                let (varying, steady) = rayon::join(|| ride(&course_v), || ride(&course_c));
+                let fine = if full && opts.adaptive { Some(ride::loop_window(&v, &course_v, opts, window, loop_rate).map_err(|e| in_ride(m, e))?) } else { None };
+                Ok((varying?, steady?, fine))
+            })
+            .collect::<Result<_>>()?;
+        let mut out = Rides { varying: vec![], constant: vec![], loops: vec![], profile_v };
+        for (x, y, z) in rides {
+            out.varying.push(x);
+            out.constant.push(y);
+            out.loops.push(z);
+        }
+        Ok(out)
+    }
+
+    /// The figures of `rides` (and, over an ensemble, their bands).
+    fn figures(&self, calibration: &[CalibrationResult], rides: &Rides) -> Result<Vec<Figure>> {
+        let data = figures::FigureData {
+            cfg: self.cfg,
+            calibration,
+            varying: &rides.varying,
+            constant: &rides.constant,
+            loops: &rides.loops,
+            profile: &rides.profile_v,
+            speed: &self.speed,
+            duration_s: self.o.duration_s,
+            constant_speed_mps: self.o.constant_speed_mps,
+        };
+        figures::figures(&data)
+    }
+}
+
+/// Run the study on `cfg`: calibrate, generate both tracks, ride the five
+/// laws at varying and at constant speed (in parallel), check the
+/// findings, and assemble figures and tables. `progress` hears each stage
+/// as it starts (`"riding 5 laws × 2 rides of 3600 s"`).
+pub fn run(cfg: &Config, o: &StudyOptions, progress: &dyn Fn(&str)) -> Result<Study> {
+    let (setup, calibration) = setup(cfg, o, progress)?;
+    let duration = o.duration_s;
     progress("generating the tracks");
-    let constant = SpeedProfile::constant(o.constant_speed_mps);
-    let wheelbase = cfg.vehicle.wheelbase();
-    let profile_v = cfg.track.generate(wheelbase, &speed, duration)?;
-    let profile_c = cfg.track.generate(wheelbase, &constant, duration)?;
-    let course_v = Course { profile: &profile_v, speed, duration_s: duration };
-    let course_c = Course { profile: &profile_c, speed: constant, duration_s: duration };
-    let window = plot_window(duration);
-    let recording = Recording { psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(), window: Some(window), ..Default::default() };
-
     progress(&format!("riding 5 laws × 2 rides of {duration} s"));
-    let loop_rate = o.loop_rate_hz;
-    let rides: Vec<(RideRecord, RideRecord, Option<LoopWindow>)> = ModelKind::ALL
-        .par_iter()
-        .map(|&m| -> Result<_> {
-            let v = vehicle(m);
-            let ride = |c: &Course| record_ride(m, &v, c, &opts, &recording, &mut |_| {}).map_err(|e| in_ride(m, e));
-            let (varying, steady) = rayon::join(|| ride(&course_v), || ride(&course_c));
-            let fine = if opts.adaptive { Some(ride::loop_window(&v, &course_v, &opts, window, loop_rate).map_err(|e| in_ride(m, e))?) } else { None };
-            Ok((varying?, steady?, fine))
-        })
-        .collect::<Result<_>>()?;
-    let (varying, constant_rides, loops) = rides.into_iter().fold((vec![], vec![], vec![]), |(mut a, mut b, mut c), (x, y, z)| {
-        a.push(x);
-        b.push(y);
-        c.push(z);
-        (a, b, c)
-    });
-    let found = findings(&calibration, &varying);
+    let rides = setup.ride(&cfg.track, true)?;
+    let found = findings(&calibration, &rides.varying);
 
     progress("drawing the figures");
-    let data = figures::FigureData {
-        cfg,
-        calibration: &calibration,
-        varying: &varying,
-        constant: &constant_rides,
-        loops: &loops,
-        profile: &profile_v,
-        speed: &speed,
-        duration_s: duration,
-        constant_speed_mps: o.constant_speed_mps,
-    };
-    let figures = figures::figures(&data)?;
-    let tables = tables::tables(&calibration, &varying, &constant_rides, );
+    let figures = setup.figures(&calibration, &rides)?;
+    let tables = tables::tables(&calibration, &rides.varying, &rides.constant);
     Ok(Study {
         duration_s: duration,
         constant_speed_mps: o.constant_speed_mps,
         calibration,
-        varying,
-        constant: constant_rides,
+        varying: rides.varying,
+        constant: rides.constant,
         findings: found,
         figures,
         tables,
+        ensemble: None,
     })
+}
+
+/// The study over `n` track realisations (`reproduce --realisations N`):
+/// the calibration once; realisation r (0-based) rides the tracks of seed
+/// [`realisation_seed`]`(cfg.track.seed, r)`. Each realisation's rides are
+/// reduced to the findings' margins, the tables' scalars and the PSDs'
+/// bins ([`realisations::Accumulator`]) and dropped, a block of as many
+/// realisations as there are threads at a time, pushed in realisation
+/// order (the same bits whatever the thread count). The time series, the
+/// loops and the track figures, and [`Study::varying`], [`Study::constant`]
+/// and [`Study::findings`] (with their evidence), are realisation 0's; the
+/// tables are mean [95 % CI]; the PSD figures and the bar figures show the
+/// mean over the realisations (the PSDs with their 95 % band).
+/// `n` = 1 is [`run`] (the config's own seed).
+pub fn run_ensemble(cfg: &Config, o: &StudyOptions, n: usize, progress: &dyn Fn(&str)) -> Result<Study> {
+    if n == 0 {
+        return Err(Error::Input("realisations: must be at least 1".into()));
+    }
+    if n == 1 {
+        return run(cfg, o, progress);
+    }
+    let (setup, calibration) = setup(cfg, o, progress)?;
+    let duration = o.duration_s;
+    progress(&format!("riding 5 laws × 2 rides of {duration} s over {n} track realisations"));
+    let mut acc = realisations::Accumulator::new(cfg.track.seed);
+    let mut first: Option<(Rides, Vec<Finding>)> = None;
+    let all: Vec<usize> = (0..n).collect();
+    for block in all.chunks(rayon::current_num_threads().max(1)) {
+        let done: Vec<Result<_>> = block
+            .par_iter()
+            .map(|&r| -> Result<_> {
+                let mut track = cfg.track.clone();
+                track.seed = realisation_seed(cfg.track.seed, r);
+                let rides = setup.ride(&track, r == 0).map_err(|e| in_realisation(r, track.seed, e))?;
+                let found = findings(&calibration, &rides.varying);
+                let reduced = realisations::Reduced::new(r, track.seed, &found, &rides.varying, &rides.constant);
+                Ok((reduced, (r == 0).then_some((rides, found))))
+            })
+            .collect();
+        for d in done {
+            let (reduced, keep) = d?;
+            acc.push(reduced)?;
+            if keep.is_some() {
+                first = keep;
+            }
+        }
+    }
+    let (rides, found) = first.expect("realisation 0 is ridden");
+    progress("drawing the figures");
+    let mut figures = setup.figures(&calibration, &rides)?;
+    let vl = figures::ride_label(&setup.speed, duration);
+    realisations::band_figures(&acc, &mut figures, &vl, o.constant_speed_mps);
+    let mut tables = vec![tables::tables(&calibration, &[], &[]).swap_remove(0)];
+    tables.extend(realisations::tables(&acc));
+    Ok(Study {
+        duration_s: duration,
+        constant_speed_mps: o.constant_speed_mps,
+        calibration,
+        varying: rides.varying,
+        constant: rides.constant,
+        findings: found,
+        figures,
+        tables,
+        ensemble: Some(acc.finish()),
+    })
+}
+
+/// A realisation's error, naming it and its seed.
+fn in_realisation(r: usize, seed: u64, e: Error) -> Error {
+    match e {
+        Error::Input(msg) => Error::Input(format!("realisation {r} (track seed {seed}): {msg}")),
+        Error::NoConvergence { what, detail } => Error::NoConvergence { what: format!("realisation {r} (track seed {seed}): {what}"), detail },
+        e => e,
+    }
 }
 
 #[cfg(test)]

@@ -40,7 +40,40 @@ pub fn report_blocks(cfg: &Config, study: &Study, seconds: f64) -> Vec<Block> {
     let mut b = vec![Block::Heading(1, "The paper's study, reproduced by hysfit".into()), preamble(cfg, study, seconds)];
     b.push(Block::Heading(2, "Findings".into()));
     b.push(Block::Paragraph("Each finding of the paper (docs/model.md §6), and what hysfit finds with this configuration.".into()));
-    b.push(Block::List(study.findings.iter().map(finding_item).collect()));
+    match &study.ensemble {
+        None => b.push(Block::List(study.findings.iter().map(finding_item).collect())),
+        Some(e) => {
+            b.push(Block::Paragraph(format!(
+                "Over {n} track realisations: realisation r (r = 0 … {last}) rides the tracks of seed realisation_seed({seed}, r) \
+(SplitMix64 of the config's track seed {seed}; seeds {seeds}); the calibration is the same for all. Each finding's margin is the \
+scalar its verdict rests on, above {t} when the claim holds; it is summarised by its mean over the realisations, the 95 % \
+Student-t interval of that mean and its spread. **reproduced** when the mean margin is above {t}, **significant** when the \
+interval excludes {t}. The evidence and the time-series figures are realisation 0's.",
+                n = e.realisations,
+                last = e.realisations - 1,
+                seed = e.track_seed,
+                seeds = e.seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", "),
+                t = super::findings::MARGIN_THRESHOLD,
+            )));
+            let items = e
+                .findings
+                .iter()
+                .zip(&study.findings)
+                .map(|(f, r0)| {
+                    format!(
+                        "**{}**, **{}** (finding {}): {}. {}. Realisation 0: {}.",
+                        if f.reproduced() { "reproduced" } else { "not reproduced" },
+                        if f.significant() { "significant" } else { "not significant" },
+                        f.number,
+                        f.claim,
+                        f.describe(),
+                        r0.evidence
+                    )
+                })
+                .collect();
+            b.push(Block::List(items));
+        }
+    }
     let figs = |prefixes: &[&str]| -> Vec<Block> {
         prefixes.iter().flat_map(|p| study.figures.iter().filter(move |f| f.stem.starts_with(p)).map(figure_block)).collect()
     };

@@ -75,14 +75,21 @@ fn calibration_table(calibration: &[CalibrationResult]) -> Table {
     }
 }
 
-/// Tables 1–3: mean and σ per law, both rides.
-fn channel_table(stem: &str, title: &str, chans: &[TableChannel], rides: [(&str, &[RideRecord]); 2]) -> Table {
+/// The header of Tables 1–3: ride, law, then mean and σ of each channel
+/// with its unit.
+pub(super) fn channel_header(chans: &[TableChannel]) -> Vec<String> {
     let mut header = vec!["ride".to_string(), "law".to_string()];
     for (c, _, u, _) in chans {
         let base = c.rsplit_once('_').map_or(*c, |x| x.0);
         header.push(format!("{base}_mean_{u}"));
         header.push(format!("{base}_std_{u}"));
     }
+    header
+}
+
+/// Tables 1–3: mean and σ per law, both rides.
+fn channel_table(stem: &str, title: &str, chans: &[TableChannel], rides: [(&str, &[RideRecord]); 2]) -> Table {
+    let header = channel_header(chans);
     let mut rows = Vec::new();
     for (ride, rs) in rides {
         for r in rs {
