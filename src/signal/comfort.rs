@@ -217,8 +217,13 @@ impl Workspace {
         if n < 2 {
             return Err(Error::Input(format!("{n} samples: Sperling's index needs at least 2")));
         }
+        // the longest prefix, at most 0.1 % shorter, whose length has only
+        // small prime factors: a ride's n = T·f_s + 1 samples (360 001 for
+        // an hour at 100 Hz) would otherwise go through Bluestein's
+        // algorithm, 60 % slower and 50 MB larger
+        let n = (n - n / 1000..=n).rev().find(|&m| smooth(m, &[2, 3, 5, 7, 11, 13])).unwrap_or(n);
         let fft = self.planner.plan_fft_forward(n);
-        let mut x = signal.to_vec();
+        let mut x = signal[..n].to_vec();
         let mut spec = fft.make_output_vec();
         fft.process(&mut x, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
         let df = rate_hz / n as f64;
@@ -270,19 +275,20 @@ impl Workspace {
     }
 }
 
+/// Whether `m` > 0 has no prime factor outside `primes`.
+fn smooth(m: usize, primes: &[usize]) -> bool {
+    let mut r = m;
+    for &p in primes {
+        while r > 0 && r % p == 0 {
+            r /= p;
+        }
+    }
+    r == 1
+}
+
 /// The smallest length ≥ `n` whose only prime factors are 2, 3 and 5.
 fn fast_len(n: usize) -> usize {
-    (n.max(1)..)
-        .find(|&m| {
-            let mut r = m;
-            for p in [2, 3, 5] {
-                while r % p == 0 {
-                    r /= p;
-                }
-            }
-            r == 1
-        })
-        .expect("smooth numbers are unbounded")
+    (n.max(1)..).find(|&m| smooth(m, &[2, 3, 5])).expect("smooth numbers are unbounded")
 }
 
 /// A sample rate that is finite and at least `min` Hz (and > 0).
@@ -332,7 +338,9 @@ pub fn sperling_b(f_hz: f64) -> f64 {
 /// ```
 ///
 /// over the lines fᵢ = k f_s / N of the one-sided amplitude spectrum of
-/// the whole record (rectangular window, no padding) with 0.5 ≤ fᵢ ≤ 30 Hz,
+/// the whole record (rectangular window, no padding; N the longest prefix
+/// of the record, at most 0.1 % shorter, whose length has no prime factor
+/// above 13, for a fast FFT) with 0.5 ≤ fᵢ ≤ 30 Hz,
 /// aᵢ = 2|X_k|/N the peak amplitude of line i in cm/s² (|X_k|/N at the
 /// Nyquist line of an even N), B from [`sperling_b`]. A sine of 1 m/s²
 /// peak at 1 Hz gives W_z = 3.21; W_z scales as the amplitude to the power
@@ -546,6 +554,14 @@ mod tests {
         let out = sperling_wz(&sine(1.0, 40.0, 100.0, 60.0), 100.0).unwrap();
         assert!(out < 1e-3, "{out}");
         assert!(sperling_wz(&x, 50.0).unwrap_err().to_string().contains("at least 60 Hz"));
+        // a ride's record has T·f_s + 1 samples (6001, with the prime
+        // factor 17): the spectrum is taken of its first 6000, where the
+        // sine sits on a line again, and gives the same index to rounding
+        let mut x1 = x.clone();
+        x1.push(0.0);
+        let wz1 = sperling_wz(&x1, 100.0).unwrap();
+        assert!((wz1 - wz).abs() < 1e-12 * wz, "{wz1} vs {wz}");
+        assert!(smooth(6000, &[2, 3, 5, 7, 11, 13]) && !smooth(6001, &[2, 3, 5, 7, 11, 13]));
     }
 
     #[test]

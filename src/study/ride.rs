@@ -143,6 +143,8 @@ pub fn record_ride(
     let comfort_names = distinct(&recording.comfort_channels);
     let kept: Vec<String> = psd_names.iter().chain(&comfort_names).cloned().collect();
     let mut rec = Recorder::new(&kept)?;
+    // the samples at the output rate from t = 0 to the end, both included
+    rec.reserve((duration * opts.rate_hz).floor() as usize + 2);
     let names = channel_names();
     let idx: Vec<usize> = WINDOW_CHANNELS.iter().map(|c| names.iter().position(|n| n == c).expect("known channel")).collect();
     let (w0, w1) = recording.window.unwrap_or((f64::INFINITY, f64::NEG_INFINITY));

@@ -111,6 +111,15 @@ impl Recorder {
         Ok(Recorder { acc: vec![Accumulator::default(); names.len()], names, keep: k, last: None })
     }
 
+    /// Make room for `samples` samples of each kept series at once, so that
+    /// a ride of known length does not grow them by doubling (up to twice
+    /// the memory, and a copy at each growth).
+    pub fn reserve(&mut self, samples: usize) {
+        for (_, series) in self.keep.iter_mut() {
+            series.reserve_exact(samples.saturating_sub(series.len()));
+        }
+    }
+
     /// Add one sample.
     pub fn push(&mut self, s: &Sample) {
         let v = channel_values(s);
