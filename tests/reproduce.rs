@@ -5,7 +5,7 @@ mod util;
 use util::*;
 
 /// The figures the issue lists (paper numbering), as file stems.
-const FIGURES: [&str; 26] = [
+const FIGURES: [&str; 27] = [
     "fig05_energy",
     "fig07_speed",
     "fig09_track_psd",
@@ -32,14 +32,16 @@ const FIGURES: [&str; 26] = [
     "fig30_psd_F3_F4",
     "fig31_psd_F7_F8",
     "fig32_dominant",
+    "fig33_comfort",
 ];
 
-const TABLES: [(&str, &str); 5] = [
+const TABLES: [(&str, &str); 6] = [
     ("calibration", "Calibrated parameters and RMS loop-energy errors"),
     ("table1_body", "Table 1"),
     ("table2_deflections", "Table 2"),
     ("table3_forces", "Table 3"),
     ("table4_dominant", "Table 4"),
+    ("table5_comfort", "Table 5"),
 ];
 
 #[test]

@@ -38,7 +38,7 @@ fn three_realisations_give_consistent_verdicts_whatever_the_threads() {
     };
     assert_eq!(strip_out(doc1.clone()), strip_out(doc2));
     assert_eq!(r1, r2);
-    for t in ["table1_body", "table2_deflections", "table3_forces", "table4_dominant", "calibration"] {
+    for t in ["table1_body", "table2_deflections", "table3_forces", "table4_dominant", "table5_comfort", "calibration"] {
         let a = std::fs::read(dir.path().join(format!("s1/tables/{t}.csv"))).unwrap();
         let b = std::fs::read(dir.path().join(format!("s2/tables/{t}.csv"))).unwrap();
         assert_eq!(a, b, "{t}.csv differs between 1 and 2 threads");
@@ -79,7 +79,7 @@ fn three_realisations_give_consistent_verdicts_whatever_the_threads() {
     // tables as mean [95 % CI]; the PSD figures and every other file written
     let t1 = std::fs::read_to_string(dir.path().join("s1/tables/table1_body.md")).unwrap();
     assert!(t1.contains("over 3 track realisations") && t1.contains(" ["), "{t1}");
-    assert_eq!(std::fs::read_dir(dir.path().join("s1/figures")).unwrap().count(), 52);
+    assert_eq!(std::fs::read_dir(dir.path().join("s1/figures")).unwrap().count(), 54);
 }
 
 #[test]

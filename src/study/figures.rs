@@ -94,7 +94,48 @@ pub(crate) fn figures(d: &FigureData) -> Result<Vec<Figure>> {
     };
     figs.extend(psd_figures(&lines, &vl, d.constant_speed_mps));
     figs.push(fig32(&laws, &|m, c| of(m).dominant[c].first().copied().unwrap_or(0.0)));
+    if !d.varying[0].comfort.is_empty() {
+        let comfort = |m: ModelKind, ch: &str, key: &str| of(m).comfort_of(ch).map_or(f64::NAN, |c| comfort_value(c, key));
+        figs.push(fig33(&laws, &comfort, &vl));
+    }
     Ok(figs)
+}
+
+/// The comfort indices of the study's Table 5 and Fig. 33: (key, label, unit).
+pub(crate) const COMFORT_SHOWN: [(&str, &str, &str); 3] =
+    [("sperling_wz", "Sperling's W_z", "–"), ("iso2631_aw_mps2", "ISO 2631-1 a_w", "m/s²"), ("en12299_nmv_vertical", "EN 12299 N_MV,z", "–")];
+
+/// One of [`COMFORT_SHOWN`]'s indices of a channel's comfort.
+pub(crate) fn comfort_value(c: &crate::signal::comfort::Comfort, key: &str) -> f64 {
+    match key {
+        "sperling_wz" => c.sperling_wz,
+        "iso2631_aw_mps2" => c.iso2631_aw_mps2,
+        "en12299_nmv_vertical" => c.en12299_nmv_vertical,
+        _ => f64::NAN,
+    }
+}
+
+/// Fig. 33 (hysfit's, beyond the paper): the ride comfort of the three
+/// floor points by law, one panel per index of [`COMFORT_SHOWN`]; `value`
+/// gives (law, channel, key) → the index.
+pub(crate) fn fig33(laws: &[ModelKind], value: &dyn Fn(ModelKind, &str, &str) -> f64, vl: &str) -> Figure {
+    use crate::vehicle::channels::COMFORT_CHANNELS;
+    let places = ["rear (over bogie 1)", "centre", "front (over bogie 2)"];
+    let panels: Vec<Panel> = COMFORT_SHOWN
+        .iter()
+        .map(|(key, label, unit)| Panel {
+            title: format!("{label} ({vl})"),
+            x_label: "floor point".into(),
+            y_label: format!("{label} ({unit})"),
+            series: laws
+                .iter()
+                .map(|&m| Series { label: m.name().into(), y: COMFORT_CHANNELS.iter().map(|ch| value(m, ch, key)).collect(), ..Default::default() })
+                .collect(),
+            bars: Some(places.iter().map(|p| p.to_string()).collect()),
+            ..Default::default()
+        })
+        .collect();
+    figure("fig33_comfort", "Fig. 33 (hysfit): ride comfort of the car-body floor by law, vertical", panels, 3, (1800, 600))
 }
 
 /// Fig. 5: per group, W(X) against the reference and the relative error.

@@ -218,11 +218,13 @@ impl Setup<'_> {
         let course_v = Course { profile: &profile_v, speed: self.speed.clone(), duration_s: duration };
         let course_c = Course { profile: &profile_c, speed: constant, duration_s: duration };
         let window = plot_window(duration);
-        let recording = Recording {
-            psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(),
-            window: full.then_some(window),
-            ..Default::default()
+        // the comfort of the three floor points where the output rate allows it
+        let comfort_channels = if self.opts.rate_hz >= crate::signal::comfort::MIN_RATE_HZ {
+            crate::vehicle::channels::COMFORT_CHANNELS.map(String::from).to_vec()
+        } else {
+            Vec::new()
         };
+        let recording = Recording { psd_channels: PSD_CHANNELS.iter().map(|s| s.to_string()).collect(), window: full.then_some(window), comfort_channels };
         let (opts, loop_rate) = (&self.opts, self.o.loop_rate_hz);
         let rides: Vec<(RideRecord, RideRecord, Option<LoopWindow>)> = ModelKind::ALL
             .par_iter()
@@ -383,7 +385,7 @@ mod tests {
             })
             .collect();
         expected.extend(laws.iter().map(String::as_str));
-        expected.extend(["fig26_stats_body", "fig27_stats_deflections", "fig28_stats_forces", "fig29_psd_yC", "fig30_psd_F3_F4", "fig31_psd_F7_F8", "fig32_dominant"]);
+        expected.extend(["fig26_stats_body", "fig27_stats_deflections", "fig28_stats_forces", "fig29_psd_yC", "fig30_psd_F3_F4", "fig31_psd_F7_F8", "fig32_dominant", "fig33_comfort"]);
         assert_eq!(stems, expected);
         // Fig. 5: energy and relative error per group; Fig. 26: mm and mrad apart
         assert_eq!(s.figures[0].panels.len(), 4);
@@ -401,7 +403,7 @@ mod tests {
         let rows: Vec<(&str, usize)> = s.tables.iter().map(|t| (t.stem.as_str(), t.rows.len())).collect();
         assert_eq!(
             rows,
-            [("calibration", 8), ("table1_body", 10), ("table2_deflections", 10), ("table3_forces", 10), ("table4_dominant", 10)]
+            [("calibration", 8), ("table1_body", 10), ("table2_deflections", 10), ("table3_forces", 10), ("table4_dominant", 10), ("table5_comfort", 10)]
         );
         assert!(s.tables.iter().all(|t| t.rows.iter().all(|r| r.len() == t.header.len())));
         assert_eq!(s.tables[4].header.len(), 2 + 3 * PSD_CHANNELS.len());

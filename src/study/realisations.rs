@@ -58,6 +58,11 @@ impl Reduced {
                         scalars.push((format!("{ride}.{law}.dominant.{ch}.{}", k + 1), *v));
                     }
                 }
+                for (ch, c) in &r.comfort {
+                    for (key, _, _) in super::figures::COMFORT_SHOWN {
+                        scalars.push((format!("{ride}.{law}.comfort.{ch}.{key}"), super::figures::comfort_value(c, key)));
+                    }
+                }
                 for (ch, p) in &r.psd {
                     let (f, d): (Vec<f64>, Vec<f64>) = p.freq.iter().zip(&p.density).filter(|(f, _)| psd_shown(**f)).map(|(f, d)| (*f, *d)).unzip();
                     psd.push((format!("{ride}.{law}.{ch}"), f, d));
@@ -220,6 +225,10 @@ pub fn tables(acc: &Accumulator) -> Vec<Table> {
         header,
         rows,
     });
+    if laws.first().is_some_and(|m| acc.scalar(&format!("varying.{}.comfort.a_body_centre_mps2.sperling_wz", m.name())).is_some()) {
+        let value = |ride: &str, m: ModelKind, ch: &str, key: &str| cell(acc.scalar(&format!("{ride}.{}.comfort.{ch}.{key}", m.name())), 1.0, 4);
+        out.push(super::tables::comfort_table(laws, &value, &format!(", mean [95 % CI] over {n} track realisations")));
+    }
     out
 }
 
@@ -249,6 +258,9 @@ pub fn band_figures(acc: &Accumulator, figures: &mut Vec<Figure>, vl: &str, v_co
     let mut replaced: Vec<Figure> = psd_figures(&lines, vl, v_const).into_iter().collect();
     let bars_note = format!(" Mean over {n} track realisations.");
     let mut bars = stats_figures(laws, &|m, c| mean(format!("varying.{}.stats.{c}.std", m.name())), vl);
+    if figures.iter().any(|f| f.stem == "fig33_comfort") {
+        bars.push(super::figures::fig33(laws, &|m, ch, key| mean(format!("varying.{}.comfort.{ch}.{key}", m.name())), vl));
+    }
     bars.push(fig32(laws, &|m, c| {
         let f = mean(format!("varying.{}.dominant.{c}.1", m.name()));
         if f.is_finite() { f } else { 0.0 }
@@ -290,7 +302,9 @@ mod tests {
         }
         // the tables: mean [low, high] in every cell, same shape as one ride's
         let rows: Vec<(&str, usize)> = s.tables.iter().map(|t| (t.stem.as_str(), t.rows.len())).collect();
-        assert_eq!(rows, [("calibration", 8), ("table1_body", 10), ("table2_deflections", 10), ("table3_forces", 10), ("table4_dominant", 10)]);
+        assert_eq!(rows, [("calibration", 8), ("table1_body", 10), ("table2_deflections", 10), ("table3_forces", 10), ("table4_dominant", 10), ("table5_comfort", 10)]);
+        // Table 5: three indices of three floor points, each a mean [low, high]
+        assert!(s.tables[5].rows.iter().all(|r| r.len() == 11 && r[2..].iter().all(|c| c.contains(" ["))), "{:?}", s.tables[5].rows[0]);
         assert!(s.tables[1].rows.iter().all(|r| r[2..].iter().all(|c| c.contains(" ["))), "{:?}", s.tables[1].rows[0]);
         assert!(s.tables.iter().all(|t| t.rows.iter().all(|r| r.len() == t.header.len())));
         // the PSD figures: five means, then ten unlabelled band edges
@@ -298,6 +312,8 @@ mod tests {
         assert_eq!(fig29.panels[0].series.len(), 15);
         assert!(fig29.panels[0].series[5..].iter().all(|x| x.label.is_empty() && x.scatter));
         assert!(fig29.caption.contains("over 3 track realisations"));
-        assert_eq!(s.figures.len(), 26);
+        assert_eq!(s.figures.len(), 27);
+        let fig33 = s.figures.iter().find(|f| f.stem == "fig33_comfort").unwrap();
+        assert!(fig33.caption.contains("over 3 track realisations") && fig33.panels.len() == 3);
     }
 }

@@ -97,12 +97,17 @@ interval excludes {t}. The evidence and the time-series figures are realisation 
         b.extend(figs(&[&format!("fig{fb}_"), &format!("fig{fl}_"), &format!("fig{ff}_")]));
     }
     b.push(Block::Heading(2, "Statistics (paper Tables 1–3, Figs. 26–28)".into()));
-    b.extend(tables(&|s| s.starts_with("table") && s != "table4_dominant"));
+    b.extend(tables(&|s| s.starts_with("table") && s != "table4_dominant" && s != "table5_comfort"));
     b.extend(figs(&["fig26", "fig27", "fig28"]));
     b.push(Block::Heading(2, "Spectra and dominant frequencies (paper §5, Table 4, Figs. 29–32)".into()));
     b.extend(figs(&["fig29", "fig30", "fig31"]));
     b.extend(tables(&|s| s == "table4_dominant"));
     b.extend(figs(&["fig32"]));
+    if study.tables.iter().any(|t| t.stem == "table5_comfort") {
+        b.push(Block::Heading(2, "Ride comfort (hysfit, beyond the paper: Table 5, Fig. 33)".into()));
+        b.extend(tables(&|s| s == "table5_comfort"));
+        b.extend(figs(&["fig33"]));
+    }
     b.push(Block::Heading(2, "Files".into()));
     let mut files: Vec<String> = study.figures.iter().map(|f| format!("figures/{0}.png, figures/{0}.svg", f.stem)).collect();
     files.extend(study.tables.iter().map(|t| format!("tables/{0}.csv, tables/{0}.md", t.stem)));

@@ -130,6 +130,31 @@ fn dominant_table(rides: [(&str, &[RideRecord]); 2]) -> Table {
     Table { stem: "table4_dominant".into(), title: "Table 4: dominant frequencies (Hz), highest peak first".into(), header, rows }
 }
 
+/// Table 5 (hysfit's, beyond the paper): the ride comfort of the three
+/// floor points, per ride and law; `cell` gives (ride, law, channel, key)
+/// → the cell's text, `note` ends the title.
+pub(crate) fn comfort_table(laws: &[crate::hysteresis::ModelKind], cell: &dyn Fn(&str, crate::hysteresis::ModelKind, &str, &str) -> String, note: &str) -> Table {
+    use crate::vehicle::channels::COMFORT_CHANNELS;
+    let mut header = vec!["ride".to_string(), "law".to_string()];
+    for ch in COMFORT_CHANNELS {
+        let base = ch.trim_end_matches("_mps2");
+        header.extend([format!("{base}_sperling_wz"), format!("{base}_iso2631_aw_mps2"), format!("{base}_en12299_nmv_vertical")]);
+    }
+    let mut rows = Vec::new();
+    for ride in ["varying", "constant"] {
+        for &m in laws {
+            let mut row = vec![ride.to_string(), m.name().to_string()];
+            for ch in COMFORT_CHANNELS {
+                for (key, _, _) in super::figures::COMFORT_SHOWN {
+                    row.push(cell(ride, m, ch, key));
+                }
+            }
+            rows.push(row);
+        }
+    }
+    Table { stem: "table5_comfort".into(), title: format!("Table 5: ride comfort of the car-body floor (vertical; Sperling's W_z, ISO 2631-1 a_w, EN 12299 N_MV,z){note}"), header, rows }
+}
+
 /// The calibration table and Tables 1–4 of the varying-speed and the
 /// constant-speed rides (rows in the rides' order).
 pub fn tables(
@@ -141,5 +166,16 @@ pub fn tables(
     let mut out = vec![calibration_table(calibration)];
     out.extend(CHANNEL_TABLES.iter().map(|(stem, title, chans)| channel_table(stem, title, chans, rides)));
     out.push(dominant_table(rides));
+    if varying.first().is_some_and(|r| !r.comfort.is_empty()) {
+        let laws: Vec<_> = varying.iter().map(|r| r.model).collect();
+        let cell = |ride: &str, m, ch: &str, key: &str| {
+            let rs = if ride == "varying" { varying } else { constant };
+            rs.iter()
+                .find(|r| r.model == m)
+                .and_then(|r| r.comfort_of(ch))
+                .map_or(String::new(), |c| format!("{:.4}", super::figures::comfort_value(c, key)))
+        };
+        out.push(comfort_table(&laws, &cell, ""));
+    }
     out
 }
