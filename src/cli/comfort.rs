@@ -6,7 +6,7 @@
 use super::{say, Outcome, UsageError};
 use anyhow::{Context, Result};
 use hysfit::io::accel_csv::{comfort_series_csv, parse_accel_csv, AccelRecord};
-use hysfit::signal::comfort::{comfort, Comfort, MIN_RATE_HZ, SPERLING_BAND_HZ};
+use hysfit::signal::comfort::{comfort_all, Comfort, INDEX_KEYS, MIN_RATE_HZ, SPERLING_BAND_HZ};
 use std::path::PathBuf;
 
 /// Arguments of `hysfit comfort`.
@@ -68,10 +68,12 @@ pub fn run(a: Args) -> Result<Outcome> {
         ))
         .into());
     }
+    let signals: Vec<&[f64]> = rec.columns.iter().map(|(_, v)| v.as_slice()).collect();
     let results: Vec<(&str, Comfort)> = rec
         .columns
         .iter()
-        .map(|(name, v)| Ok((name.as_str(), comfort(v, rec.rate_hz).with_context(|| format!("{origin}: column {name}"))?)))
+        .zip(comfort_all(&signals, rec.rate_hz))
+        .map(|((name, _), c)| Ok((name.as_str(), c.with_context(|| format!("{origin}: column {name}"))?)))
         .collect::<Result<_>>()?;
     let window_s = results.first().map_or(hysfit::signal::comfort::WINDOW_S, |r| r.1.window_s);
     if let Some(path) = &a.out {
@@ -96,19 +98,17 @@ fn json(origin: &str, rec: &AccelRecord, window_s: f64, results: &[(&str, Comfor
         "window_s": window_s,
         "columns": results.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
     });
-    let fields: [(&str, fn(&Comfort) -> serde_json::Value); 7] = [
-        ("sperling_wz", |c| c.sperling_wz.into()),
-        ("iso2631_aw_mps2", |c| c.iso2631_aw_mps2.into()),
-        ("iso2631_vdv_mps1_75", |c| c.iso2631_vdv_mps1_75.into()),
-        ("iso2631_crest_factor", |c| c.iso2631_crest_factor.into()),
-        ("en12299_azp95_mps2", |c| c.en12299_azp95_mps2.into()),
-        ("en12299_nmv_vertical", |c| c.en12299_nmv_vertical.into()),
-        ("en12299_cc_mps2", |c| c.en12299_cc_mps2.clone().into()),
-    ];
-    for (key, get) in fields {
+    let get = |c: &Comfort, key: &str| -> serde_json::Value {
+        if key == "en12299_cc_mps2" {
+            c.en12299_cc_mps2.clone().into()
+        } else {
+            c.index(key).into()
+        }
+    };
+    for key in INDEX_KEYS.into_iter().chain(["en12299_cc_mps2"]) {
         let v = match results {
-            [(_, c)] => get(c),
-            many => serde_json::Value::Object(many.iter().map(|(n, c)| (n.to_string(), get(c))).collect()),
+            [(_, c)] => get(c, key),
+            many => serde_json::Value::Object(many.iter().map(|(n, c)| (n.to_string(), get(c, key))).collect()),
         };
         out[key] = v;
     }

@@ -401,17 +401,24 @@ fn ride(r: &Rider, s: &Setup, profile: &Profile, out: Option<&Path>, bar: &Progr
 /// Every ride in parallel, under a progress bar (rides of a minute or more,
 /// not with --json).
 fn ride_all(a: &Args, s: &Setup, profile: &Profile, riders: &[Rider]) -> Result<Vec<Ridden>> {
-    let bar = ProgressBar::new((s.duration * riders.len() as f64) as u64);
-    if !a.json && s.duration >= 60.0 {
+    let bar = progress_bar(a, s.duration * riders.len() as f64, s.duration >= 60.0);
+    let rides: Vec<Result<Ridden>> = riders.par_iter().map(|r| ride(r, s, profile, a.out.as_deref(), &bar)).collect();
+    bar.finish_and_clear();
+    rides.into_iter().collect()
+}
+
+/// The progress bar of `total` simulated seconds of riding, drawn when the
+/// run is `long` and not with --json.
+fn progress_bar(a: &Args, total: f64, long: bool) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    if !a.json && long {
         bar.set_style(
             ProgressStyle::with_template("{spinner} riding [{bar:30}] {pos}/{len} simulated s ({elapsed}, eta {eta})").unwrap(),
         );
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let rides: Vec<Result<Ridden>> = riders.par_iter().map(|r| ride(r, s, profile, a.out.as_deref(), &bar)).collect();
-    bar.finish_and_clear();
-    rides.into_iter().collect()
+    bar
 }
 
 /// Warn on stderr when a ride's energy balance is off by more than
@@ -523,15 +530,8 @@ fn comfort_json(comfort: &[(String, Comfort)]) -> serde_json::Value {
         return serde_json::Value::Null;
     }
     let by_channel = comfort.iter().map(|(name, c)| {
-        let v = serde_json::json!({
-            "sperling_wz": c.sperling_wz,
-            "iso2631_aw_mps2": c.iso2631_aw_mps2,
-            "iso2631_vdv_mps1_75": c.iso2631_vdv_mps1_75,
-            "iso2631_crest_factor": c.iso2631_crest_factor,
-            "en12299_azp95_mps2": c.en12299_azp95_mps2,
-            "en12299_nmv_vertical": c.en12299_nmv_vertical,
-        });
-        (name.clone(), v)
+        let v: serde_json::Map<String, serde_json::Value> = c.indices().iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect();
+        (name.clone(), serde_json::Value::Object(v))
     });
     serde_json::Value::Object(by_channel.collect())
 }

@@ -4,11 +4,11 @@
 //! for `hysfit merge`. Included from simulate.rs.
 
 use super::super::{say, Outcome, ENSEMBLE_FILE, PARTIAL_FILE};
-use super::{ride, warn_energy, Args, Rider, Ridden, Setup};
+use super::{progress_bar, ride, warn_energy, Args, Rider, Ridden, Setup};
 use anyhow::{Context, Result};
 use hysfit::hysteresis::ModelKind;
 use hysfit::study::ensemble::{ensemble_document, fingerprint, headline_tables, realisation_seed, EnsembleSummary, Partial, Realisation, Shard};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 /// What defines the ensemble, the same in each of its shards: the
@@ -16,8 +16,7 @@ use rayon::prelude::*;
 /// fingerprint of the whole configuration, the vehicles and the
 /// integrator's settings.
 fn settings(a: &Args, s: &Setup, riders: &[Rider]) -> serde_json::Value {
-    let vehicles: Vec<&Rider> = riders.iter().collect();
-    let detail = format!("{:?}|{:?}|{:?}|{:?}", s.cfg, vehicles.iter().map(|r| (&r.label, &r.vehicle)).collect::<Vec<_>>(), s.opts, s.speed);
+    let detail = format!("{:?}|{:?}|{:?}|{:?}", s.cfg, riders.iter().map(|r| (&r.label, &r.vehicle)).collect::<Vec<_>>(), s.opts, s.speed);
     serde_json::json!({
         "vehicles": riders.iter().map(|r| r.label.as_str()).collect::<Vec<_>>(),
         "duration_s": s.duration,
@@ -65,14 +64,8 @@ pub(super) fn run(a: &Args, s: &Setup, riders: &[Rider]) -> Result<Outcome> {
     let list = shard.unwrap_or_default().realisations(n);
     let reference = riders.iter().find(|r| r.model == ModelKind::Linear).map(|r| r.label.clone());
     let settings = settings(a, s, riders);
-    let bar = ProgressBar::new((s.duration * (riders.len() * list.len()) as f64) as u64);
-    if !a.json && s.duration * (riders.len() * list.len()) as f64 >= 60.0 {
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} riding [{bar:30}] {pos}/{len} simulated s ({elapsed}, eta {eta})").unwrap(),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
+    let total = s.duration * (riders.len() * list.len()) as f64;
+    let bar = progress_bar(a, total, total >= 60.0);
     let mut summary = EnsembleSummary::new(reference.clone());
     let mut kept = Vec::new();
     for block in list.chunks(rayon::current_num_threads().max(1)) {

@@ -396,6 +396,32 @@ pub struct Comfort {
     pub window_s: f64,
 }
 
+/// The JSON keys of [`Comfort`]'s six scalar indices, in the order of its
+/// fields (the 5 s series, `en12299_cc_mps2`, apart).
+pub const INDEX_KEYS: [&str; 6] =
+    ["sperling_wz", "iso2631_aw_mps2", "iso2631_vdv_mps1_75", "iso2631_crest_factor", "en12299_azp95_mps2", "en12299_nmv_vertical"];
+
+impl Comfort {
+    /// The six scalar indices by their key ([`INDEX_KEYS`]).
+    pub fn indices(&self) -> [(&'static str, f64); 6] {
+        let v = [
+            self.sperling_wz,
+            self.iso2631_aw_mps2,
+            self.iso2631_vdv_mps1_75,
+            self.iso2631_crest_factor,
+            self.en12299_azp95_mps2,
+            self.en12299_nmv_vertical,
+        ];
+        std::array::from_fn(|i| (INDEX_KEYS[i], v[i]))
+    }
+
+    /// The scalar index named `key` (a key of [`Comfort::indices`]); NaN
+    /// for another name.
+    pub fn index(&self, key: &str) -> f64 {
+        self.indices().iter().find(|(k, _)| *k == key).map_or(f64::NAN, |(_, v)| *v)
+    }
+}
+
 /// RMS of a slice (0 for none).
 fn rms(x: &[f64]) -> f64 {
     if x.is_empty() {
@@ -427,8 +453,9 @@ pub fn comfort(signal: &[f64], rate_hz: f64) -> Result<Comfort> {
 /// [`comfort`] of each of `signals`, all sampled at `rate_hz`: the same
 /// results, bit for bit, with the FFTs planned and the weightings'
 /// responses evaluated once per record length instead of once per record.
-/// The first error stops it.
-pub fn comfort_all(signals: &[&[f64]], rate_hz: f64) -> Result<Vec<Comfort>> {
+/// One result per signal, in order, so that the caller can name the one
+/// that fails.
+pub fn comfort_all(signals: &[&[f64]], rate_hz: f64) -> Vec<Result<Comfort>> {
     let mut ws = Workspace::default();
     signals.iter().map(|s| ws.comfort(s, rate_hz)).collect()
 }
@@ -617,11 +644,12 @@ mod tests {
         let a = sine(1.0, 2.0, 100.0, 12.3);
         let b: Vec<f64> = sine(0.5, 7.0, 100.0, 12.3).iter().zip(&a).map(|(x, y)| x + 0.1 * y * y).collect();
         let c = sine(0.8, 1.3, 100.0, 7.0);
-        let all = comfort_all(&[&a, &b, &c, &a], 100.0).unwrap();
+        let all = comfort_all(&[&a, &b, &c, &a], 100.0).into_iter().collect::<Result<Vec<_>>>().unwrap();
         for (got, x) in all.iter().zip([&a, &b, &c, &a]) {
             assert_eq!(*got, comfort(x, 100.0).unwrap());
         }
-        assert!(comfort_all(&[&a, &[1.0; 10]], 100.0).unwrap_err().to_string().contains("shorter than one 5 s"));
+        let short = comfort_all(&[&a, &[1.0; 10]], 100.0);
+        assert!(short[0].is_ok() && short[1].as_ref().unwrap_err().to_string().contains("shorter than one 5 s"));
     }
 
     #[test]

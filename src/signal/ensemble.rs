@@ -117,6 +117,15 @@ impl Summary {
         (self.min, self.max)
     }
 
+    /// `mean [low, high]` scaled by `scale` with `prec` decimals (the
+    /// tables' cell); the mean alone below two realisations.
+    pub fn show(&self, scale: f64, prec: usize) -> String {
+        match self.ci95() {
+            Some((lo, hi)) => format!("{:.p$} [{:.p$}, {:.p$}]", self.mean() * scale, lo * scale, hi * scale, p = prec),
+            None => format!("{:.p$}", self.mean() * scale, p = prec),
+        }
+    }
+
     /// Whether the 95 % interval excludes `value` (a difference from 0, a
     /// claim's threshold): the difference is significant at 95 %.
     pub fn excludes(&self, value: f64) -> bool {

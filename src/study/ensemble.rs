@@ -76,14 +76,7 @@ pub fn ride_scalars(r: &RideRecord) -> Vec<(String, f64)> {
         }
     }
     for (ch, c) in &r.comfort {
-        for (k, v) in [
-            ("sperling_wz", c.sperling_wz),
-            ("iso2631_aw_mps2", c.iso2631_aw_mps2),
-            ("iso2631_vdv_mps1_75", c.iso2631_vdv_mps1_75),
-            ("iso2631_crest_factor", c.iso2631_crest_factor),
-            ("en12299_azp95_mps2", c.en12299_azp95_mps2),
-            ("en12299_nmv_vertical", c.en12299_nmv_vertical),
-        ] {
+        for (k, v) in c.indices() {
             out.push((format!("comfort.{ch}.{k}"), v));
         }
     }
@@ -331,10 +324,7 @@ const HEADLINE: [(&str, f64, &str); 10] = [
 ];
 
 fn cell(s: Option<&crate::signal::ensemble::Summary>, scale: f64) -> String {
-    match s.and_then(|s| s.ci95().map(|ci| (s.mean(), ci))) {
-        Some((m, (lo, hi))) => format!("{:.4} [{:.4}, {:.4}]", m * scale, lo * scale, hi * scale),
-        None => s.map_or("–".into(), |s| format!("{:.4}", s.mean() * scale)),
-    }
+    s.map_or("–".into(), |s| s.show(scale, 4))
 }
 
 /// The ensemble's tables as text: per vehicle, the mean of the headline

@@ -95,7 +95,7 @@ pub(crate) fn figures(d: &FigureData) -> Result<Vec<Figure>> {
     figs.extend(psd_figures(&lines, &vl, d.constant_speed_mps));
     figs.push(fig32(&laws, &|m, c| of(m).dominant[c].first().copied().unwrap_or(0.0)));
     if !d.varying[0].comfort.is_empty() {
-        let comfort = |m: ModelKind, ch: &str, key: &str| of(m).comfort_of(ch).map_or(f64::NAN, |c| comfort_value(c, key));
+        let comfort = |m: ModelKind, ch: &str, key: &str| of(m).comfort_of(ch).map_or(f64::NAN, |c| c.index(key));
         figs.push(fig33(&laws, &comfort, &vl));
     }
     Ok(figs)
@@ -104,16 +104,6 @@ pub(crate) fn figures(d: &FigureData) -> Result<Vec<Figure>> {
 /// The comfort indices of the study's Table 5 and Fig. 33: (key, label, unit).
 pub(crate) const COMFORT_SHOWN: [(&str, &str, &str); 3] =
     [("sperling_wz", "Sperling's W_z", "–"), ("iso2631_aw_mps2", "ISO 2631-1 a_w", "m/s²"), ("en12299_nmv_vertical", "EN 12299 N_MV,z", "–")];
-
-/// One of [`COMFORT_SHOWN`]'s indices of a channel's comfort.
-pub(crate) fn comfort_value(c: &crate::signal::comfort::Comfort, key: &str) -> f64 {
-    match key {
-        "sperling_wz" => c.sperling_wz,
-        "iso2631_aw_mps2" => c.iso2631_aw_mps2,
-        "en12299_nmv_vertical" => c.en12299_nmv_vertical,
-        _ => f64::NAN,
-    }
-}
 
 /// Fig. 33 (hysfit's, beyond the paper): the ride comfort of the three
 /// floor points by law, one panel per index of [`COMFORT_SHOWN`]; `value`

@@ -44,8 +44,7 @@ fn mean(r: &RideRecord, ch: &str) -> f64 {
 
 /// Share of the PSD's integral above `f0` Hz.
 fn band_power(p: &Psd, f0: f64) -> f64 {
-    let df = if p.freq.len() > 1 { p.freq[1] - p.freq[0] } else { 1.0 };
-    p.freq.iter().zip(&p.density).filter(|(f, _)| **f >= f0).map(|(_, d)| d * df).sum()
+    super::ensemble::band_power(p, f0, f64::INFINITY)
 }
 
 /// Check the five findings of docs/model.md §6 against a calibration and the

@@ -340,7 +340,7 @@ pub fn run_ensemble(cfg: &Config, o: &StudyOptions, n: usize, progress: &dyn Fn(
     let mut figures = setup.figures(&calibration, &rides)?;
     let vl = figures::ride_label(&setup.speed, duration);
     realisations::band_figures(&acc, &mut figures, &vl, o.constant_speed_mps);
-    let mut tables = vec![tables::tables(&calibration, &[], &[]).swap_remove(0)];
+    let mut tables = vec![tables::calibration_table(&calibration)];
     tables.extend(realisations::tables(&acc));
     Ok(Study {
         duration_s: duration,

@@ -7,6 +7,7 @@
 //! tables (mean [95 % CI]) and figures (means, with the PSDs' 95 % bands)
 //! drawn from the summaries.
 
+use super::ensemble::ride_scalars;
 use super::ensemble_findings::{EnsembleFinding, FindingsEnsemble};
 use super::figures::{fig32, psd_figures, psd_shown, stats_figures};
 use super::findings::Finding;
@@ -32,8 +33,9 @@ pub struct Reduced {
     pub laws: Vec<ModelKind>,
     /// Its findings ([`super::findings::findings`] of the varying rides).
     pub findings: Vec<Finding>,
-    /// `RIDE.LAW.stats.CHANNEL.mean|std` (SI) and
-    /// `RIDE.LAW.dominant.CHANNEL.1|2|3` (Hz).
+    /// `RIDE.LAW.NAME` for every NAME of each ride's
+    /// [`super::ensemble::ride_scalars`] (`stats.CHANNEL.mean|std|…`,
+    /// `dominant.CHANNEL.1|2|3`, `comfort.CHANNEL.KEY`, …).
     pub scalars: Vec<(String, f64)>,
     /// `RIDE.LAW.CHANNEL`: the PSD's frequencies and densities in the
     /// figures' range ([`psd_shown`]).
@@ -49,27 +51,13 @@ impl Reduced {
         for (ride, rs) in RIDES.iter().zip([varying, constant]) {
             for r in rs {
                 let law = r.model.name();
-                for (ch, s) in &r.stats {
-                    scalars.push((format!("{ride}.{law}.stats.{ch}.mean"), s.mean));
-                    scalars.push((format!("{ride}.{law}.stats.{ch}.std"), s.std));
-                }
-                for (ch, f) in &r.dominant {
-                    for (k, v) in f.iter().enumerate() {
-                        scalars.push((format!("{ride}.{law}.dominant.{ch}.{}", k + 1), *v));
-                    }
-                }
-                for (ch, c) in &r.comfort {
-                    for (key, _, _) in super::figures::COMFORT_SHOWN {
-                        scalars.push((format!("{ride}.{law}.comfort.{ch}.{key}"), super::figures::comfort_value(c, key)));
-                    }
-                }
+                scalars.extend(ride_scalars(r).into_iter().map(|(k, v)| (format!("{ride}.{law}.{k}"), v)));
                 for (ch, p) in &r.psd {
                     let (f, d): (Vec<f64>, Vec<f64>) = p.freq.iter().zip(&p.density).filter(|(f, _)| psd_shown(**f)).map(|(f, d)| (*f, *d)).unzip();
                     psd.push((format!("{ride}.{law}.{ch}"), f, d));
                 }
             }
         }
-        scalars.retain(|(_, v)| v.is_finite());
         Reduced { index, seed, laws: varying.iter().map(|r| r.model).collect(), findings: findings.to_vec(), scalars, psd }
     }
 }
@@ -165,13 +153,7 @@ impl Accumulator {
 /// A cell `mean [low, high]` of a summary scaled by `scale`, with `prec`
 /// decimals; the mean alone below two realisations, empty for none.
 fn cell(s: Option<&Summary>, scale: f64, prec: usize) -> String {
-    match s {
-        Some(s) if s.count() > 0 => match s.ci95() {
-            Some((lo, hi)) => format!("{:.p$} [{:.p$}, {:.p$}]", s.mean() * scale, lo * scale, hi * scale, p = prec),
-            None => format!("{:.p$}", s.mean() * scale, p = prec),
-        },
-        _ => String::new(),
-    }
+    s.filter(|s| s.count() > 0).map_or(String::new(), |s| s.show(scale, prec))
 }
 
 /// Tables 1–4 over the realisations: each cell the mean [95 % CI].

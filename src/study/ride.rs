@@ -7,7 +7,7 @@
 
 use crate::error::Result;
 use crate::hysteresis::ModelKind;
-use crate::signal::comfort::{comfort, comfort_all, Comfort};
+use crate::signal::comfort::{comfort_all, Comfort};
 use crate::signal::peaks::dominant;
 use crate::signal::stats::Stats;
 use crate::signal::welch::{welch, Psd};
@@ -171,18 +171,11 @@ pub fn record_ride(
     }
     // one record length for all: comfort_all plans each FFT once
     let series: Vec<&[f64]> = comfort_names.iter().map(|n| rec.series_of(n).expect("a kept channel")).collect();
-    let comforts: Vec<(String, Comfort)> = match comfort_all(&series, opts.rate_hz) {
-        Ok(c) => comfort_names.iter().cloned().zip(c).collect(),
-        Err(e) => {
-            // name the channel that fails (the error path: each again alone)
-            let (name, e) = comfort_names
-                .iter()
-                .zip(&series)
-                .find_map(|(n, s)| comfort(s, opts.rate_hz).err().map(|e| (n.as_str(), e)))
-                .unwrap_or((comfort_names[0].as_str(), e));
-            return Err(crate::Error::Input(format!("comfort of {name}: {e}")));
-        }
-    };
+    let comforts: Vec<(String, Comfort)> = comfort_names
+        .iter()
+        .zip(comfort_all(&series, opts.rate_hz))
+        .map(|(name, c)| c.map(|c| (name.clone(), c)).map_err(|e| crate::Error::Input(format!("comfort of {name}: {e}"))))
+        .collect::<Result<_>>()?;
     let last = rec.last.clone().expect("a ride delivers its first sample at t = 0");
     let window = if recording.window.is_some() {
         WINDOW_CHANNELS.iter().map(|c| c.to_string()).zip(win).collect()
@@ -250,6 +243,7 @@ pub fn loop_window(vehicle: &Vehicle, course: &Course, opts: &SimOptions, window
 mod tests {
     use super::*;
     use crate::hysteresis::Element;
+    use crate::signal::comfort::comfort;
     use crate::io::config::Config;
 
     fn linear(cfg: &Config) -> Vehicle {

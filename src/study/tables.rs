@@ -53,7 +53,7 @@ impl Table {
 
 /// The calibration table: RMS errors and the parameters, each in the unit
 /// people read ([`crate::hysteresis::Param::show_named`]: `k = 219.9000 kN/m`).
-fn calibration_table(calibration: &[CalibrationResult]) -> Table {
+pub(crate) fn calibration_table(calibration: &[CalibrationResult]) -> Table {
     let rows = calibration
         .iter()
         .map(|c| {
@@ -173,7 +173,7 @@ pub fn tables(
             rs.iter()
                 .find(|r| r.model == m)
                 .and_then(|r| r.comfort_of(ch))
-                .map_or(String::new(), |c| format!("{:.4}", super::figures::comfort_value(c, key)))
+                .map_or(String::new(), |c| format!("{:.4}", c.index(key)))
         };
         out.push(comfort_table(&laws, &cell, ""));
     }
