@@ -25,8 +25,9 @@ pub struct Stats {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Events {
     /// Locate the earliest crossing (a guard ≥ 0 at the start of the step and
-    /// < 0 at its end) by bisection on the dense output (to 1e-13·(1 + |t|) s,
-    /// at most 50 halvings), end the step there and switch it, then every
+    /// < 0 at its end) on the dense output by the Illinois method (a
+    /// bracketing secant, [`locate_root`]; to 1e-13·(1 + |t|) s, at most 50
+    /// guard evaluations), end the step there and switch it, then every
     /// other guard that was ≥ 0 at the start and is ≤ 0 there.
     Locate,
     /// Switch, in index order, every guard that is < 0 at the end of the
@@ -180,21 +181,11 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
         if locate {
             for i in 0..ng {
                 if g0[i] >= 0.0 && g1[i] < 0.0 {
-                    // bisection on the dense output for this guard
-                    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                    for _ in 0..50 {
-                        let mid = 0.5 * (lo + hi);
-                        let ym = stepper.dense(&mut f, &y, mid);
-                        f.sys.guards(t + mid * hh, &ym, &mut g_mid);
-                        if g_mid[i] >= 0.0 {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                        if (hi - lo) * hh < 1e-13 * (1.0 + t.abs()) {
-                            break;
-                        }
-                    }
+                    let hi = locate_root(g0[i], g1[i], hh / (1e-13 * (1.0 + t.abs())), &mut |th| {
+                        let ym = stepper.dense(&mut f, &y, th);
+                        f.sys.guards(t + th * hh, &ym, &mut g_mid);
+                        g_mid[i]
+                    });
                     if first.is_none_or(|(_, th)| hi < th) {
                         first = Some((i, hi));
                     }
@@ -275,6 +266,53 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
     Ok((y, st))
 }
 
+/// The root of a guard g(θ) on θ ∈ [0, 1] with g(0) = `g_lo` ≥ 0 and
+/// g(1) = `g_hi` < 0, to a bracket narrower than 1/`scale` (θ units): the
+/// smallest θ found with g(θ) < 0, whose bracket's left end has g ≥ 0.
+///
+/// The Illinois method: regula falsi (the secant through the bracket's
+/// ends), with the end kept twice in a row given half its weight, so that
+/// both ends close in superlinearly; each point is kept half the tolerance
+/// inside the bracket, so that a secant converging from one side closes
+/// the other in one more evaluation. A smooth guard is located in 4–8
+/// evaluations where bisection takes ~30–45 (the tests count them). At
+/// most 50 evaluations. Reference: M. Dowell, P. Jarratt, "A
+/// modified regula falsi method for computing the root of an equation", BIT
+/// 11 (1971) 168–174.
+pub(crate) fn locate_root(g_lo: f64, g_hi: f64, scale: f64, g: &mut dyn FnMut(f64) -> f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let (mut glo, mut ghi) = (g_lo, g_hi);
+    // which end the last point replaced: +1 lo, −1 hi
+    let mut last = 0i8;
+    for _ in 0..50 {
+        if (hi - lo) * scale < 1.0 {
+            break;
+        }
+        // the secant point, at least half the tolerance inside the bracket:
+        // a secant converging from one side then closes the other in one step
+        let d = 0.5 / scale;
+        let th = lo + (hi - lo) * glo / (glo - ghi);
+        let th = if th.is_nan() { 0.5 * (lo + hi) } else { th.clamp(lo + d, hi - d) };
+        let gm = g(th);
+        if gm >= 0.0 {
+            lo = th;
+            glo = gm;
+            if last == 1 {
+                ghi *= 0.5;
+            }
+            last = 1;
+        } else {
+            hi = th;
+            ghi = gm;
+            if last == -1 {
+                glo *= 0.5;
+            }
+            last = -1;
+        }
+    }
+    hi
+}
+
 /// Settings of the adaptive Dormand–Prince drive ([`dp5_integrate`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dp5Options<const N: usize> {
@@ -332,6 +370,29 @@ mod tests {
         fn switch(&mut self, t: f64, _y: &mut [f64; 2], _which: usize) {
             self.switches.push(t);
         }
+    }
+
+    /// The Illinois locator against roots known in closed form: a smooth
+    /// guard in a handful of evaluations (bisection needs 44 for 1e-13),
+    /// and guards with a kink or a jump still bracketed to the tolerance.
+    #[test]
+    fn locate_root_brackets_the_crossing_in_few_evaluations() {
+        let check = |g: &dyn Fn(f64) -> f64, root: f64, scale: f64, most: usize| {
+            let mut calls = 0;
+            let th = locate_root(g(0.0), g(1.0), scale, &mut |x| {
+                calls += 1;
+                g(x)
+            });
+            assert!(g(th) < 0.0, "the located point is past the crossing");
+            assert!((th - root).abs() <= 1.0 / scale, "θ {th} against {root}");
+            assert!(calls <= most, "{calls} evaluations");
+        };
+        // smooth: 0.3 − θ², root √0.3
+        check(&|x: f64| 0.3 - x * x, 0.3f64.sqrt(), 1e13, 10);
+        // a guard like the bilinear yield x_y − |z|, with its kink left of the root 0.7
+        check(&|x: f64| 0.5 - (x - 0.2).abs(), 0.7, 1e13, 10);
+        // a jump at 0.37 (no secant helps): still within the tolerance, within 50 calls
+        check(&|x: f64| if x < 0.37 { 1.0 } else { -1.0 }, 0.37, 1e9, 50);
     }
 
     #[test]

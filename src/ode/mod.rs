@@ -13,7 +13,7 @@
 //!   ([`StepControl`], [`dp5_new_step`]).
 //! * the driver (`driver.rs`: [`integrate`]): steps a [`Switched`] system
 //!   with its regimes frozen over each step; at the end of a step, guard
-//!   crossings are located by bisection on the dense output and switched
+//!   crossings are located on the dense output (the Illinois method) and switched
 //!   ([`Events::Locate`]) or switched where the step ends
 //!   ([`Events::AtStepEnd`]); ends steps at the system's breakpoints;
 //!   samples outputs from the dense output or lands steps on them
