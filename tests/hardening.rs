@@ -185,7 +185,7 @@ fn messages_name_the_flag_or_key_in_the_users_terms() {
     refused(d.path(), &["simulate", "--model", "linear", "--duration", "-5"], &["--duration -5", "positive"]);
     refused(d.path(), &["simulate", "--model", "linear", "--duration", "1e-9"], &["--duration", "at least 64"]);
     refused(d.path(), &["simulate", "--model", "linear", "--duration", "1e12"], &["--duration", "would need"]);
-    for (table, key, shown) in [("output", "rate_hz", "[output] rate_hz"), ("integrator", "rtol", "[integrator] rtol"), ("ride", "t2_s", "[ride] t2_s")] {
+    for (table, key, shown) in [("output", "rate_hz", "[output] rate_hz"), ("integrator", "rtol", "[integrator] rtol"), ("integrator", "atol_z_factor", "[integrator] atol_z_factor"), ("ride", "t2_s", "[ride] t2_s")] {
         std::fs::write(d.path().join("c.toml"), set_key(&paper(), table, key, "-1")).unwrap();
         refused(d.path(), &["simulate", "--config", "c.toml", "--model", "linear", "--duration", "30"], &["c.toml", shown]);
     }

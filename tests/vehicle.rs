@@ -424,6 +424,39 @@ fn halving_the_tolerances_barely_changes_the_statistics() {
     }
 }
 
+/// A looser tolerance on z (`atol_z_factor`) is the documented trade of
+/// docs/decisions.md: on the calibrated shape (n = 0.3, β = 3.58, γ = 0.1
+/// m⁻ⁿ, the one-hour ride's z = 0 cusp) a factor 10 must save steps (the
+/// one-hour ride: 28–37 %; this 300 s ride at 25 m/s: 24 % measured, bound
+/// 15 %) and keep σ within the 0.5 % of the tolerance-halving test
+/// (measured 4·10⁻⁴ for y_C, 7·10⁻⁴ for F_7).
+#[test]
+fn a_looser_z_tolerance_saves_steps_and_keeps_the_statistics() {
+    let dur = 300.0;
+    let skip = (20.0 * FS) as usize;
+    let p = track(dur, 11);
+    let shape = |k: f64, alpha: f64| Element::Bw(BoucWen { k, alpha, n: 0.3, beta: 3.58, gamma: 0.1, a: 1.0, b: 0.0 });
+    let v = vehicle_of(shape(2.2e5, 0.01), shape(1.03e6, 0.895));
+    let base = SimOptions::default();
+    let loose = SimOptions { atol_z_factor: 10.0, ..base.clone() };
+    let (a, sa_run) = ride(&v, &p, dur, &base);
+    let (b, sb_run) = ride(&v, &p, dur, &loose);
+    let steps = |s: &SimSummary| s.stats.accepted + s.stats.rejected;
+    let saved = 1.0 - steps(&sb_run) as f64 / steps(&sa_run) as f64;
+    eprintln!("atol_z_factor 10: {} -> {} steps ({:.1} % saved)", steps(&sa_run), steps(&sb_run), 100.0 * saved);
+    assert!(saved > 0.15, "{saved}");
+    for (ch, get) in [("y_C", (|s: &Sample| s.q[0]) as fn(&Sample) -> f64), ("F_7", |s: &Sample| s.force[6])] {
+        let sa = std_dev(&series(&a[skip..], get));
+        let sb = std_dev(&series(&b[skip..], get));
+        eprintln!("atol_z_factor 10, {ch}: sigma {sa:.6e} -> {sb:.6e} (rel {:.2e})", sb / sa - 1.0);
+        assert!((sb / sa - 1.0).abs() < 5e-3, "{ch}: σ {sa} vs {sb}");
+    }
+    // and the factor is validated like the other tolerances
+    let bad = SimOptions { atol_z_factor: 0.0, ..base };
+    let err = simulate(&v, &mut TrackExcitation::new(&p, SpeedProfile::constant(V), v.params.wheelbase(), 1.0).unwrap(), 1.0, &bad, &mut |_| {});
+    assert!(err.unwrap_err().to_string().contains("atol_z_factor"));
+}
+
 // ---------------------------------------------------------------------------
 // 4. identical rails: no roll
 // ---------------------------------------------------------------------------

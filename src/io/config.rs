@@ -50,6 +50,7 @@ fn config_key(name: &str) -> Option<&'static str> {
         "rtol" => "[integrator] rtol",
         "atol_m" => "[integrator] atol_m",
         "h_max_s" => "[integrator] h_max_s",
+        "atol_z_factor" => "[integrator] atol_z_factor",
         "rate_hz" => "[output] rate_hz",
         "v0_mps" => "[ride] v0_mps",
         "v_max_mps" => "[ride] v_max_mps",
@@ -158,6 +159,13 @@ pub struct IntegratorCfg {
     pub atol_m: f64,
     /// Largest step (s); the step of rk4.
     pub h_max_s: f64,
+    /// Absolute tolerance of z over atol_m (–); default 1.
+    #[serde(default = "one")]
+    pub atol_z_factor: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// `[output]`.
@@ -409,6 +417,7 @@ impl Config {
             rtol: i.rtol,
             atol_m: i.atol_m,
             h_max_s: i.h_max_s,
+            atol_z_factor: i.atol_z_factor,
             rate_hz: self.output.rate_hz,
         };
         o.validate()?;

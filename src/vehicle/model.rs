@@ -252,20 +252,26 @@ pub struct SimOptions {
     /// Largest step of the adaptive method, and the step of RK4 (s).
     /// Default 0.02.
     pub h_max_s: f64,
+    /// Absolute tolerance of the hysteretic states z as a multiple of
+    /// `atol_m` (–). Default 1. The smooth laws spend most of their steps
+    /// at z = 0, where |z|ⁿ has an unbounded derivative: 10 saves 28–37 %
+    /// of a one-hour ride's steps at up to four times the error of σ
+    /// against a tight reference (docs/decisions.md).
+    pub atol_z_factor: f64,
     /// Output rate (Hz). Default 100.
     pub rate_hz: f64,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { adaptive: true, rtol: 1e-5, atol_m: 1e-7, h_max_s: 0.02, rate_hz: 100.0 }
+        SimOptions { adaptive: true, rtol: 1e-5, atol_m: 1e-7, h_max_s: 0.02, atol_z_factor: 1.0, rate_hz: 100.0 }
     }
 }
 
 impl SimOptions {
     /// Check the settings; the error names the field.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("rtol", self.rtol), ("atol_m", self.atol_m), ("h_max_s", self.h_max_s), ("rate_hz", self.rate_hz)] {
+        for (name, v) in [("rtol", self.rtol), ("atol_m", self.atol_m), ("h_max_s", self.h_max_s), ("atol_z_factor", self.atol_z_factor), ("rate_hz", self.rate_hz)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be finite and > 0"));
             }
@@ -426,11 +432,14 @@ fn ride<E: Excitation, const N: usize>(
     let dt_out = 1.0 / opts.rate_hz;
     let mut out_iter = (0..=n_out).map(|k| k as f64 * dt_out);
     let atol = {
-        // displacements, angles (per metre of lever arm) and z: atol_m;
-        // velocities: 10 s⁻¹ times it
+        // displacements, angles (per metre of lever arm): atol_m; z:
+        // atol_z_factor times it; velocities: 10 s⁻¹ times it
         let mut a = [opts.atol_m; N];
         for v in &mut a[NQ..2 * NQ] {
             *v = 10.0 * opts.atol_m;
+        }
+        for v in &mut a[IZ..IZ + NE] {
+            *v = opts.atol_z_factor * opts.atol_m;
         }
         // energies (J): controlled like the rest, so the balance closes
         a[iw(N)] = ENERGY_ATOL;
