@@ -122,6 +122,12 @@ pub trait Hysteresis {
     // holds), and calls `switch` at the located crossing. Laws whose ż is
     // continuous keep the defaults: one regime, never a switch.
 
+    /// Whether the law has regimes to switch (the bilinear yield, gbw's
+    /// sgn δ). False: `guard` is positive everywhere and a simulation need
+    /// not evaluate it.
+    fn switches(&self) -> bool {
+        false
+    }
     /// The regime at (δ, δ̇, z).
     fn regime(&self, _delta: f64, _delta_dot: f64, _z: f64) -> i8 {
         0
@@ -409,6 +415,9 @@ impl Hysteresis for Element {
     #[inline]
     fn z_rate_eps(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, eps: f64) -> f64 {
         dispatch!(self, e => e.z_rate_eps(regime, delta, delta_dot, z, eps))
+    }
+    fn switches(&self) -> bool {
+        dispatch!(self, e => e.switches())
     }
     #[inline]
     fn regime(&self, delta: f64, delta_dot: f64, z: f64) -> i8 {

@@ -134,6 +134,9 @@ macro_rules! impl_smooth_hysteresis {
             fn z_saturation_min(&self) -> f64 {
                 $crate::hysteresis::smooth::Shape::saturation_min(self)
             }
+            fn switches(&self) -> bool {
+                $crate::hysteresis::smooth::Shape::depends_on_delta_sign(self)
+            }
             fn regime(&self, delta: f64, delta_dot: f64, _z: f64) -> i8 {
                 $crate::hysteresis::smooth::Shape::delta_regime(self, delta, delta_dot)
             }

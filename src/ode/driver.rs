@@ -142,7 +142,9 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
     let mut t = t0;
     let mut y = y0;
     stepper.restart(&mut f, t, &y);
-    if locate {
+    // a system without guards is not asked for them
+    let guarded = ng > 0;
+    if locate && guarded {
         f.sys.guards(t, &y, &mut g0);
     }
     let mut next_out = out_times.next();
@@ -176,7 +178,9 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
             continue;
         }
         // events: the earliest guard crossing inside the step
-        f.sys.guards(t + hh, stepper.end(), &mut g1);
+        if guarded {
+            f.sys.guards(t + hh, stepper.end(), &mut g1);
+        }
         let mut first: Option<(usize, f64)> = None;
         if locate {
             for i in 0..ng {
@@ -249,7 +253,7 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
         } else {
             ctl.accepted(hh, err);
         }
-        if locate {
+        if locate && guarded {
             f.sys.guards(t, &y, &mut g0);
         }
         if land {
@@ -509,6 +513,30 @@ mod tests {
         let opts = Dp5Options { rtol: 1e-9, atol: [1e-12; 2], h_max: 0.5, max_steps: 1000 };
         let (_, alone) = dp5_integrate(&mut sys, 0.0, [1.0, 0.0], 1.0, &opts, &mut std::iter::empty(), &mut |_, _, _| {}).unwrap();
         assert_eq!(alone, st);
+    }
+
+    /// A system without guards is never asked for them (the rides of laws
+    /// without regimes skip an input evaluation per step).
+    #[test]
+    fn a_system_without_guards_is_not_asked_for_them() {
+        struct Free;
+        impl Rhs<1> for Free {
+            fn eval(&mut self, _t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
+                dy[0] = -y[0];
+            }
+        }
+        impl Switched<1> for Free {
+            fn guard_count(&self) -> usize {
+                0
+            }
+            fn guards(&mut self, _t: f64, _y: &[f64; 1], _out: &mut [f64]) {
+                panic!("guards of a system without guards");
+            }
+            fn switch(&mut self, _t: f64, _y: &mut [f64; 1], _which: usize) {}
+        }
+        let opts = Dp5Options { rtol: 1e-8, atol: [1e-10], h_max: 0.1, max_steps: 10_000 };
+        let (y, _) = dp5_integrate(&mut Free, 0.0, [1.0], 1.0, &opts, &mut std::iter::empty(), &mut |_, _, _| {}).unwrap();
+        assert!((y[0] - (-1f64).exp()).abs() < 1e-8);
     }
 
     #[test]

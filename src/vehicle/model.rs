@@ -297,6 +297,8 @@ struct System<'a, E: Excitation> {
     minv: [f64; NQ],
     mass: [f64; NQ],
     regime: [i8; NE],
+    /// Some element switches regimes: the guards are watched.
+    guarded: bool,
     stored0: f64,
 }
 
@@ -317,6 +319,15 @@ impl<E: Excitation> System<'_, E> {
             };
         }
         (d, dd, f, zd, u, ud)
+    }
+
+    /// δ, F and u at (t, y): what a sample needs of [`Self::forces`],
+    /// without the rates (the same forces, bit for bit).
+    fn sample_forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; 4]) {
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
+        let f = std::array::from_fn(|i| self.v.elements[i].force(d[i], dd[i], y[IZ + i]));
+        (d, f, u)
     }
 
     fn stored<const N: usize>(&self, y: &[f64; N], d: &[f64; NE]) -> f64 {
@@ -355,7 +366,11 @@ impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
 
 impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
     fn guard_count(&self) -> usize {
-        NE
+        if self.guarded {
+            NE
+        } else {
+            0
+        }
     }
     fn guards(&mut self, t: f64, y: &[f64; N], out: &mut [f64]) {
         let (u, ud) = self.ex.inputs(t);
@@ -415,6 +430,7 @@ fn ride<E: Excitation, const N: usize>(
         minv: mass.map(|m| 1.0 / m),
         mass,
         regime: [0; NE],
+        guarded: vehicle.elements.iter().any(|e| e.switches()),
         stored0: 0.0,
     };
     let y0 = [0.0; N];
@@ -474,7 +490,7 @@ fn ride<E: Excitation, const N: usize>(
 }
 
 fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f64; N]) -> Sample {
-    let (d, _dd, f, _zd, u, _ud) = sys.forces(t, y);
+    let (d, f, u) = sys.sample_forces(t, y);
     let (v, s) = sys.ex.speed_distance(t);
     // the integrator's right-hand side at this state and time
     let qdd = qdd_of(&sys.v.params, &sys.minv, &f);
