@@ -96,10 +96,10 @@ impl Hysteresis for Bilinear {
     fn z_saturation(&self) -> f64 {
         self.x_y
     }
-    /// 0 elastic, +1 yielding upwards (z = x_y, δ̇ > 0), −1 downwards.
     fn switches(&self) -> bool {
         true
     }
+    /// 0 elastic, +1 yielding upwards (z = x_y, δ̇ > 0), −1 downwards.
     fn regime(&self, _delta: f64, delta_dot: f64, z: f64) -> i8 {
         let edge = self.x_y * (1.0 - 1e-12);
         if z >= edge && delta_dot > 0.0 {

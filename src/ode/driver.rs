@@ -288,13 +288,13 @@ pub(crate) fn locate_root(g_lo: f64, g_hi: f64, scale: f64, g: &mut dyn FnMut(f6
     let (mut glo, mut ghi) = (g_lo, g_hi);
     // which end the last point replaced: +1 lo, −1 hi
     let mut last = 0i8;
+    // the secant point is kept at least half the tolerance inside the
+    // bracket: a secant converging from one side then closes the other
+    let d = 0.5 / scale;
     for _ in 0..50 {
         if (hi - lo) * scale < 1.0 {
             break;
         }
-        // the secant point, at least half the tolerance inside the bracket:
-        // a secant converging from one side then closes the other in one step
-        let d = 0.5 / scale;
         let th = lo + (hi - lo) * glo / (glo - ghi);
         let th = if th.is_nan() { 0.5 * (lo + hi) } else { th.clamp(lo + d, hi - d) };
         let gm = g(th);

@@ -297,37 +297,29 @@ struct System<'a, E: Excitation> {
     minv: [f64; NQ],
     mass: [f64; NQ],
     regime: [i8; NE],
-    /// Some element switches regimes: the guards are watched.
-    guarded: bool,
     stored0: f64,
 }
 
 impl<E: Excitation> System<'_, E> {
-    fn forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
-        let (u, ud) = self.ex.inputs(t);
-        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
-        let mut f = [0.0; NE];
-        let mut zd = [0.0; NE];
-        for i in 0..NE {
-            let e = &self.v.elements[i];
-            let z = y[IZ + i];
-            f[i] = e.force(d[i], dd[i], z);
-            zd[i] = if N == NS {
-                e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i])
-            } else {
-                e.z_rate_in(self.regime[i], d[i], dd[i], z)
-            };
-        }
-        (d, dd, f, zd, u, ud)
-    }
-
-    /// δ, F and u at (t, y): what a sample needs of [`Self::forces`],
-    /// without the rates (the same forces, bit for bit).
-    fn sample_forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; 4]) {
+    /// δ, δ̇, F, u and u̇ at (t, y).
+    fn forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         let f = std::array::from_fn(|i| self.v.elements[i].force(d[i], dd[i], y[IZ + i]));
-        (d, f, u)
+        (d, dd, f, u, ud)
+    }
+
+    /// ż of every element at (y, δ, δ̇) in its frozen regime (the
+    /// right-hand side needs them, a sample does not).
+    fn z_rates<const N: usize>(&self, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE]) -> [f64; NE] {
+        std::array::from_fn(|i| {
+            let (e, z) = (&self.v.elements[i], y[IZ + i]);
+            if N == NS {
+                e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i])
+            } else {
+                e.z_rate_in(self.regime[i], d[i], dd[i], z)
+            }
+        })
     }
 
     fn stored<const N: usize>(&self, y: &[f64; N], d: &[f64; NE]) -> f64 {
@@ -344,7 +336,8 @@ impl<E: Excitation> System<'_, E> {
 
 impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
     fn eval(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
-        let (_d, dd, f, zd, _u, ud) = self.forces(t, y);
+        let (d, dd, f, _u, ud) = self.forces(t, y);
+        let zd = self.z_rates(y, &d, &dd);
         dy[..NQ].copy_from_slice(&y[NQ..2 * NQ]);
         dy[NQ..2 * NQ].copy_from_slice(&qdd_of(&self.v.params, &self.minv, &f));
         let mut p_in = 0.0;
@@ -366,7 +359,8 @@ impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
 
 impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
     fn guard_count(&self) -> usize {
-        if self.guarded {
+        // none when no element switches regimes: the driver then skips them
+        if self.v.elements.iter().any(|e| e.switches()) {
             NE
         } else {
             0
@@ -430,7 +424,6 @@ fn ride<E: Excitation, const N: usize>(
         minv: mass.map(|m| 1.0 / m),
         mass,
         regime: [0; NE],
-        guarded: vehicle.elements.iter().any(|e| e.switches()),
         stored0: 0.0,
     };
     let y0 = [0.0; N];
@@ -490,7 +483,7 @@ fn ride<E: Excitation, const N: usize>(
 }
 
 fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f64; N]) -> Sample {
-    let (d, f, u) = sys.sample_forces(t, y);
+    let (d, _dd, f, u, _ud) = sys.forces(t, y);
     let (v, s) = sys.ex.speed_distance(t);
     // the integrator's right-hand side at this state and time
     let qdd = qdd_of(&sys.v.params, &sys.minv, &f);
