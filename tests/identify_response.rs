@@ -12,9 +12,6 @@
 
 use hysfit::hysteresis::{Element, ModelKind};
 use hysfit::io::config::{Config, PAPER_TOML};
-use rand::rngs::StdRng;
-use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
 use std::path::Path;
 
 mod util;
@@ -57,32 +54,7 @@ fn measured_ride(dir: &Path, noise: f64) -> Element {
         ],
     );
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let full = std::fs::read_to_string(dir.join("ride/bw/timeseries.csv")).unwrap();
-    let mut lines = full.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let idx: Vec<usize> = KEEP.iter().map(|k| header.iter().position(|h| h == k).unwrap()).collect();
-    let rows: Vec<Vec<f64>> = lines.map(|l| {
-        let cells: Vec<&str> = l.split(',').collect();
-        idx.iter().map(|&i| cells[i].parse().unwrap()).collect()
-    }).collect();
-    let mut rng = StdRng::seed_from_u64(9);
-    let mut sd = vec![0.0; KEEP.len()];
-    for (j, s) in sd.iter_mut().enumerate().skip(1) {
-        let m = rows.iter().map(|r| r[j]).sum::<f64>() / rows.len() as f64;
-        *s = (rows.iter().map(|r| (r[j] - m).powi(2)).sum::<f64>() / rows.len() as f64).sqrt();
-    }
-    let mut out = KEEP.join(",") + "\n";
-    for r in &rows {
-        let cells: Vec<String> = r
-            .iter()
-            .enumerate()
-            .map(|(j, v)| {
-                let e = if j == 0 || noise == 0.0 { 0.0 } else { Normal::new(0.0, noise * sd[j]).unwrap().sample(&mut rng) };
-                format!("{:.12e}", v + e)
-            })
-            .collect();
-        out += &(cells.join(",") + "\n");
-    }
+    let out = noisy_channels(&dir.join("ride/bw/timeseries.csv"), &KEEP, noise, 9);
     std::fs::write(dir.join("measured.csv"), out).unwrap();
     worn
 }

@@ -2,6 +2,8 @@
 //! record, or one element of the vehicle to a measured ride response
 //! (docs/model.md §7).
 
+#[path = "identify_balance.rs"]
+mod balance;
 #[path = "identify_oscillator.rs"]
 mod oscillator;
 
@@ -115,6 +117,24 @@ pub struct Args {
     /// and by how much.
     #[arg(long)]
     locate: bool,
+    /// With --response and --locate or --element N: identify from the
+    /// vehicle's force balance instead of rides over the track. Each
+    /// accelerometer (a_body_*_mps2, a_bogie1_mps2, a_bogie2_mps2) is
+    /// matched sample by sample by the forces of the elements it sees,
+    /// run along their measured deflections (delta_N_m, or for elements 1-4
+    /// the seven displacement channels): no track enters, so an erroneous
+    /// track cannot bias it. --locate fits each element an accelerometer
+    /// sees with its healthy law (every parameter free); --element N fits
+    /// the laws of --model.
+    #[arg(long)]
+    balance: bool,
+    /// With --balance: low-pass the deflections (and rates) at HZ before the
+    /// laws run along them (zero phase, order-4 Butterworth magnitude as
+    /// MATLAB's filtfilt): sensor noise makes a hysteretic law reverse at
+    /// every sample, which biases its force. Choose HZ above the
+    /// suspension's band (10 Hz for the paper's vehicle). Default: none.
+    #[arg(long, value_name = "HZ")]
+    lowpass: Option<f64>,
     /// With --element: the parameters to fit (default: k, alpha and the
     /// law's damage parameter: bilinear x_y, ww phi, gbw c, bwbn delta_nu
     /// and delta_eta (searched from 0 up to 20 / the element's energy over
@@ -252,6 +272,7 @@ pub fn run(a: Args) -> Result<Outcome> {
     if a.oscillator.is_some() {
         return oscillator::run(&a);
     }
+    balance::check_flags(&a)?;
     warn_unused(&a)?;
     if a.response.is_some() {
         return run_response(&a);
@@ -596,6 +617,9 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let cfg = Config::load(a.config.as_deref())?;
     let healthy: ModelKind = a.healthy.parse().map_err(|e: hysfit::Error| UsageError(format!("--healthy: {e}")))?;
     let path = a.response.as_ref().expect("checked");
+    if a.balance {
+        return balance::run(a, path, &cfg, healthy);
+    }
     let response = read_response(a, path, &cfg)?;
     let speed = cfg.speed();
     let profile = ride_profile(a, &cfg, speed, &response)?;
@@ -755,16 +779,21 @@ fn print_response_json(path: &Path, response: &Response, healthy: ModelKind, rep
     Ok(())
 }
 
-/// The tables of a response identification.
-fn print_response(path: &Path, response: &Response, healthy: ModelKind, setup: &RideSetup, report: &ResponseReport, seconds: f64) {
-    say!(
+/// The first line of a response identification's tables.
+fn response_heading(path: &Path, response: &Response, healthy: ModelKind) -> String {
+    format!(
         "{}: {} channels × {} samples at {} Hz; healthy vehicle: {} elements",
         path.display(),
         response.channels.len(),
         response.samples,
         response.rate_hz,
         healthy
-    );
+    )
+}
+
+/// The tables of a response identification.
+fn print_response(path: &Path, response: &Response, healthy: ModelKind, setup: &RideSetup, report: &ResponseReport, seconds: f64) {
+    say!("{}", response_heading(path, response, healthy));
     if let Some(s) = &report.screening {
         say!("\n  screening (share of the healthy misfit a change of k, alpha, … would explain):");
         for r in s {

@@ -20,6 +20,8 @@ pub(super) fn run(a: &Args) -> Result<Outcome> {
         (a.no_viscous, "--no-viscous"),
         (a.element.is_some(), "--element"),
         (a.locate, "--locate"),
+        (a.balance, "--balance"),
+        (a.lowpass.is_some(), "--lowpass"),
         (a.free.is_some(), "--free"),
         (a.channels.is_some(), "--channels"),
         (a.track.is_some(), "--track"),

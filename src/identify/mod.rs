@@ -9,6 +9,8 @@
 //! * [`synth`]: synthetic records from a known element, for identifiability
 //!   studies and tests.
 //! * [`response`]: one element of the vehicle from a measured ride response.
+//! * [`balance`]: a body–bogie element from the car body's force balance
+//!   (measured accelerations and deflections; no track).
 //! * [`report`] and [`response_run`]: the pipelines of `hysfit identify`
 //!   (from a record; from a ride's response) as functions returning reports,
 //!   which the command line prints.
@@ -16,6 +18,7 @@
 //! Everything here works on in-memory slices; files are read and written by
 //! [`crate::io`] only.
 
+pub mod balance;
 pub mod cycles;
 pub mod damage;
 pub mod force;
@@ -44,6 +47,10 @@ pub struct Record {
     pub force: Vec<f64>,
     /// Sample times (s), strictly increasing; needed only for a viscous part.
     pub time: Option<Vec<f64>>,
+    /// Measured deflection rate δ̇ (m/s), if a sensor gave it
+    /// ([`Record::with_velocity`]); [`Record::delta_dot`] differentiates δ
+    /// otherwise.
+    pub velocity: Option<Vec<f64>>,
 }
 
 impl Record {
@@ -87,7 +94,7 @@ impl Record {
                 )));
             }
         }
-        Ok(Record { delta, force, time })
+        Ok(Record { delta, force, time, velocity: None })
     }
 
     /// Number of samples.
@@ -103,7 +110,12 @@ impl Record {
     /// The samples `keep` (indices, increasing) as a record of their own.
     fn subset(&self, keep: &[usize]) -> Record {
         let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-        Record { delta: pick(&self.delta), force: pick(&self.force), time: self.time.as_deref().map(pick) }
+        Record {
+            delta: pick(&self.delta),
+            force: pick(&self.force),
+            time: self.time.as_deref().map(pick),
+            velocity: self.velocity.as_deref().map(pick),
+        }
     }
 
     /// A thinned copy with about `target` samples: every m-th sample, plus
@@ -130,11 +142,35 @@ impl Record {
         self.delta.iter().fold(0.0, |m, d| m.max(d.abs()))
     }
 
-    /// δ̇ (m/s) by finite differences on the (possibly non-uniform) time
-    /// grid: the second-order three-point formula for unequal spacing inside,
+    /// The record with a measured δ̇ (m/s), one value a sample, each finite;
+    /// it needs the record's time (the viscous part is fitted only with
+    /// time) and is used by [`Record::delta_dot`] instead of differences.
+    pub fn with_velocity(self, velocity: Vec<f64>) -> Result<Record> {
+        if self.time.is_none() {
+            return Err(Error::Input("a record's velocity needs its time".into()));
+        }
+        if velocity.len() != self.len() {
+            return Err(Error::Input(format!(
+                "record columns differ in length: displacement {}, velocity {}",
+                self.len(),
+                velocity.len()
+            )));
+        }
+        if let Some(i) = velocity.iter().position(|x| !x.is_finite()) {
+            return Err(Error::Input(format!("record sample {}: velocity = {} is not a finite number", i + 1, velocity[i])));
+        }
+        Ok(Record { velocity: Some(velocity), ..self })
+    }
+
+    /// δ̇ (m/s): the measured velocity if the record has one; otherwise by
+    /// finite differences on the (possibly non-uniform) time grid: the
+    /// second-order three-point formula for unequal spacing inside,
     /// one-sided at the ends. None without time.
     pub fn delta_dot(&self) -> Option<Vec<f64>> {
         let t = self.time.as_ref()?;
+        if let Some(v) = &self.velocity {
+            return Some(v.clone());
+        }
         let d = &self.delta;
         let n = d.len();
         let mut v = vec![0.0; n];

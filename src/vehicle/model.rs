@@ -84,20 +84,9 @@ impl Vehicle {
         super::Group::of_element(index)
     }
 
-    /// D_q: row i gives δ_i in terms of q (docs/model.md §3 table).
+    /// D_q: row i gives δ_i in terms of q ([`d_q`]).
     pub fn d_q(&self) -> [[f64; NQ]; NE] {
-        let p = &self.params;
-        let (a1, a2, c1, c2) = (p.a1_m, p.a2_m, p.c1_m, p.c2_m);
-        [
-            [1.0, -a1, c1, -1.0, -c1, 0.0, 0.0],
-            [1.0, -a1, -c1, -1.0, c1, 0.0, 0.0],
-            [1.0, a2, c1, 0.0, 0.0, -1.0, -c1],
-            [1.0, a2, -c1, 0.0, 0.0, -1.0, c1],
-            [0.0, 0.0, 0.0, 1.0, c2, 0.0, 0.0],
-            [0.0, 0.0, 0.0, 1.0, -c2, 0.0, 0.0],
-            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, c2],
-            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, -c2],
-        ]
+        d_q(&self.params)
     }
 
     /// q̈ = M⁻¹ (−D_qᵀ F) (m/s², rad/s²) for the element forces `force`
@@ -117,6 +106,22 @@ impl Vehicle {
         }
         Ok(())
     }
+}
+
+/// D_q of geometry `p`: row i gives δ_i in terms of q (docs/model.md §3
+/// table; δ = D_q q + D_u u, D_u = −1 for the wheel input of elements 5–8).
+pub fn d_q(p: &VehicleParams) -> [[f64; NQ]; NE] {
+    let (a1, a2, c1, c2) = (p.a1_m, p.a2_m, p.c1_m, p.c2_m);
+    [
+        [1.0, -a1, c1, -1.0, -c1, 0.0, 0.0],
+        [1.0, -a1, -c1, -1.0, c1, 0.0, 0.0],
+        [1.0, a2, c1, 0.0, 0.0, -1.0, -c1],
+        [1.0, a2, -c1, 0.0, 0.0, -1.0, c1],
+        [0.0, 0.0, 0.0, 1.0, c2, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0, -c2, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, c2],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, -c2],
+    ]
 }
 
 /// δ = D_q q + D_u u of all elements, written out row by row (docs/model.md §3

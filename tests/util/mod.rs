@@ -53,3 +53,42 @@ pub fn dataset(name: &str) -> String {
     assert!(p.is_file(), "{} is missing", p.display());
     p.to_str().expect("a UTF-8 path").to_string()
 }
+
+/// The `keep` columns of a ride's time series (`hysfit simulate`'s
+/// timeseries.csv, the first of them time) as CSV text, each but the first
+/// with white Gaussian noise of `noise` times its standard deviation, drawn
+/// row by row from `seed`: a "measured" response.
+pub fn noisy_channels(timeseries: &Path, keep: &[&str], noise: f64, seed: u64) -> String {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let full = std::fs::read_to_string(timeseries).expect("the ride's time series");
+    let mut lines = full.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let idx: Vec<usize> = keep.iter().map(|k| header.iter().position(|h| h == k).expect("a kept channel")).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            idx.iter().map(|&i| cells[i].parse().expect("a number")).collect()
+        })
+        .collect();
+    let sd: Vec<f64> = (0..keep.len())
+        .map(|j| {
+            let m = rows.iter().map(|r| r[j]).sum::<f64>() / rows.len() as f64;
+            (rows.iter().map(|r| (r[j] - m).powi(2)).sum::<f64>() / rows.len() as f64).sqrt()
+        })
+        .collect();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut out = keep.join(",") + "\n";
+    for r in &rows {
+        let cells: Vec<String> = r
+            .iter()
+            .enumerate()
+            .map(|(j, v)| {
+                let e = if j == 0 || noise == 0.0 { 0.0 } else { Normal::new(0.0, noise * sd[j]).unwrap().sample(&mut rng) };
+                format!("{:.12e}", v + e)
+            })
+            .collect();
+        out += &(cells.join(",") + "\n");
+    }
+    out
+}

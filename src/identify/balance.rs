@@ -1,0 +1,476 @@
+//! An element identified from the vehicle's force balance: its measured
+//! accelerations against the forces of elements whose deflections are
+//! measured. No track and no ride in the objective (docs/model.md §7, "the
+//! force balance").
+//!
+//! The equations of motion (docs/model.md §3), M q̈ = −D_qᵀ F, tie every
+//! accelerometer of the vehicle to the element forces: an accelerometer c
+//! reads a_c = r_cᵀ q̈ (`a_body_rear_left_mps2`: r = (1, −a₁, c₁, 0, …);
+//! `a_bogie1_mps2`: ÿ₁; [`floor_accelerations`]), so a force Fᵢ moves it by
+//! g_cᵢ Fᵢ with
+//!
+//! ```text
+//! g_cᵢ = −Σⱼ r_cⱼ D_q,ij / Mⱼⱼ.
+//! ```
+//!
+//! The car body is held by elements 1–4 only, so its accelerometers see
+//! those four; a bogie's vertical accelerometer sees its two body–bogie and
+//! its two bogie–wheel elements. The forces need the deflections: δ₁…δ₄
+//! are the measured body and bogie motion (δᵢ = D_q,i q) or deflection
+//! transducers (`delta_i_m`); δ₅…δ₈ involve the rail under the wheel, so
+//! they must be measured (`delta_5_m` …). The rails themselves appear
+//! nowhere: a track measured with error cannot bias this (it is the
+//! restoring-force method of Masri & Caughey, 1979, on the vehicle's
+//! substructures). An accelerometer is used when every element it sees has
+//! its deflection.
+//!
+//! The misfit is the response's (docs/model.md §7), over the accelerometers:
+//!
+//! ```text
+//! J = (1/C) Σ_c w_c Σₜ (a_c(t) − Σᵢ g_cᵢ Fᵢ(t))²,   w_c = 1/Σₜ (a_c − ā_c)².
+//! ```
+//!
+//! With the other elements healthy, J depends on element i through its
+//! force alone, and at each sample it is a quadratic in Fᵢ(t). Its
+//! minimiser is the force the accelerations measure,
+//!
+//! ```text
+//! Fᵢ*(t) = Fᵢʰ(t) + Σ_c w_c g_cᵢ ρ_c(t) / Σ_c w_c g_cᵢ²
+//! ```
+//!
+//! (ρ_c the residual of the healthy vehicle, Fᵢʰ the healthy element's
+//! force along δᵢ), and J(θ) = J* + (Σ_c w_c g_cᵢ²/C) Σₜ (Fᵢ(θ; t) −
+//! Fᵢ*(t))². So fitting element i's law to the record (δᵢ, Fᵢ*) by least
+//! squares is the fit of the accelerations, and the record identification
+//! of [`super::force`] gives its law, parameters and 95 % intervals. The
+//! element that explains the most of the healthy misfit J₀ is located.
+//!
+//! **Sensor noise on δ.** A hysteretic law driven along a noisy deflection
+//! reverses at every sample, and those small loops bias the force it
+//! predicts (a 3 % noise biased k by −12 % in the README's case). The
+//! deflections (and measured rates) can therefore be low-passed first,
+//! zero phase ([`crate::signal::filter::zero_phase_lowpass`]), at a cut-off
+//! above the band of the suspension's motion.
+
+use super::report::{identify_record, RecordReport};
+use super::response::Response;
+use super::{IdentifyOptions, Record};
+use crate::error::{Error, Result};
+use crate::hysteresis::trace::z_along;
+use crate::hysteresis::{Element, Hysteresis, ModelKind};
+use crate::signal::filter::zero_phase_lowpass;
+use crate::vehicle::channels::ACCEL_CHANNELS;
+use crate::vehicle::model::{d_q, floor_accelerations, NE, NQ};
+use crate::vehicle::VehicleParams;
+use rayon::prelude::*;
+
+/// The body and bogie displacement and velocity channels, in q order.
+const Q_CHANNELS: [&str; NQ] = ["y_C_m", "theta_C_rad", "phi_C_rad", "y_1_m", "phi_1_rad", "y_2_m", "phi_2_rad"];
+const QD_CHANNELS: [&str; NQ] = ["y_C_mps", "theta_C_radps", "phi_C_radps", "y_1_mps", "phi_1_radps", "y_2_mps", "phi_2_radps"];
+
+/// One accelerometer of the response.
+#[derive(Debug, Clone, PartialEq)]
+struct Accelerometer {
+    name: String,
+    /// Measured (m/s²).
+    values: Vec<f64>,
+    /// w = 1/Σ(a − ā)².
+    weight: f64,
+    /// g_cᵢ: its acceleration per newton of element i.
+    gain: [f64; NE],
+}
+
+/// The measured signals of the force balance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceBalance {
+    time: Vec<f64>,
+    /// δ of each element (m), where known.
+    delta: [Option<Vec<f64>>; NE],
+    /// δ̇ (m/s) of elements 1–4 when the response has the seven velocity
+    /// channels; None: differences of δ ([`Record::delta_dot`]).
+    delta_dot: [Option<Vec<f64>>; NE],
+    accelerometers: Vec<Accelerometer>,
+}
+
+/// One element fitted to the force balance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BalanceFit {
+    /// Element number (1–8).
+    pub element: usize,
+    /// The record (δᵢ, Fᵢ*) the element was fitted to: its deflection and
+    /// the force the accelerations measure.
+    pub record: Record,
+    /// The record fit of (δᵢ, Fᵢ*): each law asked, the chosen one by BIC.
+    pub report: RecordReport,
+    /// Misfit J of the accelerations with the chosen fit.
+    pub misfit: f64,
+    /// Misfit J₀ of the healthy vehicle.
+    pub healthy_misfit: f64,
+}
+
+impl BalanceFit {
+    /// Share of the healthy misfit that this element explains, 1 − J/J₀.
+    pub fn explained(&self) -> f64 {
+        if self.healthy_misfit > 0.0 {
+            1.0 - self.misfit / self.healthy_misfit
+        } else {
+            0.0
+        }
+    }
+}
+
+/// What [`ForceBalance::locate`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BalanceReport {
+    /// The fitted elements, the most explaining (lowest misfit) first: the
+    /// first is the located element.
+    pub fits: Vec<BalanceFit>,
+}
+
+impl BalanceReport {
+    /// The located (or the one asked) element's fit.
+    pub fn chosen(&self) -> &BalanceFit {
+        &self.fits[0]
+    }
+}
+
+/// Channel `name` of the response, if measured.
+fn channel<'a>(response: &'a Response, name: &str) -> Option<&'a [f64]> {
+    response.channels.iter().find(|c| c.name == name).map(|c| c.values.as_slice())
+}
+
+/// Row i of D_q applied to the seven channels `names`, or None if one is
+/// missing.
+fn deflection(response: &Response, names: &[&str; NQ], row: &[f64; NQ]) -> Option<Vec<f64>> {
+    let cols: Vec<&[f64]> = names.iter().map(|n| channel(response, n)).collect::<Option<_>>()?;
+    Some((0..response.samples).map(|t| (0..NQ).map(|j| row[j] * cols[j][t]).sum()).collect())
+}
+
+impl ForceBalance {
+    /// The balance's signals from `response` of a vehicle with geometry
+    /// and inertia `p`, the deflections and rates low-passed at
+    /// `lowpass_hz` (zero phase) when given:
+    /// * δᵢ from `delta_i_m`, or for elements 1–4 from the seven
+    ///   displacement channels (`y_C_m` … `phi_2_rad`);
+    /// * δ̇ of elements 1–4 from the seven velocity channels (`y_C_mps` …
+    ///   `phi_2_radps`) when all are there, else by differences of δ;
+    /// * the accelerometers `a_*_mps2` whose elements all have δ.
+    ///
+    /// An error naming what is missing when no accelerometer can be used.
+    pub fn new(response: &Response, p: &VehicleParams, lowpass_hz: Option<f64>) -> Result<ForceBalance> {
+        if let Some(fc) = lowpass_hz {
+            let nyquist = 0.5 * response.rate_hz;
+            if !(fc > 0.0 && fc < nyquist) {
+                return Err(Error::param("lowpass", fc, &format!("must be between 0 and the Nyquist frequency, {nyquist} Hz")));
+            }
+        }
+        let filter = |v: Vec<f64>| match lowpass_hz {
+            Some(fc) => zero_phase_lowpass(&v, response.rate_hz, fc),
+            None => v,
+        };
+        let rows = d_q(p);
+        let delta: [Option<Vec<f64>>; NE] = std::array::from_fn(|i| {
+            channel(response, &format!("delta_{}_m", i + 1))
+                .map(<[f64]>::to_vec)
+                .or_else(|| if i < 4 { deflection(response, &Q_CHANNELS, &rows[i]) } else { None })
+                .map(filter)
+        });
+        let delta_dot: [Option<Vec<f64>>; NE] =
+            std::array::from_fn(|i| if i < 4 { deflection(response, &QD_CHANNELS, &rows[i]).map(filter) } else { None });
+        let mass = p.mass_diagonal();
+        // r_cⱼ: accelerometer k's reading of a unit q̈ⱼ
+        let unit: [[f64; 11]; NQ] = std::array::from_fn(|j| {
+            let mut e = [0.0; NQ];
+            e[j] = 1.0;
+            floor_accelerations(p, &e)
+        });
+        let mut accelerometers = Vec::new();
+        let mut unusable = Vec::new();
+        for (k, name) in ACCEL_CHANNELS.iter().enumerate() {
+            let Some(values) = channel(response, name) else { continue };
+            let gain: [f64; NE] = std::array::from_fn(|i| -(0..NQ).map(|j| unit[j][k] * rows[i][j] / mass[j]).sum::<f64>());
+            let missing: Vec<String> = (0..NE).filter(|&i| gain[i] != 0.0 && delta[i].is_none()).map(|i| format!("delta_{}_m", i + 1)).collect();
+            if !missing.is_empty() {
+                unusable.push(format!("{name} (needs {})", missing.join(", ")));
+                continue;
+            }
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            let ss: f64 = values.iter().map(|v| (v - mean) * (v - mean)).sum();
+            accelerometers.push(Accelerometer { name: name.to_string(), values: values.to_vec(), weight: 1.0 / ss, gain });
+        }
+        if accelerometers.is_empty() {
+            let why = if unusable.is_empty() {
+                format!("the response has none of {}", ACCEL_CHANNELS.join(", "))
+            } else {
+                format!("the deflections they need are missing: {}", unusable.join("; "))
+            };
+            return Err(Error::Input(format!(
+                "the force balance needs an accelerometer whose elements' deflections are known ({why};                  delta_1_m … delta_4_m may also come from all of {})",
+                Q_CHANNELS.join(",")
+            )));
+        }
+        let time = (0..response.samples).map(|t| t as f64 / response.rate_hz).collect();
+        Ok(ForceBalance { time, delta, delta_dot, accelerometers })
+    }
+
+    /// Samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no samples (never, for a validated response).
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// The accelerometers used, by channel name.
+    pub fn accelerometers(&self) -> Vec<String> {
+        self.accelerometers.iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// The elements (0-based) that the accelerometers used see: the ones
+    /// the balance can fit.
+    pub fn observed(&self) -> Vec<usize> {
+        (0..NE).filter(|&i| self.accelerometers.iter().any(|c| c.gain[i] != 0.0)).collect()
+    }
+
+    /// Whether element i's δ̇ comes from measured velocities.
+    pub fn measured_velocity(&self, i: usize) -> bool {
+        self.delta_dot[i].is_some()
+    }
+
+    /// Element i's (0-based) deflection record with `force` (N).
+    fn record(&self, i: usize, force: Vec<f64>) -> Result<Record> {
+        let delta = self.delta[i].clone().ok_or_else(|| Error::Input(format!("element {}: its deflection is not measured", i + 1)))?;
+        let r = Record::new(delta, force, Some(self.time.clone()))?;
+        match &self.delta_dot[i] {
+            Some(v) => r.with_velocity(v.clone()),
+            None => Ok(r),
+        }
+    }
+
+    /// The force (N) of element `e` in position i (0-based) along its
+    /// measured deflection, z from 0 at the first sample; zero for an
+    /// element the accelerometers do not see.
+    pub fn force_of(&self, i: usize, e: &Element) -> Result<Vec<f64>> {
+        if self.delta[i].is_none() {
+            return Ok(vec![0.0; self.len()]);
+        }
+        let r = self.record(i, vec![0.0; self.len()])?;
+        let v = r.delta_dot().expect("the record has time");
+        let mut z = Vec::new();
+        if e.has_state() {
+            z_along(e, &r.delta, 0.0, &mut z);
+        }
+        let f: Vec<f64> = (0..self.len()).map(|t| e.force(r.delta[t], v[t], z.get(t).copied().unwrap_or(0.0))).collect();
+        if let Some(t) = f.iter().position(|x| !x.is_finite()) {
+            return Err(Error::NoConvergence {
+                what: format!("element {}'s force", i + 1),
+                detail: format!("not finite at sample {} along the measured deflection", t + 1),
+            });
+        }
+        Ok(f)
+    }
+
+    /// The residuals a_c − Σᵢ g_cᵢ Fᵢ of each accelerometer for the forces
+    /// of the eight elements.
+    fn residuals(&self, forces: &[Vec<f64>; NE]) -> Vec<Vec<f64>> {
+        self.accelerometers
+            .iter()
+            .map(|c| (0..self.len()).map(|t| c.values[t] - (0..NE).map(|i| c.gain[i] * forces[i][t]).sum::<f64>()).collect())
+            .collect()
+    }
+
+    /// The misfit J of the accelerations for the forces of the eight
+    /// elements (N).
+    pub fn misfit(&self, forces: &[Vec<f64>; NE]) -> f64 {
+        let r = self.residuals(forces);
+        let j: f64 = self.accelerometers.iter().zip(&r).map(|(c, r)| c.weight * r.iter().map(|x| x * x).sum::<f64>()).sum();
+        j / self.accelerometers.len() as f64
+    }
+
+    /// Fᵢ*: the force of element i (0-based) that the accelerations measure
+    /// when the others have the forces `healthy` (module docs).
+    pub fn measured_force(&self, i: usize, healthy: &[Vec<f64>; NE]) -> Vec<f64> {
+        let r = self.residuals(healthy);
+        let norm: f64 = self.accelerometers.iter().map(|c| c.weight * c.gain[i] * c.gain[i]).sum();
+        (0..self.len())
+            .map(|t| {
+                let num: f64 = self.accelerometers.iter().zip(&r).map(|(c, r)| c.weight * c.gain[i] * r[t]).sum();
+                healthy[i][t] + num / norm
+            })
+            .collect()
+    }
+
+    /// Fit each of `elements` (0-based; each must be [`Self::observed`])
+    /// of the healthy vehicle's elements `healthy` to the balance, each with
+    /// the laws `laws` (empty: its healthy law) and `opts`, in parallel,
+    /// and rank them by the misfit they leave, the lowest first.
+    pub fn locate(&self, healthy: &[Element; NE], elements: &[usize], laws: &[ModelKind], opts: &IdentifyOptions) -> Result<BalanceReport> {
+        let observed = self.observed();
+        if let Some(&i) = elements.iter().find(|i| !observed.contains(i)) {
+            let seen: Vec<String> = observed.iter().map(|i| (i + 1).to_string()).collect();
+            return Err(Error::Input(format!(
+                "element {}: no accelerometer of the response sees it with its deflection; the balance can fit elements {} ({})",
+                i + 1,
+                seen.join(", "),
+                self.accelerometers().join(", ")
+            )));
+        }
+        let forces: Vec<Vec<f64>> = (0..NE).map(|i| self.force_of(i, &healthy[i])).collect::<Result<_>>()?;
+        let forces: [Vec<f64>; NE] = forces.try_into().expect("eight");
+        let j0 = self.misfit(&forces);
+        let mut fits: Vec<BalanceFit> = elements
+            .par_iter()
+            .map(|&i| -> Result<BalanceFit> {
+                let record = self.record(i, self.measured_force(i, &forces))?;
+                let laws = if laws.is_empty() { vec![healthy[i].kind()] } else { laws.to_vec() };
+                let report = identify_record(&record, &laws, opts)?;
+                let mut with = forces.clone();
+                with[i] = report.chosen().fitted.clone();
+                Ok(BalanceFit { element: i + 1, misfit: self.misfit(&with), healthy_misfit: j0, record, report })
+            })
+            .collect::<Result<_>>()?;
+        fits.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
+        Ok(BalanceReport { fits })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::Linear;
+
+    /// A response of a vehicle whose eight elements are linear springs
+    /// (stiffness `k`) with dampers `b`, made up sample by sample from the
+    /// equations of motion: the accelerations of given motions q(t) and
+    /// wheel inputs u(t), exactly, with the deflections δ = D_q q − u.
+    fn exact_response(p: &VehicleParams, k: [f64; NE], b: f64, channels: &[&str]) -> Response {
+        let rate = 100.0;
+        let n = 400;
+        let time: Vec<f64> = (0..n).map(|t| t as f64 / rate).collect();
+        let w = |j: usize| 2.0 * (1.0 + 0.37 * j as f64);
+        let q = |j: usize, t: f64| 1e-3 * (1.0 + j as f64) * (w(j) * t).sin();
+        let qd = |j: usize, t: f64| 1e-3 * (1.0 + j as f64) * w(j) * (w(j) * t).cos();
+        let u = |i: usize, t: f64| if i < 4 { 0.0 } else { 2e-3 * (5.0 * t + i as f64).sin() };
+        let ud = |i: usize, t: f64| if i < 4 { 0.0 } else { 1e-2 * (5.0 * t + i as f64).cos() };
+        let d = d_q(p);
+        let m = p.mass_diagonal();
+        let delta = |i: usize, t: f64| (0..NQ).map(|j| d[i][j] * q(j, t)).sum::<f64>() - u(i, t);
+        let rate_of = |i: usize, t: f64| (0..NQ).map(|j| d[i][j] * qd(j, t)).sum::<f64>() - ud(i, t);
+        let mut cols: Vec<(String, Vec<f64>)> = Vec::new();
+        for (j, name) in Q_CHANNELS.iter().enumerate() {
+            cols.push((name.to_string(), time.iter().map(|&t| q(j, t)).collect()));
+        }
+        for (j, name) in QD_CHANNELS.iter().enumerate() {
+            cols.push((name.to_string(), time.iter().map(|&t| qd(j, t)).collect()));
+        }
+        for i in 0..NE {
+            cols.push((format!("delta_{}_m", i + 1), time.iter().map(|&t| delta(i, t)).collect()));
+        }
+        let accel: Vec<[f64; 11]> = time
+            .iter()
+            .map(|&t| {
+                let f: Vec<f64> = (0..NE).map(|i| k[i] * delta(i, t) + b * rate_of(i, t)).collect();
+                let qdd: [f64; NQ] = std::array::from_fn(|j| -(0..NE).map(|i| d[i][j] * f[i]).sum::<f64>() / m[j]);
+                floor_accelerations(p, &qdd)
+            })
+            .collect();
+        for (c, name) in ACCEL_CHANNELS.iter().enumerate() {
+            cols.push((name.to_string(), accel.iter().map(|a| a[c]).collect()));
+        }
+        cols.retain(|(n, _)| channels.contains(&n.as_str()));
+        Response::new(&time, cols).unwrap()
+    }
+
+    /// The channels of the secondary (body–bogie) tests: motions, rates and
+    /// the body's four corners.
+    const BODY: [&str; 18] = [
+        "y_C_m", "theta_C_rad", "phi_C_rad", "y_1_m", "phi_1_rad", "y_2_m", "phi_2_rad", "y_C_mps", "theta_C_radps",
+        "phi_C_radps", "y_1_mps", "phi_1_radps", "y_2_mps", "phi_2_radps", "a_body_rear_left_mps2",
+        "a_body_rear_right_mps2", "a_body_front_left_mps2", "a_body_front_right_mps2",
+    ];
+
+    #[test]
+    fn the_measured_force_is_the_worn_elements_force_exactly() {
+        // element 3 is 40 % softer than the healthy set assumes; the
+        // accelerations are exact and the rates measured, so F₃* equals its
+        // force to round-off (1e-10 of its peak; the sums run over eight
+        // terms of about that peak)
+        let p = VehicleParams::default();
+        let (k, b) = (2.0e5, 4.0e3);
+        let mut ks = [k; NE];
+        ks[2] *= 0.6;
+        let r = exact_response(&p, ks, b, &BODY);
+        let bal = ForceBalance::new(&r, &p, None).unwrap();
+        assert!(bal.measured_velocity(2) && bal.observed() == [0, 1, 2, 3], "{:?}", bal.observed());
+        let healthy: [Vec<f64>; NE] = std::array::from_fn(|i| bal.force_of(i, &Element::Linear(Linear { k, b })).unwrap());
+        let worn = bal.force_of(2, &Element::Linear(Linear { k: 0.6 * k, b })).unwrap();
+        let f = bal.measured_force(2, &healthy);
+        let scale = worn.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let err = f.iter().zip(&worn).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(err < 1e-10 * scale, "max error {err} N of {scale} N");
+        // and the balance is closed by it
+        let mut with = healthy.clone();
+        with[2] = worn;
+        assert!(bal.misfit(&with) < 1e-24 && bal.misfit(&healthy) > 1e-3, "{} {}", bal.misfit(&with), bal.misfit(&healthy));
+    }
+
+    #[test]
+    fn the_worn_element_is_located_and_fitted() {
+        let p = VehicleParams::default();
+        let (k, b) = (2.0e5, 4.0e3);
+        let healthy: [Element; NE] = std::array::from_fn(|_| Element::Linear(Linear { k, b }));
+        let mut ks = [k; NE];
+        ks[1] *= 0.7;
+        let r = exact_response(&p, ks, b, &BODY);
+        let bal = ForceBalance::new(&r, &p, None).unwrap();
+        let rep = bal.locate(&healthy, &bal.observed(), &[], &IdentifyOptions::default()).unwrap();
+        let c = rep.chosen();
+        assert_eq!(c.element, 2);
+        // the linear law's fit is a linear least squares: exact to round-off
+        let kf = c.report.chosen().param("k").unwrap().value;
+        assert!((kf / (0.7 * k) - 1.0).abs() < 1e-9, "k = {kf}");
+        let shares: Vec<f64> = rep.fits.iter().map(|f| f.explained()).collect();
+        assert!(c.explained() > 1.0 - 1e-12 && shares[1] < 0.9, "{shares:?}");
+        let msg = bal.locate(&healthy, &[4], &[], &IdentifyOptions::default()).unwrap_err().to_string();
+        assert!(msg.contains("element 5") && msg.contains("elements 1, 2, 3, 4"), "{msg}");
+        // a bogie-wheel element, seen by its bogie's accelerometer with the
+        // deflections measured: element 7 (bogie 2, left) 20 % stiffer
+        let mut ks = [k; NE];
+        ks[6] *= 1.2;
+        let mut chans: Vec<String> = (1..=8).map(|i| format!("delta_{i}_m")).collect();
+        chans.extend(["a_bogie1_mps2", "a_bogie2_mps2", "a_body_rear_left_mps2", "a_body_front_right_mps2"].map(String::from));
+        let names: Vec<&str> = chans.iter().map(String::as_str).collect();
+        let r = exact_response(&p, ks, b, &names);
+        let bal = ForceBalance::new(&r, &p, None).unwrap();
+        assert_eq!(bal.observed(), (0..8).collect::<Vec<_>>());
+        assert!(!bal.measured_velocity(6));
+        let rep = bal.locate(&healthy, &bal.observed(), &[], &IdentifyOptions::default()).unwrap();
+        assert_eq!(rep.chosen().element, 7);
+        // δ̇ by differences of δ at 100 Hz: k to 1e-3 (the three-point
+        // difference's error, (ωh)²/6 ≈ 4e-4 at 5 rad/s, goes into b)
+        let kf = rep.chosen().report.chosen().param("k").unwrap().value;
+        assert!((kf / (1.2 * k) - 1.0).abs() < 1e-3, "k = {kf}");
+    }
+
+    #[test]
+    fn missing_channels_are_named() {
+        let p = VehicleParams::default();
+        let r = exact_response(&p, [1e5; NE], 0.0, &["y_C_m", "a_body_rear_mps2", "a_bogie2_mps2"]);
+        let msg = ForceBalance::new(&r, &p, None).unwrap_err().to_string();
+        assert!(msg.contains("a_body_rear_mps2 (needs delta_1_m, delta_2_m, delta_3_m, delta_4_m)"), "{msg}");
+        assert!(msg.contains("a_bogie2_mps2 (needs delta_3_m, delta_4_m, delta_7_m, delta_8_m)"), "{msg}");
+        let r = exact_response(&p, [1e5; NE], 0.0, &BODY[..14]);
+        let msg = ForceBalance::new(&r, &p, None).unwrap_err().to_string();
+        assert!(msg.contains("the response has none of a_body_rear_mps2"), "{msg}");
+        // a bogie accelerometer without its bogie-wheel deflections is left out
+        let mut keep = BODY.to_vec();
+        keep.push("a_bogie1_mps2");
+        let r = exact_response(&p, [1e5; NE], 0.0, &keep);
+        let bal = ForceBalance::new(&r, &p, None).unwrap();
+        assert!(!bal.accelerometers().contains(&"a_bogie1_mps2".to_string()) && bal.accelerometers().len() == 4);
+        let msg = ForceBalance::new(&r, &p, Some(60.0)).unwrap_err().to_string();
+        assert!(msg.contains("lowpass") && msg.contains("60") && msg.contains("50 Hz"), "{msg}");
+    }
+}
