@@ -33,7 +33,8 @@ use std::path::{Path, PathBuf};
 #[command(after_help = "Examples:\n  \
 hysfit identify datasets/synth_bw_cycles.csv --out bw.toml --plot bw.svg\n  \
 hysfit identify datasets/ganey2015_ufp_damper.csv --columns 1,2 --units mm,kN --model gbw\n  \
-hysfit identify --response ride/gbw/timeseries.csv --healthy gbw --locate")]
+hysfit identify --response ride/gbw/timeseries.csv --healthy gbw --locate\n  \
+hysfit identify --response ride/gbw/timeseries.csv --healthy gbw --locate --balance")]
 pub struct Args {
     /// Force–displacement record (CSV). Columns by header name (displacement…,
     /// force…, time…; a unit suffix such as _mm or _kN is honoured) or by
@@ -815,17 +816,22 @@ fn print_response(path: &Path, response: &Response, healthy: ModelKind, setup: &
     }
     let chosen = report.chosen();
     say!("\n  element {} ({}), identified parameters:", chosen.element, chosen.identified.kind());
-    let base = &setup.vehicle.elements[chosen.element - 1];
-    for e in &chosen.params {
+    print_against_healthy(&chosen.params, chosen.identified.kind(), &setup.vehicle.elements[chosen.element - 1]);
+    say!("  ({seconds:.1} s)");
+}
+
+/// Each estimate with its interval and, when the law is the healthy
+/// element's, the healthy value.
+fn print_against_healthy(params: &[Estimate], law: ModelKind, base: &Element) {
+    for e in params {
         let healthy = hysfit::hysteresis::Param::from_name(&e.name).filter(|p| base.kind().has(*p));
-        let was = if chosen.identified.kind() == base.kind() {
+        let was = if law == base.kind() {
             healthy.map(|p| format!(" (healthy {})", show_value(&e.name, base.get(p)))).unwrap_or_default()
         } else {
             String::new()
         };
         say!("    {:<30} {}{was}", show_param(&e.name, e.value), ci_text(e));
     }
-    say!("  ({seconds:.1} s)");
 }
 
 /// Warn about a weak, untrusted or unconverged response fit; its outcome.
@@ -833,7 +839,7 @@ fn response_outcome(a: &Args, report: &ResponseReport) -> Outcome {
     let chosen = report.chosen();
     if report.weakly_explained() {
         eprintln!(
-            "hysfit: warning: element {} ({}) explains only {:.1} % of the healthy misfit (less than {:.0} %): the healthy law (--healthy {}), the track or the config may not be this ride's",
+            "hysfit: warning: element {} ({}) explains only {:.1} % of the healthy misfit (less than {:.0} %): the healthy law (--healthy {}), the track or the config may not be this ride's (with accelerometers and deflections, --balance needs no track)",
             chosen.element,
             chosen.identified.kind(),
             100.0 * chosen.explained(),

@@ -2,7 +2,7 @@
 //! vehicle's force balance, its accelerations against the forces of the
 //! measured deflections; no track (hysfit::identify::balance).
 
-use super::{fit_json, plot_record, print_params, read_response, record_outcome, response_heading, spinner, Args};
+use super::{fit_json, plot_record, print_against_healthy, read_response, record_outcome, response_heading, spinner, Args};
 use crate::cli::{say, Outcome, UsageError};
 use anyhow::Result;
 use hysfit::hysteresis::{Element, ModelKind};
@@ -56,11 +56,11 @@ pub(super) fn run(a: &Args, path: &Path, cfg: &Config, healthy: ModelKind) -> Re
     if a.json {
         print_json(a, path, &response, &balance, healthy, &report, seconds)?;
     } else {
-        print_text(a, path, &response, &balance, healthy, &report, seconds);
+        print_text(a, path, &response, &balance, healthy, &elements, &report, seconds);
     }
     if chosen.healthy_misfit > NOTHING_TO_EXPLAIN && chosen.explained() < MIN_EXPLAINED {
         eprintln!(
-            "hysfit: warning: element {} explains only {:.1} % of the healthy misfit of the force balance (less than {:.0} %): the healthy law (--healthy {}), the config's vehicle, or noise on the deflections (--lowpass) may be the cause",
+            "hysfit: warning: element {} explains only {:.1} % of the healthy misfit of the force balance (less than {:.0} %): no single element differs from the healthy vehicle (it may be healthy: compare the healthy misfit with the sensors' noise), or the healthy law (--healthy {}), the config's vehicle or noise on the deflections (--lowpass) is not right",
             chosen.element,
             100.0 * chosen.explained(),
             100.0 * MIN_EXPLAINED,
@@ -81,7 +81,17 @@ fn sources(balance: &ForceBalance, lowpass: Option<f64>) -> String {
     format!("{}; {rates}{filter}", balance.accelerometers().join(", "))
 }
 
-fn print_text(a: &Args, path: &Path, response: &Response, balance: &ForceBalance, healthy: ModelKind, report: &BalanceReport, seconds: f64) {
+#[allow(clippy::too_many_arguments)]
+fn print_text(
+    a: &Args,
+    path: &Path,
+    response: &Response,
+    balance: &ForceBalance,
+    healthy: ModelKind,
+    elements: &[Element; 8],
+    report: &BalanceReport,
+    seconds: f64,
+) {
     say!("{}", response_heading(path, response, healthy));
     let observed: Vec<String> = balance.observed().iter().map(|i| (i + 1).to_string()).collect();
     say!("force balance (no track): elements {} seen by {}", observed.join(", "), sources(balance, a.lowpass));
@@ -103,7 +113,7 @@ fn print_text(a: &Args, path: &Path, response: &Response, balance: &ForceBalance
     let chosen = report.chosen();
     let fit = chosen.report.chosen();
     say!("\n  element {} ({}), identified parameters (its force as the accelerations measure it):", chosen.element, fit.model);
-    print_params(&fit.params);
+    print_against_healthy(&fit.params, fit.model, &elements[chosen.element - 1]);
     say!("  ({seconds:.1} s)");
 }
 
