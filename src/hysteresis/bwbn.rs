@@ -309,7 +309,7 @@ impl BoucWenBaberNoori {
     }
 }
 
-/// Steps per `scale` of a path ([`BoucWenBaberNoori::step_limit`]).
+/// Steps per `scale` of a path (`BoucWenBaberNoori::step_limit`).
 pub const STEPS_PER_SCALE: f64 = 200.0;
 
 

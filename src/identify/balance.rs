@@ -51,10 +51,25 @@
 //! deflections (and measured rates) can therefore be low-passed first,
 //! zero phase ([`crate::signal::filter::zero_phase_lowpass`]), at a cut-off
 //! above the band of the suspension's motion.
+//!
+//! **Intervals.** The record fit's linearised intervals see the residual,
+//! not the errors of the laws' paths, which bias the parameters without
+//! showing as scatter. Three are estimated and their least-squares images
+//! added to the variances (`ForceBalance::widened`): every law runs along
+//! δ linear between samples, missing the turning points between them (the
+//! fitted element's own, and the healthy elements' as Fᵢ* sees them: the
+//! law along a cubic Hermite path against the linear one); and, after a
+//! low-pass, the noise left on δ (the fitted law along δ plus synthetic
+//! noise of the level the filter removed, [`noise_estimate`]).
+//! `cargo bench --bench balance_recovery` measures how often the intervals
+//! hold the truth.
 
+use super::force::ForceProblem;
 use super::report::{identify_record, RecordReport};
 use super::response::Response;
-use super::{IdentifyOptions, Record};
+use super::shape::{natural_names, natural_of};
+use super::uncertainty::{confidence_intervals_with, Estimate};
+use super::{Identified, IdentifyOptions, Record};
 use crate::error::{Error, Result};
 use crate::hysteresis::trace::z_along;
 use crate::hysteresis::{Element, Hysteresis, ModelKind};
@@ -62,7 +77,14 @@ use crate::signal::filter::zero_phase_lowpass;
 use crate::vehicle::channels::ACCEL_CHANNELS;
 use crate::vehicle::model::{d_q, floor_accelerations, NE, NQ};
 use crate::vehicle::VehicleParams;
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
+
+/// Draws of synthetic deflection noise whose effect widens the intervals
+/// ([`ForceBalance::widened`]).
+const NOISE_DRAWS: usize = 4;
 
 /// The body and bogie displacement and velocity channels, in q order.
 const Q_CHANNELS: [&str; NQ] = ["y_C_m", "theta_C_rad", "phi_C_rad", "y_1_m", "phi_1_rad", "y_2_m", "phi_2_rad"];
@@ -89,6 +111,9 @@ pub struct ForceBalance {
     /// δ̇ (m/s) of elements 1–4 when the response has the seven velocity
     /// channels; None: differences of δ ([`Record::delta_dot`]).
     delta_dot: [Option<Vec<f64>>; NE],
+    /// The low-pass cut-off (Hz) and the white noise (m, standard
+    /// deviation) it removed from each δ: [`noise_estimate`].
+    lowpass: Option<(f64, [f64; NE])>,
     accelerometers: Vec<Accelerometer>,
 }
 
@@ -146,6 +171,57 @@ fn deflection(response: &Response, names: &[&str; NQ], row: &[f64; NQ]) -> Optio
     Some((0..response.samples).map(|t| (0..NQ).map(|j| row[j] * cols[j][t]).sum()).collect())
 }
 
+/// The white noise (m, standard deviation) that low-passing `raw` at
+/// `cutoff_hz` removed, `filtered` being the result: the removed power over
+/// the share of a white spectrum the filter removes, 1 − 1.026 f_c/f_N
+/// (∫₀^∞ df/(1 + (f/f_c)⁸) = 1.026 f_c, f_N the Nyquist frequency). What
+/// the deflection itself had above the cut-off counts as noise too, so the
+/// estimate errs on the wide side.
+pub fn noise_estimate(raw: &[f64], filtered: &[f64], cutoff_hz: f64, rate_hz: f64) -> f64 {
+    let removed = raw.iter().zip(filtered).map(|(r, f)| (r - f) * (r - f)).sum::<f64>() / raw.len().max(1) as f64;
+    let share = (1.0 - 1.026 * cutoff_hz / (0.5 * rate_hz)).max(0.05);
+    (removed / share).sqrt()
+}
+
+/// δ with the turning points of its cubic Hermite interpolant (samples
+/// `delta`, rates `rate`, step `dt`) inserted between the samples, and the
+/// index of each sample in the result.
+pub fn hermite_path(delta: &[f64], rate: &[f64], dt: f64) -> (Vec<f64>, Vec<usize>) {
+    let mut out = Vec::with_capacity(delta.len() + delta.len() / 4);
+    let mut keep = Vec::with_capacity(delta.len());
+    for t in 0..delta.len() {
+        keep.push(out.len());
+        out.push(delta[t]);
+        if t + 1 == delta.len() {
+            break;
+        }
+        let (p0, p1, m0, m1) = (delta[t], delta[t + 1], rate[t] * dt, rate[t + 1] * dt);
+        // p(s) = (2s³ − 3s² + 1)p₀ + (s³ − 2s² + s)m₀ + (−2s³ + 3s²)p₁ + (s³ − s²)m₁;
+        // p'(s) = a s² + b s + c
+        let a = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1;
+        let b = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1;
+        let c = m0;
+        let mut roots: Vec<f64> = if a.abs() < 1e-300 {
+            if b != 0.0 { vec![-c / b] } else { vec![] }
+        } else {
+            let disc = b * b - 4.0 * a * c;
+            if disc > 0.0 {
+                let q = -0.5 * (b + b.signum() * disc.sqrt());
+                vec![q / a, c / q]
+            } else {
+                vec![]
+            }
+        };
+        roots.retain(|s| *s > 1e-9 && *s < 1.0 - 1e-9);
+        roots.sort_by(f64::total_cmp);
+        for s in roots {
+            let (s2, s3) = (s * s, s * s * s);
+            out.push((2.0 * s3 - 3.0 * s2 + 1.0) * p0 + (s3 - 2.0 * s2 + s) * m0 + (-2.0 * s3 + 3.0 * s2) * p1 + (s3 - s2) * m1);
+        }
+    }
+    (out, keep)
+}
+
 impl ForceBalance {
     /// The balance's signals from `response` of a vehicle with geometry
     /// and inertia `p`, the deflections and rates low-passed at
@@ -169,11 +245,18 @@ impl ForceBalance {
             None => v,
         };
         let rows = d_q(p);
-        let delta: [Option<Vec<f64>>; NE] = std::array::from_fn(|i| {
+        let raw: [Option<Vec<f64>>; NE] = std::array::from_fn(|i| {
             channel(response, &format!("delta_{}_m", i + 1))
                 .map(<[f64]>::to_vec)
                 .or_else(|| if i < 4 { deflection(response, &Q_CHANNELS, &rows[i]) } else { None })
-                .map(filter)
+        });
+        let delta: [Option<Vec<f64>>; NE] = std::array::from_fn(|i| raw[i].clone().map(filter));
+        let lowpass = lowpass_hz.map(|fc| {
+            let sd = std::array::from_fn(|i| match (&raw[i], &delta[i]) {
+                (Some(r), Some(f)) => noise_estimate(r, f, fc, response.rate_hz),
+                _ => 0.0,
+            });
+            (fc, sd)
         });
         let delta_dot: [Option<Vec<f64>>; NE] =
             std::array::from_fn(|i| if i < 4 { deflection(response, &QD_CHANNELS, &rows[i]).map(filter) } else { None });
@@ -210,7 +293,7 @@ impl ForceBalance {
             )));
         }
         let time = (0..response.samples).map(|t| t as f64 / response.rate_hz).collect();
-        Ok(ForceBalance { time, delta, delta_dot, accelerometers })
+        Ok(ForceBalance { time, delta, delta_dot, lowpass, accelerometers })
     }
 
     /// Samples.
@@ -302,6 +385,81 @@ impl ForceBalance {
             .collect()
     }
 
+    /// The force of element `e` in position i (0-based) along the cubic
+    /// Hermite interpolant of its deflection (the extremes between samples
+    /// inserted; [`hermite_path`]) less its force along δ linear between
+    /// samples, at the samples: the error of running a law along sampled
+    /// deflections. Zero where δ is not known.
+    pub fn path_error(&self, i: usize, e: &Element) -> Result<Vec<f64>> {
+        if self.delta[i].is_none() || !e.has_state() {
+            return Ok(vec![0.0; self.len()]);
+        }
+        let record = self.record(i, vec![0.0; self.len()])?;
+        let v = record.delta_dot().expect("the record has time");
+        let (fine, keep) = hermite_path(&record.delta, &v, self.time[1] - self.time[0]);
+        let (mut z_fine, mut z) = (Vec::new(), Vec::new());
+        z_along(e, &fine, 0.0, &mut z_fine);
+        z_along(e, &record.delta, 0.0, &mut z);
+        Ok((0..self.len())
+            .map(|t| e.force(record.delta[t], v[t], z_fine[keep[t]]) - e.force(record.delta[t], v[t], z[t]))
+            .collect())
+    }
+
+    /// What errors `errors` (N) of the other elements' forces do to the
+    /// force of element i that the accelerations measure (Fᵢ*, module docs).
+    fn seen_by(&self, i: usize, errors: &[Vec<f64>]) -> Vec<f64> {
+        let norm: f64 = self.accelerometers.iter().map(|c| c.weight * c.gain[i] * c.gain[i]).sum();
+        (0..self.len())
+            .map(|t| {
+                self.accelerometers
+                    .iter()
+                    .map(|c| c.weight * c.gain[i] * (0..NE).filter(|&j| j != i).map(|j| c.gain[j] * errors[j][t]).sum::<f64>())
+                    .sum::<f64>()
+                    / norm
+            })
+            .collect()
+    }
+
+    /// The intervals of a record fit of element i (0-based), widened for
+    /// the errors of the laws' paths that its residuals do not show
+    /// (docs/identification.md), added as one model error whose
+    /// least-squares image joins each parameter's variance
+    /// ([`confidence_intervals_with`]):
+    /// * `others`: the other elements' path errors as Fᵢ* sees them;
+    /// * the fitted law's own [`Self::path_error`];
+    /// * with a low-pass, the noise left on δ: the fitted law run along δ
+    ///   plus one draw of white noise of the estimated level, low-passed
+    ///   alike (seeded by the element), against the law along δ.
+    fn widened(&self, i: usize, record: &Record, fit: &Identified, viscous: bool, others: &[f64]) -> Result<Vec<Estimate>> {
+        let prob = ForceProblem::new(fit.model, record, viscous);
+        let names = natural_names(fit.model, prob.viscous());
+        let theta = natural_of(&fit.element, prob.viscous());
+        let own = self.path_error(i, &fit.element)?;
+        let mut errors = vec![own.iter().zip(others).map(|(a, b)| a + b).collect::<Vec<f64>>()];
+        if let Some((fc, sd)) = self.lowpass.filter(|(_, sd)| sd[i] > 0.0 && fit.element.has_state()) {
+            let v = record.delta_dot().expect("the record has time");
+            let rate = 1.0 / (self.time[1] - self.time[0]);
+            let mut rng = StdRng::seed_from_u64(0x6261_6c61_6e63_6500 + i as u64);
+            let normal = Normal::new(0.0, sd[i]).expect("a finite positive noise level");
+            // NOISE_DRAWS draws, each weighted 1/√K, so that their squared
+            // images add up to the mean one; δ already carries noise of
+            // this level, and a second draw raises it to √2 times: with the
+            // effect taken as linear in the level, that adds √2 − 1 of the
+            // first's, so each draw's error is divided by √2 − 1 (if the
+            // effect grows as the level squared, this is 2.4 times wide)
+            let w = 1.0 / ((NOISE_DRAWS as f64).sqrt() * (std::f64::consts::SQRT_2 - 1.0));
+            for _ in 0..NOISE_DRAWS {
+                let white: Vec<f64> = (0..self.len()).map(|_| normal.sample(&mut rng)).collect();
+                let noisy: Vec<f64> = record.delta.iter().zip(zero_phase_lowpass(&white, rate, fc)).map(|(d, e)| d + e).collect();
+                let mut z = Vec::new();
+                z_along(&fit.element, &noisy, 0.0, &mut z);
+                errors.push((0..self.len()).map(|t| w * (fit.element.force(record.delta[t], v[t], z[t]) - fit.fitted[t])).collect());
+            }
+        }
+        let residual: Vec<f64> = record.force.iter().zip(&fit.fitted).map(|(m, f)| m - f).collect();
+        confidence_intervals_with(&names, &theta, &residual, |t| prob.force_for(t), 1e-5, &[], &errors)
+    }
+
     /// Fit each of `elements` (0-based; each must be [`Self::observed`])
     /// of the healthy vehicle's elements `healthy` to the balance, each with
     /// the laws `laws` (empty: its healthy law) and `opts`, in parallel,
@@ -320,12 +478,17 @@ impl ForceBalance {
         let forces: Vec<Vec<f64>> = (0..NE).map(|i| self.force_of(i, &healthy[i])).collect::<Result<_>>()?;
         let forces: [Vec<f64>; NE] = forces.try_into().expect("eight");
         let j0 = self.misfit(&forces);
+        let path_errors: Vec<Vec<f64>> = (0..NE).map(|j| self.path_error(j, &healthy[j])).collect::<Result<_>>()?;
         let mut fits: Vec<BalanceFit> = elements
             .par_iter()
             .map(|&i| -> Result<BalanceFit> {
                 let record = self.record(i, self.measured_force(i, &forces))?;
                 let laws = if laws.is_empty() { vec![healthy[i].kind()] } else { laws.to_vec() };
-                let report = identify_record(&record, &laws, opts)?;
+                let mut report = identify_record(&record, &laws, opts)?;
+                let others = self.seen_by(i, &path_errors);
+                for fit in &mut report.fits {
+                    fit.params = self.widened(i, &record, fit, opts.viscous, &others)?;
+                }
                 let mut with = forces.clone();
                 with[i] = report.chosen().fitted.clone();
                 Ok(BalanceFit { element: i + 1, misfit: self.misfit(&with), healthy_misfit: j0, record, report })
@@ -340,6 +503,7 @@ impl ForceBalance {
 mod tests {
     use super::*;
     use crate::hysteresis::Linear;
+    use std::f64::consts::PI;
 
     /// A response of a vehicle whose eight elements are linear springs
     /// (stiffness `k`) with dampers `b`, made up sample by sample from the
@@ -452,6 +616,42 @@ mod tests {
         // difference's error, (ωh)²/6 ≈ 4e-4 at 5 rad/s, goes into b)
         let kf = rep.chosen().report.chosen().param("k").unwrap().value;
         assert!((kf / (1.2 * k) - 1.0).abs() < 1e-3, "k = {kf}");
+    }
+
+    #[test]
+    fn the_hermite_path_finds_the_turning_points_between_samples() {
+        // sin 2πt at 10 Hz with exact rates: between the samples around
+        // each extreme the cubic's own extreme is inserted; a Hermite cubic
+        // is off by about (ωh)⁴/384 = 3.9e-3 of the amplitude at ωh = 0.63
+        // (its extreme sits closer), so 5e-3 is the bound
+        let dt = 0.1;
+        let t: Vec<f64> = (0..=20).map(|i| i as f64 * dt + 0.013).collect();
+        let d: Vec<f64> = t.iter().map(|t| (2.0 * PI * t).sin()).collect();
+        let v: Vec<f64> = t.iter().map(|t| 2.0 * PI * (2.0 * PI * t).cos()).collect();
+        let (fine, keep) = hermite_path(&d, &v, dt);
+        assert_eq!(keep.len(), d.len());
+        assert!(keep.iter().zip(&d).all(|(&j, x)| fine[j] == *x));
+        // two cycles: four turning points, one inserted near each
+        assert_eq!(fine.len(), d.len() + 4, "{fine:?}");
+        let top = fine.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let sampled = d.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        assert!((top - 1.0).abs() < 5e-3 && top > sampled, "{top} against the samples' {sampled}");
+        // a monotone path gains nothing
+        let ramp: Vec<f64> = (0..10).map(|i| i as f64).collect();
+        assert_eq!(hermite_path(&ramp, &[10.0; 10], 0.1).0, ramp);
+    }
+
+    #[test]
+    fn the_noise_a_low_pass_removes_is_estimated() {
+        // white noise of 1e-4 on a 2 Hz sine, 100 s at 100 Hz, cut at 10 Hz:
+        // the removed power over the removed share of the band gives the
+        // level back; 10⁴ samples fix it to about 1 % (3 % is the bound)
+        let mut rng = StdRng::seed_from_u64(3);
+        let normal = Normal::new(0.0, 1e-4).unwrap();
+        let raw: Vec<f64> = (0..10_000).map(|i| 1e-3 * (2.0 * PI * 2.0 * i as f64 / 100.0).sin() + normal.sample(&mut rng)).collect();
+        let filtered = zero_phase_lowpass(&raw, 100.0, 10.0);
+        let sd = noise_estimate(&raw, &filtered, 10.0, 100.0);
+        assert!((sd / 1e-4 - 1.0).abs() < 0.03, "{sd}");
     }
 
     #[test]

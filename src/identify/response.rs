@@ -585,7 +585,7 @@ fn fit_element(
         |t| prob.run(t).ok().map(|s| response.normalised(&s)),
         1e-2,
         &extra,
-        &integration_error,
+        &[integration_error],
     )?;
     Ok(ElementFit {
         element: index + 1,

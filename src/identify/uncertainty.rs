@@ -163,11 +163,12 @@ where
 /// [`confidence_intervals`] with the difference step `rel_step` (relative to
 /// each parameter's scale; a model with numerical noise wants a larger one),
 /// an extra variance per parameter `extra_var` (SI², e.g. the scatter of an
-/// optimiser's agreeing starts; empty for none), and a known error of the
-/// model output `model_error` (same length as the residual; empty for
-/// none), e.g. the integrator's: its least-squares image in the parameters,
-/// Δθ = (JᵀJ)⁻¹Jᵀ e, is the bias it causes, and Δθ² is added to the
-/// variance before the interval is formed.
+/// optimiser's agreeing starts; empty for none), and known errors of the
+/// model output `model_errors` (each the residual's length; none, one, or
+/// several independent sources), e.g. the integrator's: each one's
+/// least-squares image in the parameters, Δθ = (JᵀJ)⁻¹Jᵀ e, is the bias it
+/// causes, and the sum of the Δθ² is added to the variance before the
+/// interval is formed.
 pub fn confidence_intervals_with<F>(
     names: &[&str],
     theta: &[f64],
@@ -175,7 +176,7 @@ pub fn confidence_intervals_with<F>(
     model: F,
     rel_step: f64,
     extra_var: &[f64],
-    model_error: &[f64],
+    model_errors: &[Vec<f64>],
 ) -> Result<Vec<Estimate>>
 where
     F: Fn(&[f64]) -> Option<Vec<f64>> + Sync,
@@ -221,22 +222,20 @@ where
     let scaled: Vec<Vec<f64>> = cols.iter().map(|(c, _)| c.clone()).collect();
     let (sv, v) = tall_svd(&scaled);
     let smax = sv.iter().cloned().fold(0.0, f64::max);
-    // the bias of a known output error e, in the scaled parameters:
-    // x = V Σ⁻² Vᵀ (Jᵀ e)
-    let bias: Vec<f64> = if model_error.len() == n {
-        let jte: Vec<f64> = scaled.iter().map(|c| c.iter().zip(model_error).map(|(a, b)| a * b).sum()).collect();
-        (0..p)
-            .map(|j| {
-                (0..sv.len())
-                    .filter(|&k| sv[k] > 1e-12 * smax)
-                    .map(|k| v[(j, k)] / (sv[k] * sv[k]) * (0..p).map(|i| v[(i, k)] * jte[i]).sum::<f64>())
-                    .sum::<f64>()
-                    * cols[j].1
-            })
-            .collect()
-    } else {
-        vec![0.0; p]
-    };
+    // the squared bias of the known output errors e, in the scaled
+    // parameters: x = V Σ⁻² Vᵀ (Jᵀ e) for each
+    let mut bias2 = vec![0.0; p];
+    for e in model_errors.iter().filter(|e| e.len() == n) {
+        let jte: Vec<f64> = scaled.iter().map(|c| c.iter().zip(e).map(|(a, b)| a * b).sum()).collect();
+        for (j, b2) in bias2.iter_mut().enumerate() {
+            let x = (0..sv.len())
+                .filter(|&k| sv[k] > 1e-12 * smax)
+                .map(|k| v[(j, k)] / (sv[k] * sv[k]) * (0..p).map(|i| v[(i, k)] * jte[i]).sum::<f64>())
+                .sum::<f64>()
+                * cols[j].1;
+            *b2 += x * x;
+        }
+    }
     let mut out = Vec::with_capacity(p);
     for j in 0..p {
         let mut var = 0.0;
@@ -252,7 +251,7 @@ where
             var += v[(j, k)] * v[(j, k)] / (sk * sk);
         }
         let m = cols[j].1;
-        let extra = extra_var.get(j).copied().unwrap_or(0.0) + bias[j] * bias[j];
+        let extra = extra_var.get(j).copied().unwrap_or(0.0) + bias2[j];
         let std = if blind || smax == 0.0 { f64::INFINITY } else { (s2 * var * m * m + extra).sqrt() };
         let (lo, hi) = domain(names[j]);
         // the data must fix at least the parameter's order of magnitude
@@ -356,7 +355,7 @@ mod tests {
         let model = |t: &[f64]| Some(x.iter().map(|x| t[0] + t[1] * x).collect::<Vec<f64>>());
         let plain = confidence_intervals(&["a", "slope"], &[1.0, 2.0], &res, model).unwrap();
         let e: Vec<f64> = x.iter().map(|x| 0.3 * x).collect();
-        let wide = confidence_intervals_with(&["a", "slope"], &[1.0, 2.0], &res, model, 1e-5, &[], &e).unwrap();
+        let wide = confidence_intervals_with(&["a", "slope"], &[1.0, 2.0], &res, model, 1e-5, &[], std::slice::from_ref(&e)).unwrap();
         // central differences of a linear model are exact: 1e-9 relative
         let want = (plain[1].std.powi(2) + 0.09).sqrt();
         assert!((wide[1].std - want).abs() < 1e-9 * want, "{} vs {want}", wide[1].std);

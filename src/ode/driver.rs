@@ -26,7 +26,7 @@ pub struct Stats {
 pub enum Events {
     /// Locate the earliest crossing (a guard ≥ 0 at the start of the step and
     /// < 0 at its end) on the dense output by the Illinois method (a
-    /// bracketing secant, [`locate_root`]; to 1e-13·(1 + |t|) s, at most 50
+    /// bracketing secant, `locate_root`; to 1e-13·(1 + |t|) s, at most 50
     /// guard evaluations), end the step there and switch it, then every
     /// other guard that was ≥ 0 at the start and is ≤ 0 there.
     Locate,
