@@ -107,9 +107,17 @@ fn the_worn_element_is_located_over_an_erroneous_track_and_under_sensor_noise() 
     // keep the intervals informative
     let r = hysfit(
         d,
-        &["identify", "--response", "measured.csv", "--calibrated", "cal.toml", "--healthy", "bw", "--locate", "--balance", "--track", "track_error.csv", "--json"],
+        &[
+            "identify", "--response", "measured.csv", "--calibrated", "cal.toml", "--healthy", "bw", "--locate", "--balance", "--track",
+            "track_error.csv", "--json", "--out", "found.toml", "--plot", "found.png",
+        ],
     );
     assert_eq!(r.code, 0, "{}", r.stderr);
+    // the located element goes back into the twin, and the plot is a PNG
+    let png = std::fs::read(d.join("found.png")).unwrap();
+    assert_eq!(&png[..4], b"\x89PNG");
+    let back = hysfit(d, &["simulate", "--calibrated", "cal.toml", "--model", "bw", "--element", "2=found.toml", "--duration", "5", "--json"]);
+    assert_eq!(back.code, 0, "{}", back.stderr);
     assert!(r.stderr.contains("--track: no effect with --balance"), "{}", r.stderr);
     let doc: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(doc["element"], 2, "{}", r.stdout);
