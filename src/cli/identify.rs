@@ -133,7 +133,9 @@ pub struct Args {
     /// laws run along them (zero phase, order-4 Butterworth magnitude as
     /// MATLAB's filtfilt): sensor noise makes a hysteretic law reverse at
     /// every sample, which biases its force. Choose HZ above the
-    /// suspension's band (10 Hz for the paper's vehicle). Default: none.
+    /// suspension's band (10 Hz for the paper's vehicle). The intervals
+    /// then include what the noise left below HZ does, at the level the
+    /// filter removed. Default: none (the deflections are taken as exact).
     #[arg(long, value_name = "HZ")]
     lowpass: Option<f64>,
     /// With --element: the parameters to fit (default: k, alpha and the
