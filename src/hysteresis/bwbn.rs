@@ -87,6 +87,19 @@ pub struct Coefficients {
     pub zu: f64,
 }
 
+/// Where [`BoucWenBaberNoori::coefficients_near`] expands from: ε₀ (J),
+/// e^{−pε₀}, 1/ν(ε₀), z_u(ε₀) (m) and the binomial coefficients of
+/// (1 + x)^{−1/n}. `Default` is unset (the first use sets it).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Anchor {
+    set: bool,
+    eps: f64,
+    decay: f64,
+    inv_nu: f64,
+    zu: f64,
+    binomial: [f64; 6],
+}
+
 /// The state of the element along a path.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
@@ -202,6 +215,66 @@ impl BoucWenBaberNoori {
             ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), zu)
         };
         Coefficients { a, nu, eta, zeta1, zeta2, zu }
+    }
+
+    /// [`Self::coefficients`] at `eps` (J) from the transcendental parts
+    /// kept at `anchor`'s ε₀: e^{−pε} = e^{−pε₀} e^{−pΔ} and z_u(ε) =
+    /// z_u(ε₀) (1 + x)^{−1/n}, x = δ_ν Δ/ν(ε₀), Δ = ε − ε₀, each second
+    /// factor by its series to the sixth power. The anchor moves to `eps`
+    /// (one exp and one pow) when |pΔ| > 10⁻³ or |x| > 10⁻⁴, where the
+    /// truncated terms are below 10⁻¹⁶ of the result for any n ≥ 0.05; so
+    /// the coefficients equal the direct ones to round-off. A ride's ε moves
+    /// little between right-hand sides, and its anchor moves every few
+    /// steps: this saves both calls on nearly every evaluation.
+    pub fn coefficients_near(&self, eps: f64, anchor: &mut Anchor) -> Coefficients {
+        let (a, nu, eta) = self.degradation(eps);
+        if self.zeta_s * self.p == 0.0 {
+            return self.coefficients(eps);
+        }
+        let mut d = eps - anchor.eps;
+        let mut x = self.delta_nu * d * anchor.inv_nu;
+        if !anchor.set || (self.p * d).abs() > 1e-3 || x.abs() > 1e-4 {
+            let m = -1.0 / self.bw.n;
+            // the binomial coefficients C(m, k), k = 1…6
+            let mut binomial = [0.0; 6];
+            let mut c = 1.0;
+            for (k, b) in binomial.iter_mut().enumerate() {
+                c *= (m - k as f64) / (k + 1) as f64;
+                *b = c;
+            }
+            *anchor = Anchor {
+                set: true,
+                eps,
+                decay: (-self.p * eps).exp(),
+                inv_nu: 1.0 / nu,
+                zu: (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(-m),
+                binomial,
+            };
+            d = 0.0;
+            x = 0.0;
+        }
+        // e^y, y = −pΔ, and (1 + x)^m, by Horner to the sixth power
+        const R: [f64; 5] = [1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0, 1.0 / 5.0, 1.0 / 6.0];
+        let y = -self.p * d;
+        let exp_y = 1.0 + y * (1.0 + y * R[0] * (1.0 + y * R[1] * (1.0 + y * R[2] * (1.0 + y * R[3] * (1.0 + y * R[4])))));
+        let c = &anchor.binomial;
+        let pow_x = 1.0 + x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5])))));
+        let zeta1 = self.zeta_s * (1.0 - anchor.decay * exp_y);
+        let (zeta2, zu) = if zeta1 == 0.0 {
+            (0.0, 0.0)
+        } else {
+            ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), anchor.zu * pow_x)
+        };
+        Coefficients { a, nu, eta, zeta1, zeta2, zu }
+    }
+
+    /// ż at deflection rate `delta_dot` (m/s) from (z, ε), the
+    /// coefficients by [`Self::coefficients_near`] from `anchor`: the
+    /// vehicle's right-hand side.
+    #[inline]
+    pub fn z_rate_near(&self, delta_dot: f64, z: f64, eps: f64, anchor: &mut Anchor) -> f64 {
+        let c = self.coefficients_near(eps, anchor);
+        self.slope_with(&c, sgn(delta_dot), z) * delta_dot
     }
 
     /// The pinching function h(z, ε) at direction sgn δ̇ = `dir`.
@@ -402,6 +475,56 @@ mod tests {
 
     fn degrading() -> BoucWenBaberNoori {
         BoucWenBaberNoori { delta_a: 0.0, delta_nu: 0.02, delta_eta: 0.03, ..Default::default() }
+    }
+
+    #[test]
+    fn coefficients_near_an_anchor_equal_the_direct_ones() {
+        // ε walked in small steps (the anchor kept), then in jumps (moved),
+        // forwards and back, for n = 0.3 and 2: every coefficient within
+        // 4e-15 of its scale of the direct evaluation (the series' Horner
+        // steps and the product with the anchor's value add a few
+        // roundings; measured up to 1.2e-15 for z_u). The scale of ζ₁ is
+        // ζ_s and that of ζ₂ is (ψ_p + δ_ψ ε)(λ + ζ_s): both evaluations
+        // form ζ₁ as ζ_s(1 − e^{−pε}), which near ε = 0 cancels to about
+        // 1e-16 ζ_s, not to 1e-16 ζ₁
+        for n in [0.3, 2.0] {
+            let e = BoucWenBaberNoori {
+                bw: BoucWen { n, ..BoucWen::default() },
+                delta_nu: 1e-2,
+                delta_eta: 5e-3,
+                zeta_s: 0.3,
+                p: 0.5,
+                q: 0.1,
+                psi_p: 1e-3,
+                delta_psi: 1e-4,
+                lambda: 0.5,
+                ..Default::default()
+            };
+            let mut anchor = Anchor::default();
+            let (mut eps, mut moves) = (0.0, 0);
+            for i in 0..3000 {
+                eps += if i % 500 == 499 { 3.0 } else if i > 2000 { -1.3e-3 } else { 7e-4 };
+                let before = anchor;
+                let near = e.coefficients_near(eps, &mut anchor);
+                moves += (anchor != before) as usize;
+                let direct = e.coefficients(eps);
+                let zeta2_scale = (e.psi_p + e.delta_psi * eps) * (e.lambda + e.zeta_s);
+                for (a, b, scale) in [
+                    (near.zeta1, direct.zeta1, e.zeta_s),
+                    (near.zeta2, direct.zeta2, zeta2_scale),
+                    (near.zu, direct.zu, direct.zu),
+                    (near.nu, direct.nu, direct.nu),
+                ] {
+                    assert!((a - b).abs() <= 4e-15 * scale, "n {n}, ε {eps}: {a} vs {b}");
+                }
+            }
+            // the anchor moved now and then, not at every call
+            assert!(moves > 5 && moves < 1500, "{moves} moves");
+        }
+        // pinching off: the direct coefficients
+        let e = degrading();
+        let mut anchor = Anchor::default();
+        assert_eq!(e.coefficients_near(2.0, &mut anchor), e.coefficients(2.0));
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use super::VehicleParams;
 use crate::error::{Error, Result};
+use crate::hysteresis::bwbn::Anchor;
 use crate::hysteresis::{Element, Hysteresis};
 use crate::ode::{integrate, DormandPrince5, DriverOptions, Rhs, Rk4, Stats, Switched};
 use std::time::Instant;
@@ -302,6 +303,9 @@ struct System<'a, E: Excitation> {
     minv: [f64; NQ],
     mass: [f64; NQ],
     regime: [i8; NE],
+    /// Each bwbn element's expansion point of its ε coefficients
+    /// ([`crate::hysteresis::BoucWenBaberNoori::coefficients_near`]).
+    anchors: [Anchor; NE],
     stored0: f64,
 }
 
@@ -316,13 +320,13 @@ impl<E: Excitation> System<'_, E> {
 
     /// ż of every element at (y, δ, δ̇) in its frozen regime (the
     /// right-hand side needs them, a sample does not).
-    fn z_rates<const N: usize>(&self, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE]) -> [f64; NE] {
+    fn z_rates<const N: usize>(&mut self, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE]) -> [f64; NE] {
         std::array::from_fn(|i| {
             let (e, z) = (&self.v.elements[i], y[IZ + i]);
-            if N == NS {
-                e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i])
-            } else {
-                e.z_rate_in(self.regime[i], d[i], dd[i], z)
+            match e {
+                Element::Bwbn(b) if N == NS => b.z_rate_near(dd[i], z, y[IE + i], &mut self.anchors[i]),
+                _ if N == NS => e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i]),
+                _ => e.z_rate_in(self.regime[i], d[i], dd[i], z),
             }
         })
     }
@@ -429,6 +433,7 @@ fn ride<E: Excitation, const N: usize>(
         minv: mass.map(|m| 1.0 / m),
         mass,
         regime: [0; NE],
+        anchors: [Anchor::default(); NE],
         stored0: 0.0,
     };
     let y0 = [0.0; N];
