@@ -119,6 +119,8 @@ fn the_worn_element_is_located_over_an_erroneous_track_and_under_sensor_noise() 
     let back = hysfit(d, &["simulate", "--calibrated", "cal.toml", "--model", "bw", "--element", "2=found.toml", "--duration", "5", "--json"]);
     assert_eq!(back.code, 0, "{}", back.stderr);
     assert!(r.stderr.contains("--track: no effect with --balance"), "{}", r.stderr);
+    // noise-free deflections: no warning about noise in their upper band
+    assert!(!r.stderr.contains("of its variance lies above"), "{}", r.stderr);
     let doc: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert_eq!(doc["element"], 2, "{}", r.stdout);
     assert_eq!(doc["method"], "force_balance");
@@ -136,6 +138,11 @@ fn the_worn_element_is_located_over_an_erroneous_track_and_under_sensor_noise() 
     // keep them informative. Without the filter, another draw of this
     // noise biased k by −12 % and its interval missed the truth (the module
     // docs' reason for --lowpass).
+    // without --lowpass, the noisy deflections are noticed (3 % white noise
+    // puts 4e-4 of a deflection's variance above 25 Hz; the warning's
+    // threshold is 1e-4)
+    let r = hysfit(d, &["identify", "--response", "noisy.csv", "--calibrated", "cal.toml", "--healthy", "bw", "--locate", "--balance", "--json"]);
+    assert!(r.stderr.contains("of its variance lies above 25 Hz") && r.stderr.contains("give --lowpass"), "{}", r.stderr);
     let doc = identify(d, "noisy.csv", &["--lowpass", "10"]);
     assert_eq!(doc["element"], 2);
     assert_eq!(doc["lowpass_hz"], 10.0);

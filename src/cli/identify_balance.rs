@@ -15,6 +15,13 @@ use hysfit::vehicle::Vehicle;
 use serde_json::json;
 use std::path::Path;
 
+/// The share of a deflection's variance above half the Nyquist frequency
+/// beyond which, without --lowpass, a warning says that it may be noise:
+/// white noise of 1.5 % of a deflection's RMS puts 1e-4 there (42 % of its
+/// power passes the filter's complement). Measured on the README's 40 s ride: noise-free below 5e-5 for
+/// every deflection, 4e-4 with 3 % noise.
+const HIGH_BAND_WARNING: f64 = 1e-4;
+
 pub(super) fn run(a: &Args, path: &Path, cfg: &Config, healthy: ModelKind) -> Result<Outcome> {
     for (set, name) in [(a.track.is_some(), "--track"), (a.free.is_some(), "--free")] {
         if set {
@@ -23,6 +30,14 @@ pub(super) fn run(a: &Args, path: &Path, cfg: &Config, healthy: ModelKind) -> Re
     }
     let response = read_response(a, path, cfg)?;
     let balance = ForceBalance::new(&response, &cfg.vehicle, a.lowpass)?;
+    if let Some((i, share)) = balance.high_band().filter(|(_, share)| *share > HIGH_BAND_WARNING) {
+        eprintln!(
+            "hysfit: warning: delta of element {}: {:.3} % of its variance lies above {} Hz, where a suspension's deflection carries little: if that is sensor noise, give --lowpass HZ (the law reverses at every noisy sample, which biases it, and the intervals take the deflections as exact)",
+            i + 1,
+            100.0 * share,
+            0.25 * response.rate_hz
+        );
+    }
     let groups = super::super::group_elements(a.calibrated.as_deref(), cfg, &[healthy])?;
     let elements: [Element; 8] = std::array::from_fn(|i| groups[&(healthy, Vehicle::group_of(i))].clone());
     let (targets, laws) = match a.element {

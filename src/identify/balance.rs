@@ -114,6 +114,9 @@ pub struct ForceBalance {
     /// The low-pass cut-off (Hz) and the white noise (m, standard
     /// deviation) it removed from each δ: [`noise_estimate`].
     lowpass: Option<(f64, [f64; NE])>,
+    /// Without a low-pass: the largest share of a deflection's variance
+    /// above half the Nyquist frequency, and its element (0-based).
+    high_band: Option<(usize, f64)>,
     accelerometers: Vec<Accelerometer>,
 }
 
@@ -181,6 +184,21 @@ pub fn noise_estimate(raw: &[f64], filtered: &[f64], cutoff_hz: f64, rate_hz: f6
     let removed = raw.iter().zip(filtered).map(|(r, f)| (r - f) * (r - f)).sum::<f64>() / raw.len().max(1) as f64;
     let share = (1.0 - 1.026 * cutoff_hz / (0.5 * rate_hz)).max(0.05);
     (removed / share).sqrt()
+}
+
+/// The share of the variance of `x` (sampled at `rate_hz`) above half its
+/// Nyquist frequency: what a zero-phase low-pass there removes, over the
+/// variance about the mean.
+pub fn high_band_share(x: &[f64], rate_hz: f64) -> f64 {
+    let low = zero_phase_lowpass(x, rate_hz, 0.25 * rate_hz);
+    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
+    let total: f64 = x.iter().map(|v| (v - mean) * (v - mean)).sum();
+    let high: f64 = x.iter().zip(&low).map(|(a, b)| (a - b) * (a - b)).sum();
+    if total > 0.0 {
+        high / total
+    } else {
+        0.0
+    }
 }
 
 /// δ with the turning points of its cubic Hermite interpolant (samples
@@ -292,8 +310,15 @@ impl ForceBalance {
                 Q_CHANNELS.join(",")
             )));
         }
+        let high_band = if lowpass_hz.is_some() {
+            None
+        } else {
+            (0..NE)
+                .filter_map(|i| raw[i].as_ref().map(|r| (i, high_band_share(r, response.rate_hz))))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+        };
         let time = (0..response.samples).map(|t| t as f64 / response.rate_hz).collect();
-        Ok(ForceBalance { time, delta, delta_dot, lowpass, accelerometers })
+        Ok(ForceBalance { time, delta, delta_dot, lowpass, high_band, accelerometers })
     }
 
     /// Samples.
@@ -315,6 +340,14 @@ impl ForceBalance {
     /// the balance can fit.
     pub fn observed(&self) -> Vec<usize> {
         (0..NE).filter(|&i| self.accelerometers.iter().any(|c| c.gain[i] != 0.0)).collect()
+    }
+
+    /// Without a low-pass: the deflection (0-based element) with the
+    /// largest share of its variance above half the Nyquist frequency, and
+    /// that share. A suspension's deflections carry little there; white
+    /// sensor noise puts 42 % of its power there.
+    pub fn high_band(&self) -> Option<(usize, f64)> {
+        self.high_band
     }
 
     /// Whether element i's δ̇ comes from measured velocities.
@@ -652,6 +685,24 @@ mod tests {
         let filtered = zero_phase_lowpass(&raw, 100.0, 10.0);
         let sd = noise_estimate(&raw, &filtered, 10.0, 100.0);
         assert!((sd / 1e-4 - 1.0).abs() < 0.03, "{sd}");
+    }
+
+    #[test]
+    fn white_noise_has_42_percent_of_its_variance_in_the_upper_band_and_a_slow_sine_none() {
+        // what the complement of the low-pass at f_N/2 passes of white
+        // noise: ∫₀¹ (r/(1 + r))² du with r = (2u)⁸ = 0.424 of its power
+        // (numerically; 10⁴ samples fix the estimate to about 2 %, 0.03 is
+        // the bound); a 2 Hz sine at 100 Hz has none there but for the
+        // kink the mirror makes at each end (1.3e-7 measured; 1e-6 is the
+        // bound, a hundredth of the CLI's warning threshold)
+        let mut rng = StdRng::seed_from_u64(4);
+        let normal = Normal::new(0.0, 1.0).unwrap();
+        let white: Vec<f64> = (0..10_000).map(|_| normal.sample(&mut rng)).collect();
+        let share = high_band_share(&white, 100.0);
+        assert!((share - 0.424).abs() < 0.03, "{share}");
+        let sine: Vec<f64> = (0..10_000).map(|i| (2.0 * PI * 2.0 * i as f64 / 100.0).sin()).collect();
+        let s = high_band_share(&sine, 100.0);
+        assert!(s < 1e-6, "sine {s}");
     }
 
     #[test]
