@@ -307,15 +307,8 @@ pub fn run(a: Args) -> Result<Outcome> {
     let omega = 2.0 * std::f64::consts::PI * Config::load(a.config.as_deref())?.reference.f_ref_hz;
     let damage = baseline.as_ref().map(|b| report.damage(b, &amplitudes, omega)).transpose()?;
     if let Some(p) = &a.out {
-        let header = format!(
-            "# identified by hysfit {} from {}: law {}, NRMSE {:.3} % of the force range, BIC {:.1}\n",
-            env!("CARGO_PKG_VERSION"),
-            file.display(),
-            chosen.model,
-            chosen.metrics.nrmse_pct,
-            chosen.metrics.bic
-        );
-        hysfit::io::write_output(p, (header + &element_to_toml(&chosen.element)).as_bytes())?;
+        let what = format!("law {}, NRMSE {:.3} % of the force range, BIC {:.1}", chosen.model, chosen.metrics.nrmse_pct, chosen.metrics.bic);
+        write_identified(p, &file.display().to_string(), &what, &chosen.element)?;
     }
     let cycles = cycle_table(&record.delta, &record.force, &CycleOptions::default())?;
     if let Some(p) = &a.plot {
@@ -335,6 +328,15 @@ pub fn run(a: Args) -> Result<Outcome> {
         }
     }
     Ok(record_outcome(&report))
+}
+
+/// Write `element` to `p` as a single-element TOML (what `simulate
+/// --element N=FILE` reads) under the comment "identified by hysfit VERSION
+/// from `from`: `what`".
+fn write_identified(p: &Path, from: &str, what: &str, element: &Element) -> Result<()> {
+    let header = format!("# identified by hysfit {} from {from}: {what}\n", env!("CARGO_PKG_VERSION"));
+    hysfit::io::write_output(p, (header + &element_to_toml(element)).as_bytes())?;
+    Ok(())
 }
 
 /// The `--json` document of a record identification.
@@ -655,16 +657,14 @@ fn run_response(a: &Args) -> Result<Outcome> {
     let seconds = t0.elapsed().as_secs_f64();
     let chosen = report.chosen();
     if let Some(p) = &a.out {
-        let header = format!(
-            "# identified by hysfit {} from the response {}: element {}, law {}, misfit {:.4e} (healthy {:.4e})\n",
-            env!("CARGO_PKG_VERSION"),
-            path.display(),
+        let what = format!(
+            "element {}, law {}, misfit {:.4e} (healthy {:.4e})",
             chosen.element,
             chosen.identified.kind(),
             chosen.misfit,
             chosen.healthy_misfit
         );
-        hysfit::io::write_output(p, (header + &element_to_toml(&chosen.identified)).as_bytes())?;
+        write_identified(p, &format!("the response {}", path.display()), &what, &chosen.identified)?;
     }
     if let Some(p) = &a.plot {
         plot_response(p, &setup, &response, chosen)?;

@@ -2,7 +2,7 @@
 //! vehicle's force balance, its accelerations against the forces of the
 //! measured deflections; no track (hysfit::identify::balance).
 
-use super::{fit_json, plot_record, print_against_healthy, read_response, record_outcome, response_heading, spinner, Args};
+use super::{fit_json, plot_record, print_against_healthy, read_response, record_outcome, response_heading, spinner, write_identified, Args};
 use crate::cli::{say, Outcome, UsageError};
 use anyhow::Result;
 use hysfit::hysteresis::{Element, ModelKind};
@@ -10,7 +10,6 @@ use hysfit::identify::balance::{BalanceReport, ForceBalance};
 use hysfit::identify::response::{Response, MIN_EXPLAINED, NOTHING_TO_EXPLAIN};
 use hysfit::identify::IdentifyOptions;
 use hysfit::io::config::Config;
-use hysfit::io::elements::element_to_toml;
 use hysfit::vehicle::Vehicle;
 use serde_json::json;
 use std::path::Path;
@@ -54,15 +53,8 @@ pub(super) fn run(a: &Args, path: &Path, cfg: &Config, healthy: ModelKind) -> Re
     let chosen = report.chosen();
     let fit = chosen.report.chosen();
     if let Some(p) = &a.out {
-        let header = format!(
-            "# identified by hysfit {} from the force balance of {}: element {}, law {}, explains {:.2} % of the healthy misfit\n",
-            env!("CARGO_PKG_VERSION"),
-            path.display(),
-            chosen.element,
-            fit.model,
-            100.0 * chosen.explained()
-        );
-        hysfit::io::write_output(p, (header + &element_to_toml(&fit.element)).as_bytes())?;
+        let what = format!("element {}, law {}, explains {:.2} % of the healthy misfit", chosen.element, fit.model, 100.0 * chosen.explained());
+        write_identified(p, &format!("the force balance of {}", path.display()), &what, &fit.element)?;
     }
     if let Some(p) = &a.plot {
         let title = format!("{}, element {} from the force balance", path.display(), chosen.element);

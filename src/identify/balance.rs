@@ -420,22 +420,19 @@ impl ForceBalance {
 
     /// The force of element `e` in position i (0-based) along the cubic
     /// Hermite interpolant of its deflection (the extremes between samples
-    /// inserted; [`hermite_path`]) less its force along δ linear between
-    /// samples, at the samples: the error of running a law along sampled
-    /// deflections. Zero where δ is not known.
-    pub fn path_error(&self, i: usize, e: &Element) -> Result<Vec<f64>> {
+    /// inserted; [`hermite_path`]) less `linear`, its force along δ linear
+    /// between samples ([`Self::force_of`]), at the samples: the error of
+    /// running a law along sampled deflections. Zero where δ is not known.
+    pub fn path_error(&self, i: usize, e: &Element, linear: &[f64]) -> Result<Vec<f64>> {
         if self.delta[i].is_none() || !e.has_state() {
             return Ok(vec![0.0; self.len()]);
         }
         let record = self.record(i, vec![0.0; self.len()])?;
         let v = record.delta_dot().expect("the record has time");
         let (fine, keep) = hermite_path(&record.delta, &v, self.time[1] - self.time[0]);
-        let (mut z_fine, mut z) = (Vec::new(), Vec::new());
-        z_along(e, &fine, 0.0, &mut z_fine);
-        z_along(e, &record.delta, 0.0, &mut z);
-        Ok((0..self.len())
-            .map(|t| e.force(record.delta[t], v[t], z_fine[keep[t]]) - e.force(record.delta[t], v[t], z[t]))
-            .collect())
+        let mut z = Vec::new();
+        z_along(e, &fine, 0.0, &mut z);
+        Ok((0..self.len()).map(|t| e.force(record.delta[t], v[t], z[keep[t]]) - linear[t]).collect())
     }
 
     /// What errors `errors` (N) of the other elements' forces do to the
@@ -467,7 +464,7 @@ impl ForceBalance {
         let prob = ForceProblem::new(fit.model, record, viscous);
         let names = natural_names(fit.model, prob.viscous());
         let theta = natural_of(&fit.element, prob.viscous());
-        let own = self.path_error(i, &fit.element)?;
+        let own = self.path_error(i, &fit.element, &self.force_of(i, &fit.element)?)?;
         let mut errors = vec![own.iter().zip(others).map(|(a, b)| a + b).collect::<Vec<f64>>()];
         if let Some((fc, sd)) = self.lowpass.filter(|(_, sd)| sd[i] > 0.0 && fit.element.has_state()) {
             let v = record.delta_dot().expect("the record has time");
@@ -511,7 +508,7 @@ impl ForceBalance {
         let forces: Vec<Vec<f64>> = (0..NE).map(|i| self.force_of(i, &healthy[i])).collect::<Result<_>>()?;
         let forces: [Vec<f64>; NE] = forces.try_into().expect("eight");
         let j0 = self.misfit(&forces);
-        let path_errors: Vec<Vec<f64>> = (0..NE).map(|j| self.path_error(j, &healthy[j])).collect::<Result<_>>()?;
+        let path_errors: Vec<Vec<f64>> = (0..NE).map(|j| self.path_error(j, &healthy[j], &forces[j])).collect::<Result<_>>()?;
         let mut fits: Vec<BalanceFit> = elements
             .par_iter()
             .map(|&i| -> Result<BalanceFit> {
