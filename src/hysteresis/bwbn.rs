@@ -206,14 +206,20 @@ impl BoucWenBaberNoori {
 
     /// Everything of ż that depends on ε alone, at `eps` (J).
     pub fn coefficients(&self, eps: f64) -> Coefficients {
+        self.coefficients_with(eps, (-self.p * eps).exp(), |nu| self.zu_of(nu))
+    }
+
+    /// z_u = (ν (β + γ))^{−1/n} (m) at ν.
+    fn zu_of(&self, nu: f64) -> f64 {
+        (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(1.0 / self.bw.n)
+    }
+
+    /// The coefficients at `eps` (J) given e^{−pε} = `decay` and z_u as
+    /// `zu(ν)`, which is called only when the pinching is on (ζ₁ ≠ 0).
+    fn coefficients_with(&self, eps: f64, decay: f64, zu: impl FnOnce(f64) -> f64) -> Coefficients {
         let (a, nu, eta) = self.degradation(eps);
-        let zeta1 = self.zeta_s * (1.0 - (-self.p * eps).exp());
-        let (zeta2, zu) = if zeta1 == 0.0 {
-            (0.0, 0.0)
-        } else {
-            let zu = (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(1.0 / self.bw.n);
-            ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), zu)
-        };
+        let zeta1 = self.zeta_s * (1.0 - decay);
+        let (zeta2, zu) = if zeta1 == 0.0 { (0.0, 0.0) } else { ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), zu(nu)) };
         Coefficients { a, nu, eta, zeta1, zeta2, zu }
     }
 
@@ -227,7 +233,6 @@ impl BoucWenBaberNoori {
     /// little between right-hand sides, and its anchor moves every few
     /// steps: this saves both calls on nearly every evaluation.
     pub fn coefficients_near(&self, eps: f64, anchor: &mut Anchor) -> Coefficients {
-        let (a, nu, eta) = self.degradation(eps);
         if self.zeta_s * self.p == 0.0 {
             return self.coefficients(eps);
         }
@@ -242,14 +247,8 @@ impl BoucWenBaberNoori {
                 c *= (m - k as f64) / (k + 1) as f64;
                 *b = c;
             }
-            *anchor = Anchor {
-                set: true,
-                eps,
-                decay: (-self.p * eps).exp(),
-                inv_nu: 1.0 / nu,
-                zu: (1.0 / (nu * (self.bw.beta + self.bw.gamma))).powf(-m),
-                binomial,
-            };
+            let nu = self.degradation(eps).1;
+            *anchor = Anchor { set: true, eps, decay: (-self.p * eps).exp(), inv_nu: 1.0 / nu, zu: self.zu_of(nu), binomial };
             d = 0.0;
             x = 0.0;
         }
@@ -259,13 +258,7 @@ impl BoucWenBaberNoori {
         let exp_y = 1.0 + y * (1.0 + y * R[0] * (1.0 + y * R[1] * (1.0 + y * R[2] * (1.0 + y * R[3] * (1.0 + y * R[4])))));
         let c = &anchor.binomial;
         let pow_x = 1.0 + x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5])))));
-        let zeta1 = self.zeta_s * (1.0 - anchor.decay * exp_y);
-        let (zeta2, zu) = if zeta1 == 0.0 {
-            (0.0, 0.0)
-        } else {
-            ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), anchor.zu * pow_x)
-        };
-        Coefficients { a, nu, eta, zeta1, zeta2, zu }
+        self.coefficients_with(eps, anchor.decay * exp_y, |_| anchor.zu * pow_x)
     }
 
     /// ż at deflection rate `delta_dot` (m/s) from (z, ε), the
