@@ -87,18 +87,36 @@ pub struct Coefficients {
     pub zu: f64,
 }
 
-/// Where [`BoucWenBaberNoori::coefficients_near`] expands from: ε₀ (J),
-/// e^{−pε₀}, 1/ν(ε₀), z_u(ε₀) (m) and the binomial coefficients of
-/// (1 + x)^{−1/n}. `Default` is unset (the first use sets it).
+/// Where [`BoucWenBaberNoori::coefficients_near`] expands from: ε₀ at
+/// the centre of a cell of ε (J), with e^{−pε₀}, 1/ν(ε₀) and z_u(ε₀) (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Anchor {
-    set: bool,
+struct Point {
+    cell: i64,
     eps: f64,
     decay: f64,
     inv_nu: f64,
     zu: f64,
-    binomial: [f64; 6],
 }
+
+/// The expansion points of [`BoucWenBaberNoori::coefficients_near`]: the
+/// cell width of ε (J), the binomial coefficients of (1 + x)^{−1/n}, the
+/// bound of |x| within which its series holds, and the points of the
+/// current cell and of the previous one (a ride's ε swings back and forth
+/// over a cell boundary). `Default` is unset (the first use sets it).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Anchor {
+    set: bool,
+    width: f64,
+    binomial: [f64; 4],
+    x_max: f64,
+    points: [Point; 2],
+}
+
+/// The relative size of the first term the anchor's series omit (–).
+const TRUNCATION: f64 = 1e-16;
+/// The largest |pΔ| at which e^{−pΔ}'s series to the fourth power omits
+/// less than [`TRUNCATION`]: (120 · 10⁻¹⁶)^{1/5} (–).
+const Y_MAX: f64 = 1.643e-3;
 
 /// The state of the element along a path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,41 +242,61 @@ impl BoucWenBaberNoori {
     }
 
     /// [`Self::coefficients`] at `eps` (J) from the transcendental parts
-    /// kept at `anchor`'s ε₀: e^{−pε} = e^{−pε₀} e^{−pΔ} and z_u(ε) =
-    /// z_u(ε₀) (1 + x)^{−1/n}, x = δ_ν Δ/ν(ε₀), Δ = ε − ε₀, each second
-    /// factor by its series to the sixth power. The anchor moves to `eps`
-    /// (one exp and one pow) when |pΔ| > 10⁻³ or |x| > 10⁻⁴, where the
-    /// truncated terms are below 10⁻¹⁶ of the result for any n ≥ 0.05; so
-    /// the coefficients equal the direct ones to round-off. A ride's ε moves
-    /// little between right-hand sides, and its anchor moves every few
-    /// steps: this saves both calls on nearly every evaluation.
+    /// kept at an expansion point ε₀: e^{−pε} = e^{−pε₀} e^{−pΔ} and z_u(ε)
+    /// = z_u(ε₀) (1 + x)^{−1/n}, x = δ_ν Δ/ν(ε₀), Δ = ε − ε₀, each second
+    /// factor by its series to the fourth power.
+    ///
+    /// The points are the centres of cells of ε, as wide as keeps the
+    /// first omitted term, y⁵/120 or |C(−1/n, 5)| x⁵, below 10⁻¹⁶ (|pΔ| ≤
+    /// 1.6·10⁻³; |x| ≤ 3.2·10⁻⁴ at n = 0.3, 7.5·10⁻⁵ at n = 0.05); so the
+    /// coefficients equal the direct ones to round-off, and they depend on
+    /// ε alone, not on the path that led there. `anchor` keeps the points
+    /// of the last two cells: one exp and one pow when ε enters a third.
+    #[inline]
     pub fn coefficients_near(&self, eps: f64, anchor: &mut Anchor) -> Coefficients {
         if self.zeta_s * self.p == 0.0 {
             return self.coefficients(eps);
         }
-        let mut d = eps - anchor.eps;
-        let mut x = self.delta_nu * d * anchor.inv_nu;
-        if !anchor.set || (self.p * d).abs() > 1e-3 || x.abs() > 1e-4 {
+        if !anchor.set {
+            // the binomial coefficients C(m, k), k = 1…5, m = −1/n
             let m = -1.0 / self.bw.n;
-            // the binomial coefficients C(m, k), k = 1…6
-            let mut binomial = [0.0; 6];
-            let mut c = 1.0;
-            for (k, b) in binomial.iter_mut().enumerate() {
-                c *= (m - k as f64) / (k + 1) as f64;
-                *b = c;
+            let mut c = [0.0; 5];
+            let mut b = 1.0;
+            for (k, ck) in c.iter_mut().enumerate() {
+                b *= (m - k as f64) / (k + 1) as f64;
+                *ck = b;
             }
-            let nu = self.degradation(eps).1;
-            *anchor = Anchor { set: true, eps, decay: (-self.p * eps).exp(), inv_nu: 1.0 / nu, zu: self.zu_of(nu), binomial };
-            d = 0.0;
-            x = 0.0;
+            let x_max = (TRUNCATION / c[4].abs()).powf(0.2);
+            let half = (Y_MAX / self.p).min(if self.delta_nu > 0.0 { x_max / self.delta_nu } else { f64::INFINITY });
+            let none = Point { cell: i64::MIN, ..Point::default() };
+            *anchor = Anchor { set: true, width: 2.0 * half, binomial: [c[0], c[1], c[2], c[3]], x_max, points: [none; 2] };
         }
-        // e^y, y = −pΔ, and (1 + x)^m, by Horner to the sixth power
-        const R: [f64; 5] = [1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0, 1.0 / 5.0, 1.0 / 6.0];
+        let cell = (eps / anchor.width).round();
+        if !(cell.abs() < 1e15) {
+            return self.coefficients(eps);
+        }
+        let cell = cell as i64;
+        if anchor.points[0].cell != cell {
+            anchor.points.swap(0, 1);
+            if anchor.points[0].cell != cell {
+                let eps0 = cell as f64 * anchor.width;
+                let nu = self.degradation(eps0).1;
+                anchor.points[0] = Point { cell, eps: eps0, decay: (-self.p * eps0).exp(), inv_nu: 1.0 / nu, zu: self.zu_of(nu) };
+            }
+        }
+        let pt = &anchor.points[0];
+        let d = eps - pt.eps;
+        let x = self.delta_nu * d * pt.inv_nu;
+        // |pΔ| ≤ Y_MAX by the width; |x| ≤ x_max unless ν(ε₀) < 1 (ε₀ < 0)
+        if x.abs() > anchor.x_max {
+            return self.coefficients(eps);
+        }
+        // e^y, y = −pΔ, and (1 + x)^m, by Horner to the fourth power
         let y = -self.p * d;
-        let exp_y = 1.0 + y * (1.0 + y * R[0] * (1.0 + y * R[1] * (1.0 + y * R[2] * (1.0 + y * R[3] * (1.0 + y * R[4])))));
+        let exp_y = 1.0 + y * (1.0 + y * (0.5 + y * (1.0 / 6.0 + y * (1.0 / 24.0))));
         let c = &anchor.binomial;
-        let pow_x = 1.0 + x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5])))));
-        self.coefficients_with(eps, anchor.decay * exp_y, |_| anchor.zu * pow_x)
+        let pow_x = 1.0 + x * (c[0] + x * (c[1] + x * (c[2] + x * c[3])));
+        self.coefficients_with(eps, pt.decay * exp_y, |_| pt.zu * pow_x)
     }
 
     /// ż at deflection rate `delta_dot` (m/s) from (z, ε), the
@@ -518,6 +556,22 @@ mod tests {
         let e = degrading();
         let mut anchor = Anchor::default();
         assert_eq!(e.coefficients_near(2.0, &mut anchor), e.coefficients(2.0));
+    }
+
+    #[test]
+    fn coefficients_near_depend_on_eps_alone_not_on_the_path() {
+        // the expansion point is the centre of ε's cell, so the same ε
+        // reached along two different histories gives the same bits
+        let e = BoucWenBaberNoori { delta_nu: 1e-4, delta_eta: 5e-5, zeta_s: 0.3, p: 1e-2, q: 0.1, psi_p: 1e-3, lambda: 0.5, ..Default::default() };
+        let (mut fresh, mut walked) = (Anchor::default(), Anchor::default());
+        for i in 0..2000 {
+            let eps = 50.0 * (i as f64 * 0.37).sin().abs() + 1e-3 * i as f64;
+            let _ = e.coefficients_near(eps + 0.11, &mut walked);
+            let a = e.coefficients_near(eps, &mut walked);
+            let b = e.coefficients_near(eps, &mut fresh);
+            fresh = Anchor::default();
+            assert_eq!(a, b, "ε {eps}");
+        }
     }
 
     #[test]
