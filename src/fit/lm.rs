@@ -62,7 +62,7 @@ impl<P: ResidualProblem> Adapter<'_, P> {
     fn eval(&self, v: &[f64]) -> DVector<f64> {
         self.count.fetch_add(1, Ordering::Relaxed);
         match self.p.residuals(&logistic(v)) {
-            Some(r) if r.iter().all(|x| x.is_finite()) => DVector::from_vec(r),
+            Some(r) if r.len() == self.r.len() && r.iter().all(|x| x.is_finite()) => DVector::from_vec(r),
             _ => DVector::from_element(self.r.len(), self.penalty),
         }
     }
@@ -102,8 +102,12 @@ impl<P: ResidualProblem> LeastSquaresProblem<f64, Dyn, Dyn> for Adapter<'_, P> {
 /// `count`. `converged` is MINPACK's own verdict (ftol, xtol or gtol met).
 pub fn polish<P: ResidualProblem>(p: &P, u0: &[f64], opts: &LmOptions, count: &AtomicU64) -> FitResult {
     let start_cost = p.cost(u0);
-    let r0 = p.residuals(u0);
-    let m = r0.as_ref().map_or(1, |r| r.len().max(1));
+    // an inadmissible start has no residuals, and so no length or slope to
+    // descend along: it is returned as it is (a search's other starts go on)
+    let Some(r0) = p.residuals(u0).filter(|r| !r.is_empty()) else {
+        return FitResult { u: u0.to_vec(), cost: start_cost, evaluations: 0, converged: false, termination: "inadmissible start".into() };
+    };
+    let m = r0.len();
     // a constant residual worth 10× the start (and at least 4, above any
     // normalised admissible cost of the problems here)
     let penalty = (10.0 * start_cost.max(0.4) / m as f64).sqrt();
@@ -187,5 +191,36 @@ mod tests {
         let r = polish(&Cliff, &[0.5], &LmOptions::default(), &count);
         assert!(r.cost <= Cliff.cost(&[0.5]));
         assert!(r.u[0] < 0.6);
+    }
+
+    #[test]
+    fn an_inadmissible_start_comes_back_as_it_is() {
+        // three residuals where admissible (u < 0.6): from u = 0.7 there is
+        // no residual vector to size the Jacobian by; the start comes back,
+        // not converged (this panicked in nalgebra before, on a bwbn record
+        // fit whose warm start fell outside the law's admissible shapes)
+        struct Three;
+        impl BoxProblem for Three {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn cost(&self, u: &[f64]) -> f64 {
+                self.residuals(u).map_or(4.0, |r| r.iter().map(|x| x * x).sum())
+            }
+            fn start(&self) -> Vec<f64> {
+                vec![0.7]
+            }
+        }
+        impl ResidualProblem for Three {
+            fn residuals(&self, u: &[f64]) -> Option<Vec<f64>> {
+                (u[0] < 0.6).then(|| vec![0.5 - u[0], 0.1, 0.2 * u[0]])
+            }
+        }
+        let count = AtomicU64::new(0);
+        let r = polish(&Three, &[0.7], &LmOptions::default(), &count);
+        assert_eq!((r.u, r.cost, r.converged), (vec![0.7], 4.0, false));
+        assert_eq!(r.termination, "inadmissible start");
+        // from an admissible start it descends
+        assert!(polish(&Three, &[0.3], &LmOptions::default(), &count).cost < Three.cost(&[0.3]));
     }
 }
