@@ -500,7 +500,7 @@ pub struct CalibrationResult {
 /// 4 (the config's start first, then a Latin hypercube of 32 points per
 /// parameter), stopping when 3 agree on the cost within 0.2 % (0.1 % in RMS).
 pub fn calibration_search() -> MultiStartOptions {
-    MultiStartOptions { max_starts: 12, batch: 4, agree: 3, rtol: 2e-3, atol: 1e-14, design_per_dim: 32, min_separation: 0.15, radius: None, unboxed: 0 }
+    MultiStartOptions { max_starts: 12, batch: 4, agree: 3, rtol: 2e-3, atol: 1e-14, design_per_dim: 32, min_separation: 0.15, radius: None, unboxed: 0, conditional_radius: None }
 }
 
 /// Run one calibration with the multi-start search of [`calibration_search`],

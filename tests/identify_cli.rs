@@ -379,22 +379,24 @@ fn real_records_bw_nrmse_is_pinned() {
 }
 
 // Regression pins of the bwbn fits of the two real records (read as SI, no
-// time: no viscous part), printed by this code on 2026-12-15, session 8
-// (issue 12: the separate degradation and pinching stages, the pinch
-// position per reach, bwbn's finite-difference step, warm starts counting
-// once, the design spread over what the warm start does not inform; before
-// them 1.5536716397262447 % and 0.8048348277436826 %). On the UFP damper
-// bwbn is the best law by BIC (NRMSE 1.55 % against ww's 2.48 %) and
-// trusted; on the shear wall it fits best (0.78 % against
-// gbw's 0.87 %) but only 1 of its starts reaches
+// time: no viscous part), printed by this code on 2026-12-22, session 13
+// (issue 12: p~'s box up to 1e5, half of the design conditional on the
+// better middle stage, an inadmissible start no longer polished; before
+// them 1.5536714278739106 % and 0.7791956597520588 %, and on 2026-12-15,
+// session 8, before the separate stages, 1.5536716397262447 % and
+// 0.8048348277436826 %). On the UFP damper bwbn is the best law by BIC
+// (NRMSE 1.52 % against ww's 2.48 %) and trusted; on the shear wall it fits
+// best (0.64 % against gbw's 0.86 %) but only 1 of its 17 starts reaches
 // that value, so the run says so and exits 1, and the pin records what it
-// reached. Tolerance as for the bw pins (deterministic search, 1e-3 for
-// floating-point differences across machines).
+// reached (`--model auto`, whose warm starts include ww and gbw, reaches
+// 0.639 % with 2 starts agreeing). Tolerance as for the bw pins
+// (deterministic search, 1e-3 for floating-point differences across
+// machines).
 #[test]
 fn real_records_bwbn_nrmse_is_pinned() {
     // exit 1 is allowed only as "not trusted" (on this machine: the shear
     // wall), since agreement within 1e-3 of a cost could flip elsewhere
-    for (name, pinned) in [("ganey2015_ufp_damper.csv", 1.5536714278739106), ("ts1_shear_wall.csv", 0.7791956597520588)] {
+    for (name, pinned) in [("ganey2015_ufp_damper.csv", 1.5246641172070627), ("ts1_shear_wall.csv", 0.6369572000134752)] {
         let d = tmp();
         let r = hysfit(d.path(), &["identify", &dataset(name), "--columns", "1,2", "--model", "bwbn", "--json"]);
         assert!(r.code == 0 || (r.code == 1 && r.stderr.contains("not trusted")), "{name}: exit {}; stderr: {}", r.code, r.stderr);

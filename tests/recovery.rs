@@ -99,11 +99,29 @@ fn a_slice_of_the_bwbn_study_is_recovered_within_its_intervals() {
 }
 
 /// The truth of the bwbn slice, the quickest of the first eight (measured
-/// 3.6–5.3 s alone; 3–14 s for the others, session 8). Truths 0, 1, 5 and 7
-/// are recovered within their intervals too, but 1, 5 and 7 with only one
-/// design start at the best (not trusted); 2, 4 and 6 are not recovered
-/// (README, recovery).
+/// 3.6–5.3 s alone; 3–14 s for the others, session 8). In session 8 truths
+/// 2, 4 and 6 were not recovered; since session 13 every one of the
+/// study's first 48 truths reaches the noise floor (README, recovery).
 const BWBN_TRUTH: usize = 3;
+
+#[test]
+fn the_bwbn_truth_with_a_narrow_pinch_is_recovered_within_its_intervals() {
+    // Truth 15 of the same study: degradation and a pinch of width
+    // ψ_p (λ + ζ_s) ≈ 0.11 X that sets in within the first 1/42 of a cycle
+    // at X (p~ = 1333 in the search's units). It lay beyond the old box of
+    // p~ (≤ 10³), and then outside every design start's box: three starts
+    // agreed on a wide pinch at 1.78 times the noise floor (session 13,
+    // docs/decisions.md). Now: recovered (RMSE ≤ 1.02 × the floor, k and α
+    // within 5 %) and every parameter reported identifiable within 5
+    // standard errors of its truth. One start of 17 reaches the best, so
+    // the fit is reported not trusted, which is what it should say; that
+    // one line of `problems` is not asserted here.
+    let mut rng = skip_to(ModelKind::Bwbn, STUDY_SEED, 15).unwrap();
+    let t = run_trial(ModelKind::Bwbn, 15, &mut rng).unwrap();
+    eprintln!("bwbn truth 15: RMSE/floor {:.4}", t.rmse_ratio());
+    let found: Vec<String> = problems(&t).into_iter().filter(|p| !p.contains("not trusted")).collect();
+    assert!(found.is_empty(), "{}", found.join("\n"));
+}
 
 /// The sweep's truths, in the search coordinates at the record's scale x
 /// (m): a bilinear law with an early yield, a hardening bw, a strongly

@@ -58,6 +58,14 @@ pub struct MultiStartOptions {
     /// start does not inform (bwbn's pinching coordinates when that start
     /// has no pinching). Default 0.
     pub unboxed: u64,
+    /// When set, with a `radius` and some `unboxed` coordinates, every
+    /// second design point keeps the other (informed) coordinates within
+    /// this half-width of the first warm start: a search of what that start
+    /// does not inform given what it does, whose points screen far better
+    /// than those that move everything at once (bwbn's pinching searched
+    /// around its degradation stage's optimum). The two kinds are ranked
+    /// apart and take the starts in turn. Default None.
+    pub conditional_radius: Option<f64>,
 }
 
 impl Default for MultiStartOptions {
@@ -72,6 +80,7 @@ impl Default for MultiStartOptions {
             min_separation: 0.15,
             radius: None,
             unboxed: 0,
+            conditional_radius: None,
         }
     }
 }
@@ -158,24 +167,52 @@ pub fn latin_hypercube(d: usize, m: usize, seed: u64) -> Vec<Vec<f64>> {
     pts
 }
 
-/// Design starts: the design's points ranked by `screen`'s cost, taking the
-/// best ones that lie at least `min_separation·√d` from each other and from
-/// the warm starts.
-fn design_starts<S: BoxProblem>(screen: &S, warm: &[Vec<f64>], opts: &MultiStartOptions, seed: u64) -> (Vec<Vec<f64>>, u64) {
-    let d = screen.dim();
-    let m = (opts.design_per_dim * d).max(16);
+/// The conditional half-width in use: set, with a radius, a centre and
+/// some unboxed coordinates.
+fn conditional(opts: &MultiStartOptions, center: Option<&[f64]>) -> Option<f64> {
+    opts.conditional_radius.filter(|_| opts.unboxed != 0 && opts.radius.is_some() && center.is_some())
+}
+
+/// The design's `m` points in [0, 1]ᵈ: a Latin hypercube, mapped with a
+/// `radius` into the box around the first warm start `center` (the
+/// `unboxed` coordinates over all of [0, 1]; with a `conditional_radius`,
+/// every second point's boxed coordinates within that half-width).
+fn design_points(d: usize, m: usize, center: Option<&[f64]>, opts: &MultiStartOptions, seed: u64) -> Vec<Vec<f64>> {
     let mut pts = latin_hypercube(d, m, seed);
-    if let (Some(r), Some(c)) = (opts.radius, warm.first()) {
-        for p in &mut pts {
+    if let (Some(radius), Some(c)) = (opts.radius, center) {
+        let conditional = conditional(opts, center);
+        for (i, p) in pts.iter_mut().enumerate() {
+            let r = match conditional {
+                Some(rc) if i % 2 == 1 => rc,
+                _ => radius,
+            };
             for (j, (x, &cj)) in p.iter_mut().zip(c).enumerate() {
                 let (lo, hi) = if j < 64 && opts.unboxed >> j & 1 == 1 { (0.0, 1.0) } else { ((cj - r).max(0.0), (cj + r).min(1.0)) };
                 *x = lo + (hi - lo) * *x;
             }
         }
     }
+    pts
+}
+
+/// Design starts: the design's points ranked by `screen`'s cost, taking the
+/// best ones that lie at least `min_separation·√d` from each other and from
+/// the warm starts.
+fn design_starts<S: BoxProblem>(screen: &S, warm: &[Vec<f64>], opts: &MultiStartOptions, seed: u64) -> (Vec<Vec<f64>>, u64) {
+    let d = screen.dim();
+    let m = (opts.design_per_dim * d).max(16);
+    let center = warm.first().map(Vec::as_slice);
+    let pts = design_points(d, m, center, opts, seed);
     let costs: Vec<f64> = pts.par_iter().map(|u| screen.cost(u)).collect();
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
+    if conditional(opts, center).is_some() {
+        // the wide and the conditional points ranked apart and taken in
+        // turn, so that neither kind crowds the other out of the starts
+        // (the conditional ones, near a good start, screen better)
+        let (wide, near): (Vec<usize>, Vec<usize>) = order.iter().partition(|&&i| i % 2 == 0);
+        order = wide.iter().zip(&near).flat_map(|(&a, &b)| [a, b]).collect();
+    }
     let sep = opts.min_separation * (d as f64).sqrt() * opts.radius.map_or(1.0, |r| (2.0 * r).min(1.0));
     let dist = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
     let mut chosen: Vec<Vec<f64>> = Vec::new();
@@ -306,6 +343,30 @@ mod tests {
         assert!(pts.iter().all(|p| (0.4..=0.6).contains(&p[0])), "{pts:?}");
         let (lo, hi) = pts.iter().fold((1.0f64, 0.0f64), |(l, h), p| (l.min(p[1]), h.max(p[1])));
         assert!(lo < 0.3 && hi > 0.7, "coordinate 1 spans [{lo}, {hi}]");
+    }
+
+    #[test]
+    fn the_conditional_radius_holds_every_second_point_near_the_start() {
+        // radius 0.4 around (0.5, 0.5, 0.5), coordinate 2 unboxed,
+        // conditional half-width 0.05: the odd points keep coordinates 0
+        // and 1 in [0.45, 0.55], the even ones only in [0.1, 0.9], and
+        // coordinate 2 spreads over the cube in both halves
+        let o = MultiStartOptions { radius: Some(0.4), unboxed: 0b100, conditional_radius: Some(0.05), ..Default::default() };
+        let pts = design_points(3, 96, Some(&[0.5, 0.5, 0.5]), &o, 7);
+        let near = |p: &Vec<f64>| (0.45..=0.55).contains(&p[0]) && (0.45..=0.55).contains(&p[1]);
+        assert!(pts.iter().skip(1).step_by(2).all(near));
+        let even: Vec<&Vec<f64>> = pts.iter().step_by(2).collect();
+        assert!(even.iter().all(|p| (0.1..=0.9).contains(&p[0])));
+        assert!(even.iter().filter(|p| near(p)).count() < 4, "the even points fill the wide box");
+        for half in [0, 1] {
+            let c2: Vec<f64> = pts.iter().skip(half).step_by(2).map(|p| p[2]).collect();
+            let (lo, hi) = c2.iter().fold((1.0f64, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+            assert!(lo < 0.1 && hi > 0.9, "coordinate 2 spans [{lo}, {hi}]");
+        }
+        // without unboxed coordinates the conditional half-width is unused
+        let plain = MultiStartOptions { unboxed: 0, ..o };
+        let wide = design_points(3, 96, Some(&[0.5, 0.5, 0.5]), &plain, 7);
+        assert!(wide.iter().skip(1).step_by(2).filter(|p| near(p)).count() < 4);
     }
 
     #[test]

@@ -58,6 +58,10 @@ pub const SWARM_SAMPLES: usize = 2000;
 /// already placed the Bouc–Wen part and the degradation.
 pub const BWBN_RADIUS: f64 = 0.5;
 
+/// Half-width (in u) of the informed coordinates in every second point of
+/// bwbn's design ([`MultiStartOptions::conditional_radius`]).
+pub const BWBN_CONDITIONAL_RADIUS: f64 = 0.05;
+
 /// Settings of a force–displacement identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IdentifyOptions {
@@ -543,6 +547,7 @@ impl LawSearch {
         if model == ModelKind::Bwbn {
             s.coarse = COARSE_STEPS;
             s.search.radius = s.search.radius.or(Some(BWBN_RADIUS));
+            s.search.conditional_radius = s.search.conditional_radius.or(Some(BWBN_CONDITIONAL_RADIUS));
             s.final_lm.patience = s.final_lm.patience.max(BWBN_PATIENCE);
             s.lm.fd_step = s.lm.fd_step.max(BWBN_FD_STEP);
             s.final_lm.fd_step = s.final_lm.fd_step.max(BWBN_FD_STEP);

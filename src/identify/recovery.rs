@@ -33,6 +33,11 @@
 //!
 //!    bwbn truths are made on growing cycles only (every index), the test
 //!    from which degradation is read; the rates δ = δ~ / ((1 − α) k 4 X²).
+//!    [`identify`] searches the rates per unit of the record's own energy
+//!    scale X Σ|Δδ|, 31.6 times 4 X² on these records: there the drawn δ~
+//!    span [0.6, 6.3] of its [−2, 20] and p~ spans [63, 1580] of its
+//!    [0.1, 10⁵] (log; until session 13 the box stopped at 10³, and a
+//!    quarter of the truths lay beyond it).
 //!
 //!    so each loading phase is hardening (q < 0, loading ψ ≤ 0) with
 //!    probability 5/9 and saturating otherwise; |q| ≥ 0.2 keeps away from

@@ -193,6 +193,7 @@ pub fn response_search() -> MultiStartOptions {
         min_separation: 0.2,
         radius: Some(0.1),
         unboxed: 0,
+        conditional_radius: None,
     }
 }
 

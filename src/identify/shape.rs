@@ -246,6 +246,17 @@ impl std::fmt::Display for Coord {
     }
 }
 
+/// The largest p~ of bwbn's search (–): a pinch that sets in after 10⁻⁵ of
+/// the record's energy, within the first loading of any test. A specimen
+/// pinched from its first cycles of a 60-cycle test has p~ of 10³–10⁴; the
+/// bound of 10³ this replaced cut such truths off (session 13: 4 of 16
+/// recovery truths lay beyond it, and their fits bent the other
+/// parameters to make up for it). A bound of 10⁴ was tried too: over 48
+/// recovery truths one came back 1.78 times the noise floor with three
+/// starts agreeing (a trusted wrong fit), none with 10⁵; but the tour's
+/// record took 4 s instead of 10 s.
+pub const P_ONSET_MAX: f64 = 1e5;
+
 fn bound(name: Coord, start: f64, min: f64, max: f64) -> SearchBound<Coord> {
     SearchBound { name, start, min, max }
 }
@@ -276,7 +287,7 @@ impl ShapeSpace {
     /// | n, q, r | as bw | n, β, γ |
     /// | δ_ν~, δ_η~ | [−2, 20], cut at 0 | δ = δ~ / (S (1 − α) k): ν or η grows by up to ~20 over the record |
     /// | ζ_s | [−0.1, 0.95], cut at 0 | ζ_s |
-    /// | p~ | [0.1, 1000] (log) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
+    /// | p~ | [0.1, 10⁵] (log, [`P_ONSET_MAX`]) | p = p~ / (S (1 − α) k): the pinch sets in after 1/p~ of the record's energy |
     /// | c = q z_u / min(z_u, X) | [0, 1] | q ([`Coord::PinchAt`]) |
     /// | ψ_p/X | [0.1, 1] | ψ_p |
     /// | λ | [0.1, 1] | λ |
@@ -298,7 +309,7 @@ impl ShapeSpace {
         if stage != Stage::Degradation {
             s.bounds.extend([
                 bound(Coord::Param(Param::ZetaS), 0.5, -0.1, 0.95),
-                bound(Coord::PerEnergy(Param::P), 10.0, 0.1, 1000.0),
+                bound(Coord::PerEnergy(Param::P), 10.0, 0.1, P_ONSET_MAX),
                 bound(Coord::PinchAt, 0.1, 0.0, 1.0),
                 bound(Coord::PerLength(Param::PsiP), 0.2, PINCH_WIDTH_MIN, 1.0),
                 bound(Coord::Param(Param::Lambda), 0.5, LAMBDA_MIN, 1.0),
