@@ -379,9 +379,12 @@ fn real_records_bw_nrmse_is_pinned() {
 }
 
 // Regression pins of the bwbn fits of the two real records (read as SI, no
-// time: no viscous part), printed by this code on 2026-12-22, session 13
-// (issue 12: p~'s box up to 1e5, half of the design conditional on the
-// better middle stage, an inadmissible start no longer polished; before
+// time: no viscous part), printed by this code on 2026-12-22, session 14
+// (the path's ε coefficients from expansion points and 1/η, 1/ζ₂ by one
+// division: round-off changes that moved the shear wall's optimum by 3e-4;
+// session 13 printed 1.5246641172070627 % and 0.6369572000134752 % after
+// p~'s box up to 1e5, half of the design conditional on the better middle
+// stage, an inadmissible start no longer polished; before
 // them 1.5536714278739106 % and 0.7791956597520588 %, and on 2026-12-15,
 // session 8, before the separate stages, 1.5536716397262447 % and
 // 0.8048348277436826 %). On the UFP damper bwbn is the best law by BIC
@@ -396,7 +399,7 @@ fn real_records_bw_nrmse_is_pinned() {
 fn real_records_bwbn_nrmse_is_pinned() {
     // exit 1 is allowed only as "not trusted" (on this machine: the shear
     // wall), since agreement within 1e-3 of a cost could flip elsewhere
-    for (name, pinned) in [("ganey2015_ufp_damper.csv", 1.5246641172070627), ("ts1_shear_wall.csv", 0.6369572000134752)] {
+    for (name, pinned) in [("ganey2015_ufp_damper.csv", 1.5246641176639242), ("ts1_shear_wall.csv", 0.6371486535498855)] {
         let d = tmp();
         let r = hysfit(d.path(), &["identify", &dataset(name), "--columns", "1,2", "--model", "bwbn", "--json"]);
         assert!(r.code == 0 || (r.code == 1 && r.stderr.contains("not trusted")), "{name}: exit {}; stderr: {}", r.code, r.stderr);

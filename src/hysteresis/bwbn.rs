@@ -85,6 +85,10 @@ pub struct Coefficients {
     pub zeta2: f64,
     /// z_u(ε) (m); 0 when ζ₁ = 0 (not needed).
     pub zu: f64,
+    /// 1/η(ε) (–): ż's divisor, inverted once for the stages that share it.
+    pub inv_eta: f64,
+    /// 1/ζ₂(ε) (1/m); 0 when ζ₂ = 0 (no pinching).
+    pub inv_zeta2: f64,
 }
 
 /// Where [`BoucWenBaberNoori::coefficients_near`] expands from: ε₀ at
@@ -99,7 +103,7 @@ struct Point {
 }
 
 /// The expansion points of [`BoucWenBaberNoori::coefficients_near`]: the
-/// cell width of ε (J), the binomial coefficients of (1 + x)^{−1/n}, the
+/// cell width of ε (J) and its inverse, the binomial coefficients of (1 + x)^{−1/n}, the
 /// bound of |x| within which its series holds, and the points of the
 /// current cell and of the previous one (a ride's ε swings back and forth
 /// over a cell boundary). `Default` is unset (the first use sets it).
@@ -107,6 +111,7 @@ struct Point {
 pub struct Anchor {
     set: bool,
     width: f64,
+    inv_width: f64,
     binomial: [f64; 4],
     x_max: f64,
     points: [Point; 2],
@@ -238,7 +243,14 @@ impl BoucWenBaberNoori {
         let (a, nu, eta) = self.degradation(eps);
         let zeta1 = self.zeta_s * (1.0 - decay);
         let (zeta2, zu) = if zeta1 == 0.0 { (0.0, 0.0) } else { ((self.psi_p + self.delta_psi * eps) * (self.lambda + zeta1), zu(nu)) };
-        Coefficients { a, nu, eta, zeta1, zeta2, zu }
+        // one division for both inverses
+        let (inv_eta, inv_zeta2) = if zeta2 == 0.0 {
+            (1.0 / eta, 0.0)
+        } else {
+            let inv = 1.0 / (eta * zeta2);
+            (zeta2 * inv, eta * inv)
+        };
+        Coefficients { a, nu, eta, zeta1, zeta2, zu, inv_eta, inv_zeta2 }
     }
 
     /// [`Self::coefficients`] at `eps` (J) from the transcendental parts
@@ -269,13 +281,16 @@ impl BoucWenBaberNoori {
             let x_max = (TRUNCATION / c[4].abs()).powf(0.2);
             let half = (Y_MAX / self.p).min(if self.delta_nu > 0.0 { x_max / self.delta_nu } else { f64::INFINITY });
             let none = Point { cell: i64::MIN, ..Point::default() };
-            *anchor = Anchor { set: true, width: 2.0 * half, binomial: [c[0], c[1], c[2], c[3]], x_max, points: [none; 2] };
+            let width = 2.0 * half;
+            *anchor = Anchor { set: true, width, inv_width: 1.0 / width, binomial: [c[0], c[1], c[2], c[3]], x_max, points: [none; 2] };
         }
-        let cell = (eps / anchor.width).round();
-        if !(cell.abs() < 1e15) {
+        let r = eps * anchor.inv_width;
+        if !(r.abs() < 1e15) {
             return self.coefficients(eps);
         }
-        let cell = cell as i64;
+        // the nearest cell, half away from zero: a truncating conversion
+        // (f64::round is a library call on the baseline x86-64 target)
+        let cell = (r + 0.5f64.copysign(r)) as i64;
         if anchor.points[0].cell != cell {
             anchor.points.swap(0, 1);
             if anchor.points[0].cell != cell {
@@ -319,7 +334,7 @@ impl BoucWenBaberNoori {
         if c.zeta1 == 0.0 || c.zeta2 == 0.0 {
             return 1.0;
         }
-        let u = (z * dir - self.q * c.zu) / c.zeta2;
+        let u = (z * dir - self.q * c.zu) * c.inv_zeta2;
         // beyond |u| = 6.5 the Gaussian is below 5e-19: h = 1 to round-off
         if u * u > 42.0 {
             return 1.0;
@@ -333,7 +348,7 @@ impl BoucWenBaberNoori {
     fn slope_with(&self, c: &Coefficients, dir: f64, z: f64) -> f64 {
         let w = &self.bw;
         let psi = w.gamma + w.beta * sgn(dir * z);
-        self.pinching_with(c, dir, z) * (c.a - c.nu * z.abs().powf(w.n) * psi) / c.eta
+        self.pinching_with(c, dir, z) * (c.a - c.nu * z.abs().powf(w.n) * psi) * c.inv_eta
     }
 
     /// (dz/dδ, dε/dδ) moving in direction `dir` = sgn δ̇: the law is rate
@@ -359,10 +374,10 @@ impl BoucWenBaberNoori {
     pub fn along(&self, delta: &[f64], start: State, substeps: usize) -> Vec<State> {
         let mut out = Vec::with_capacity(delta.len());
         let Some(&d0) = delta.first() else { return out };
-        let (mut s, mut prev) = (start, d0);
+        let (mut s, mut prev, mut anchor) = (start, d0, Anchor::default());
         out.push(s);
         for &d in &delta[1..] {
-            s = self.ride(prev, d, s, substeps.max(1)).0;
+            s = self.ride(prev, d, s, substeps.max(1), &mut anchor).0;
             prev = d;
             out.push(s);
         }
@@ -375,14 +390,17 @@ impl BoucWenBaberNoori {
     /// ε ([`Coefficients`]: A, ν, η, z_u, ζ₁, ζ₂, four transcendental
     /// functions) are taken at the step's predicted midpoint ε, which is
     /// second order in the slow coupling to ε and leaves the four stages
-    /// one power |z|ⁿ and one exponential each.
-    pub fn ride(&self, d0: f64, d1: f64, s: State, m: usize) -> (State, f64) {
+    /// one power |z|ⁿ and one exponential each; they come from `anchor`'s
+    /// expansion points ([`Self::coefficients_near`], equal to the direct
+    /// ones to round-off), which saves their exponential and power on
+    /// nearly every step of a path.
+    pub fn ride(&self, d0: f64, d1: f64, s: State, m: usize, anchor: &mut Anchor) -> (State, f64) {
         let dir = sgn(d1 - d0);
         let h = (d1 - d0) / m as f64;
         let ck = self.bw.hysteretic_stiffness();
         let (mut s, mut integral) = (s, 0.0);
         for _ in 0..m {
-            let c = self.coefficients(s.eps + 0.5 * h * ck * s.z);
+            let c = self.coefficients_near(s.eps + 0.5 * h * ck * s.z, anchor);
             let f = |z: f64| self.slope_with(&c, dir, z);
             let z1 = s.z;
             let k1 = f(z1);
@@ -427,13 +445,14 @@ pub struct DegradingSweeper<'a> {
     scale: f64,
     /// Energy dissipated so far along the path (J).
     pub eps: f64,
+    anchor: Anchor,
 }
 
 impl BoucWenBaberNoori {
     /// A sweeper that carries ε (readable as its `eps`), whether or not the
     /// element degrades; `scale` as in [`Hysteresis::sweeper`].
     pub fn path_sweeper(&self, scale: f64) -> DegradingSweeper<'_> {
-        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0 }
+        DegradingSweeper { law: self, scale: scale.max(f64::MIN_POSITIVE), eps: 0.0, anchor: Anchor::default() }
     }
 }
 
@@ -441,7 +460,7 @@ impl Sweeper for DegradingSweeper<'_> {
     fn sweep(&mut self, d0: f64, d1: f64, z0: f64) -> Sweep {
         let len = (d1 - d0).abs();
         let m = (len / self.law.step_limit(self.scale)).ceil().clamp(1.0, 1e6) as usize;
-        let (s, integral) = self.law.ride(d0, d1, State { z: z0, eps: self.eps }, m);
+        let (s, integral) = self.law.ride(d0, d1, State { z: z0, eps: self.eps }, m, &mut self.anchor);
         self.eps = s.eps;
         Sweep { z1: s.z, integral, dz1_dz0: f64::NAN, dintegral_dz0: f64::NAN }
     }
@@ -533,8 +552,11 @@ mod tests {
             };
             let mut anchor = Anchor::default();
             let (mut eps, mut moves) = (0.0, 0);
-            for i in 0..3000 {
-                eps += if i % 500 == 499 { 3.0 } else if i > 2000 { -1.3e-3 } else { 7e-4 };
+            // the last 400 values walk below ε = 0 (the nearest cell is
+            // rounded half away from zero on both sides)
+            for i in 0..3400 {
+                eps = if i == 3000 { 0.0 } else { eps };
+                eps += if i >= 3000 { -1.1e-3 } else if i % 500 == 499 { 3.0 } else if i > 2000 { -1.3e-3 } else { 7e-4 };
                 let before = anchor;
                 let near = e.coefficients_near(eps, &mut anchor);
                 moves += (anchor != before) as usize;
@@ -545,6 +567,9 @@ mod tests {
                     (near.zeta2, direct.zeta2, zeta2_scale),
                     (near.zu, direct.zu, direct.zu),
                     (near.nu, direct.nu, direct.nu),
+                    // the inverses: 1/η's own scale, and ζ₂'s bound carried to 1/ζ₂
+                    (near.inv_eta, 1.0 / direct.eta, 1.0 / direct.eta),
+                    (near.inv_zeta2, 1.0 / direct.zeta2, zeta2_scale / (direct.zeta2 * direct.zeta2)),
                 ] {
                     assert!((a - b).abs() <= 4e-15 * scale, "n {n}, ε {eps}: {a} vs {b}");
                 }
