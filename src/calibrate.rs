@@ -500,7 +500,7 @@ pub struct CalibrationResult {
 /// 4 (the config's start first, then a Latin hypercube of 32 points per
 /// parameter), stopping when 3 agree on the cost within 0.2 % (0.1 % in RMS).
 pub fn calibration_search() -> MultiStartOptions {
-    MultiStartOptions { max_starts: 12, batch: 4, agree: 3, rtol: 2e-3, atol: 1e-14, design_per_dim: 32, min_separation: 0.15, radius: None, unboxed: 0, conditional_radius: None }
+    MultiStartOptions { max_starts: 12, batch: 4, agree: 3, rtol: 2e-3, atol: 1e-14, design_per_dim: 32, min_separation: 0.15, radius: None, unboxed: 0, conditional_radius: None, leash: None }
 }
 
 /// Run one calibration with the multi-start search of [`calibration_search`],
@@ -514,7 +514,7 @@ pub fn calibrate_with(cal: &Calibration, opts: &FitOptions, search: &MultiStartO
     cal.validate()?;
     let t0 = Instant::now();
     let lm = LmOptions::default();
-    let local = |u: &[f64]| fit::local_search(cal, u, opts, &lm);
+    let local = |u: &[f64], _: Option<fit::Leash>| fit::local_search(cal, u, opts, &lm);
     let (r, starts, starts_agreeing) = if cal.dim() == 0 {
         // nothing to search: the linear part is solved directly
         let cost = cal.cost(&[]);

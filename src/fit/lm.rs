@@ -16,7 +16,7 @@ use super::{logistic, logit, BoxProblem, FitResult};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// A least-squares problem: the cost of [`BoxProblem::cost`] equals the sum
 /// of squares of [`ResidualProblem::residuals`].
@@ -41,12 +41,29 @@ pub struct LmOptions {
     /// Default 1e-6; a residual with numerical noise of relative size ε
     /// (an adaptive integrator's) wants a step well above ε.
     pub fd_step: f64,
+    /// When set, the polish stops where it has spent the leash's
+    /// evaluations and its cost is still above the leash's bound (a start
+    /// of a multi-start search left behind by the starts before it).
+    /// Default None.
+    pub leash: Option<Leash>,
 }
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { ftol: 1e-10, xtol: 1e-10, patience: 60, fd_step: 1e-6 }
+        LmOptions { ftol: 1e-10, xtol: 1e-10, patience: 60, fd_step: 1e-6, leash: None }
     }
+}
+
+/// A bound on a polish that is not going anywhere: once it has spent
+/// `after` residual evaluations (Jacobian columns included), it stops at
+/// the next Jacobian whose cost is still above `above`. Its termination
+/// reads "left behind", and it is not converged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leash {
+    /// Residual evaluations before the bound applies.
+    pub after: u64,
+    /// The cost (as [`BoxProblem::cost`]) above which the polish stops.
+    pub above: f64,
 }
 
 struct Adapter<'a, P: ResidualProblem> {
@@ -56,6 +73,9 @@ struct Adapter<'a, P: ResidualProblem> {
     r: DVector<f64>,
     penalty: f64,
     count: &'a AtomicU64,
+    leash: Option<Leash>,
+    /// Set when the leash stopped the polish.
+    held: AtomicBool,
 }
 
 impl<P: ResidualProblem> Adapter<'_, P> {
@@ -84,6 +104,13 @@ impl<P: ResidualProblem> LeastSquaresProblem<f64, Dyn, Dyn> for Adapter<'_, P> {
         Some(self.r.clone())
     }
     fn jacobian(&self) -> Option<DMatrix<f64>> {
+        // a Jacobian refused ends the minimisation where it stands
+        if let Some(l) = self.leash {
+            if self.count.load(Ordering::Relaxed) >= l.after && self.r.norm_squared() > l.above {
+                self.held.store(true, Ordering::Relaxed);
+                return None;
+            }
+        }
         let d = self.v.len();
         let cols: Vec<DVector<f64>> = (0..d)
             .into_par_iter()
@@ -112,14 +139,18 @@ pub fn polish<P: ResidualProblem>(p: &P, u0: &[f64], opts: &LmOptions, count: &A
     // normalised admissible cost of the problems here)
     let penalty = (10.0 * start_cost.max(0.4) / m as f64).sqrt();
     let v0 = DVector::from_vec(logit(u0));
-    let mut a = Adapter { p, fd_step: opts.fd_step, v: v0.clone(), r: DVector::zeros(m), penalty, count };
+    let mut a = Adapter { p, fd_step: opts.fd_step, v: v0.clone(), r: DVector::zeros(m), penalty, count, leash: opts.leash, held: AtomicBool::new(false) };
     a.set_params(&v0);
     let lm = LevenbergMarquardt::new().with_ftol(opts.ftol).with_xtol(opts.xtol).with_patience(opts.patience);
     let (a, report) = lm.minimize(a);
     let u = logistic(a.v.as_slice());
     let cost = a.r.norm_squared();
-    let converged = report.termination.was_successful();
-    let termination = format!("{:?}", report.termination);
+    let held = a.held.load(Ordering::Relaxed);
+    let converged = report.termination.was_successful() && !held;
+    let termination = match opts.leash {
+        Some(l) if held => format!("left behind: cost {cost:.6e} above {:.6e} after {} evaluations", l.above, count.load(Ordering::Relaxed)),
+        _ => format!("{:?}", report.termination),
+    };
     if cost <= start_cost || !start_cost.is_finite() {
         FitResult { u, cost, evaluations: 0, converged, termination }
     } else {
@@ -165,6 +196,28 @@ mod tests {
         assert!((x - 1.0).abs() < 1e-8 && (y - 1.0).abs() < 1e-8, "{x} {y} {}", r.termination);
         assert!(r.cost < 1e-16);
         assert!(count.load(Ordering::Relaxed) > 0);
+    }
+
+    #[test]
+    fn a_leash_stops_a_polish_still_above_its_bound() {
+        // Rosenbrock's valley takes LM dozens of evaluations; a leash of 5
+        // evaluations whose bound lies below every cost stops it at the
+        // first Jacobian after them, better than its start and not
+        // converged. A bound above every cost never applies: the same bits
+        // as no leash at all
+        let free = polish(&Rosen, &Rosen.start(), &LmOptions::default(), &AtomicU64::new(0));
+        let count = AtomicU64::new(0);
+        let held = LmOptions { leash: Some(Leash { after: 5, above: 1e-30 }), ..LmOptions::default() };
+        let r = polish(&Rosen, &Rosen.start(), &held, &count);
+        let n = count.load(Ordering::Relaxed);
+        assert!(r.termination.starts_with("left behind"), "{}", r.termination);
+        assert!(!r.converged && r.cost <= Rosen.cost(&Rosen.start()) && r.cost > free.cost);
+        // stopped at the first Jacobian after 5 evaluations: one step and
+        // its two Jacobian columns at most beyond them
+        assert!((5..=5 + 2 + 2).contains(&n), "{n} evaluations");
+        let loose = LmOptions { leash: Some(Leash { after: 5, above: 1e9 }), ..LmOptions::default() };
+        let same = polish(&Rosen, &Rosen.start(), &loose, &AtomicU64::new(0));
+        assert_eq!((same.u, same.cost, same.termination), (free.u, free.cost, free.termination));
     }
 
     #[test]

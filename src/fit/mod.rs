@@ -31,8 +31,8 @@ pub mod linear_ls;
 pub mod lm;
 pub mod multistart;
 
-pub use lm::{LmOptions, ResidualProblem};
-pub use multistart::{agreeing, multistart, trusted, MultiStartOptions, MultiStartResult};
+pub use lm::{Leash, LmOptions, ResidualProblem};
+pub use multistart::{agreeing, multistart, trusted, LeashRule, MultiStartOptions, MultiStartResult};
 
 use crate::error::{Error, Result};
 use argmin::core::{CostFunction, Executor, State, TerminationReason, TerminationStatus};

@@ -20,6 +20,7 @@
 //! polish and a stopping rule on agreeing optima follows A. H. G. Rinnooy Kan
 //! and G. T. Timmer, Math. Programming 39 (1987) 27–56.
 
+use super::lm::Leash;
 use super::{BoxProblem, FitResult};
 use crate::error::{Error, Result};
 use rand::rngs::StdRng;
@@ -66,6 +67,21 @@ pub struct MultiStartOptions {
     /// around its degradation stage's optimum). The two kinds are ranked
     /// apart and take the starts in turn. Default None.
     pub conditional_radius: Option<f64>,
+    /// When set, every start after the first batch is polished on a
+    /// [`Leash`]: after `after` evaluations it stops if its cost is still
+    /// above `ratio` times the best cost of the batches before it. The
+    /// bound comes from finished batches only, so the result does not
+    /// depend on the thread count. Default None.
+    pub leash: Option<LeashRule>,
+}
+
+/// How [`MultiStartOptions::leash`] bounds a start's polish.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeashRule {
+    /// Residual evaluations a start may spend before the bound applies (≥ 1).
+    pub after: u64,
+    /// The bound as a multiple of the best cost so far (> 1).
+    pub ratio: f64,
 }
 
 impl Default for MultiStartOptions {
@@ -81,6 +97,7 @@ impl Default for MultiStartOptions {
             radius: None,
             unboxed: 0,
             conditional_radius: None,
+            leash: None,
         }
     }
 }
@@ -96,6 +113,14 @@ impl MultiStartOptions {
         }
         if !(self.rtol >= 0.0 && self.atol >= 0.0) {
             return Err(Error::param("rtol", self.rtol, "tolerances must be >= 0"));
+        }
+        if let Some(l) = self.leash {
+            if l.after == 0 {
+                return Err(Error::param("leash.after", 0.0, "must be >= 1"));
+            }
+            if !(l.ratio > 1.0 && l.ratio.is_finite()) {
+                return Err(Error::param("leash.ratio", l.ratio, "must be finite and > 1"));
+            }
         }
         Ok(())
     }
@@ -230,14 +255,15 @@ fn design_starts<S: BoxProblem>(screen: &S, warm: &[Vec<f64>], opts: &MultiStart
 
 /// Multi-start search of `p`: the warm starts first (in order), then the
 /// design's best distinct points screened on `screen` (the same cost, maybe
-/// on less data), each polished by `polish`; stops at the first batch after
-/// which `opts.agree` starts agree on the best cost, or after
-/// `opts.max_starts`.
+/// on less data), each polished by `polish` (given the start's [`Leash`]
+/// when `opts.leash` is set, which a polish other than
+/// Levenberg–Marquardt may ignore); stops at the first batch after which
+/// `opts.agree` starts agree on the best cost, or after `opts.max_starts`.
 pub fn multistart<P, S, F>(p: &P, screen: &S, warm: &[Vec<f64>], polish: F, opts: &MultiStartOptions, seed: u64) -> Result<MultiStartResult>
 where
     P: BoxProblem,
     S: BoxProblem,
-    F: Fn(&[f64]) -> Result<FitResult> + Sync,
+    F: Fn(&[f64], Option<Leash>) -> Result<FitResult> + Sync,
 {
     opts.validate()?;
     if p.dim() != screen.dim() {
@@ -248,7 +274,9 @@ where
     let mut results: Vec<FitResult> = Vec::new();
     let mut evaluations = screened;
     for batch in starts.chunks(opts.batch) {
-        let done: Vec<FitResult> = batch.par_iter().map(|u| polish(u)).collect::<Result<_>>()?;
+        let best_so_far = results.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
+        let leash = opts.leash.filter(|_| best_so_far.is_finite()).map(|l| Leash { after: l.after, above: l.ratio * best_so_far });
+        let done: Vec<FitResult> = batch.par_iter().map(|u| polish(u, leash)).collect::<Result<_>>()?;
         evaluations += done.iter().map(|r| r.evaluations).sum::<u64>();
         results.extend(done);
         let best = results.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
@@ -309,7 +337,7 @@ mod tests {
     #[test]
     fn finds_the_deep_well_from_a_shallow_warm_start_for_every_seed() {
         let o = FitOptions::default();
-        let polish = |u: &[f64]| nelder_mead_from(&TwoWells, u, &o);
+        let polish = |u: &[f64], _: Option<Leash>| nelder_mead_from(&TwoWells, u, &o);
         for seed in 0..10 {
             let r = multistart(&TwoWells, &TwoWells, &[TwoWells.start()], polish, &MultiStartOptions::default(), seed).unwrap();
             // Nelder–Mead at sd tolerance 1e-13 reaches the minimum to ~1e-6 in u
@@ -370,12 +398,42 @@ mod tests {
     }
 
     #[test]
+    fn the_leash_binds_from_the_second_batch_at_the_ratio_of_the_best_so_far() {
+        // every start's leash recorded by its start: none in the first
+        // batch, then ratio × the best cost of the batches before
+        let seen = std::sync::Mutex::new(Vec::new());
+        let fo = FitOptions::default();
+        let o = MultiStartOptions { max_starts: 6, batch: 2, agree: 6, leash: Some(LeashRule { after: 10, ratio: 1.5 }), ..Default::default() };
+        let polish = |u: &[f64], l: Option<Leash>| {
+            let r = nelder_mead_from(&TwoWells, u, &fo)?;
+            seen.lock().unwrap().push((u.to_vec(), l, r.cost));
+            Ok(r)
+        };
+        let r = multistart(&TwoWells, &TwoWells, &[TwoWells.start()], polish, &o, 3).unwrap();
+        let seen = seen.into_inner().unwrap();
+        assert_eq!(seen.len(), 6);
+        // the batches' bounds from the costs in the order polished
+        let best_of = |n: usize| r.costs[..n].iter().cloned().fold(f64::INFINITY, f64::min);
+        let mut leashes: Vec<Option<Leash>> = seen.iter().map(|s| s.1).collect();
+        leashes.sort_by(|a, b| a.map(|l| l.above).unwrap_or(f64::INFINITY).total_cmp(&b.map(|l| l.above).unwrap_or(f64::INFINITY)).reverse());
+        let mut want = vec![None, None];
+        want.extend([1.5 * best_of(2), 1.5 * best_of(2), 1.5 * best_of(4), 1.5 * best_of(4)].map(|above| Some(Leash { after: 10, above })));
+        want.sort_by(|a, b| a.map(|l| l.above).unwrap_or(f64::INFINITY).total_cmp(&b.map(|l| l.above).unwrap_or(f64::INFINITY)).reverse());
+        assert_eq!(leashes, want);
+        // a bad rule is refused, naming the field
+        for (rule, field) in [(LeashRule { after: 0, ratio: 2.0 }, "leash.after"), (LeashRule { after: 5, ratio: 1.0 }, "leash.ratio")] {
+            let e = MultiStartOptions { leash: Some(rule), ..Default::default() }.validate().unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
+    }
+
+    #[test]
     fn warm_starts_agreeing_count_once() {
         let o = MultiStartOptions { max_starts: 2, agree: 2, batch: 2, ..Default::default() };
         let fo = FitOptions::default();
         // two warm starts, both in the shallow well: they reach the same
         // cost, but count as one start agreeing, so the fit is not trusted
-        let r = multistart(&TwoWells, &TwoWells, &[vec![0.1, 0.1], vec![0.3, 0.2]], |u: &[f64]| nelder_mead_from(&TwoWells, u, &fo), &o, 1).unwrap();
+        let r = multistart(&TwoWells, &TwoWells, &[vec![0.1, 0.1], vec![0.3, 0.2]], |u: &[f64], _: Option<Leash>| nelder_mead_from(&TwoWells, u, &fo), &o, 1).unwrap();
         assert_eq!(r.starts, 2);
         assert_eq!((r.warm, r.agreeing), (2, 1));
         assert!(!r.trusted());

@@ -43,7 +43,7 @@ use super::shape::{
 use super::uncertainty::{confidence_intervals, Estimate};
 use super::Record;
 use crate::error::{Error, Result};
-use crate::fit::{local_search, multistart, BoxProblem, FitOptions, LmOptions, MultiStartOptions, ResidualProblem, Solver};
+use crate::fit::{local_search, multistart, BoxProblem, FitOptions, Leash, LeashRule, LmOptions, MultiStartOptions, ResidualProblem, Solver};
 use crate::hysteresis::trace::{z_along, z_along_coarse};
 use crate::hysteresis::{Element, Hysteresis, ModelKind};
 use rayon::prelude::*;
@@ -455,7 +455,7 @@ fn shape_search(
         // every start is polished on the thinned record (the same cost on
         // fewer samples) and agreement is judged there; the best is then
         // polished once more on every sample
-        let polish = |u: &[f64]| local_search(&coarse, u, &opts.fit, &law.lm);
+        let polish = |u: &[f64], leash: Option<Leash>| local_search(&coarse, u, &opts.fit, &LmOptions { leash, ..law.lm });
         let ms = multistart(&coarse, &coarse, &warm_u, polish, &law.search, opts.fit.seed)?;
         // the best mirrored across q = 0 phase by phase, with the unloading
         // coordinates kept and with the unloading ψ kept: the best-screening
@@ -473,7 +473,7 @@ fn shape_search(
         order.sort_by(|&a, &b| screen[a].total_cmp(&screen[b]).then(a.cmp(&b)));
         order.truncate(mirrors);
         let chosen: Vec<Vec<f64>> = order.iter().map(|&i| std::mem::take(&mut flips[i])).collect();
-        let done: Vec<crate::fit::FitResult> = chosen.par_iter().map(|u| polish(u)).collect::<Result<_>>()?;
+        let done: Vec<crate::fit::FitResult> = chosen.par_iter().map(|u| polish(u, None)).collect::<Result<_>>()?;
         let mut costs = ms.costs.clone();
         costs.extend(done.iter().map(|m| m.cost));
         let mut evaluations = ms.best.evaluations + done.iter().map(|m| m.evaluations).sum::<u64>();
@@ -506,7 +506,7 @@ fn shape_search(
                     (x + step).clamp(0.0, 1.0)
                 })
                 .collect();
-            let again = polish(&jitter)?;
+            let again = polish(&jitter, None)?;
             evaluations += again.evaluations;
             starts += 1;
             costs.push(again.cost);
@@ -548,6 +548,7 @@ impl LawSearch {
             s.coarse = COARSE_STEPS;
             s.search.radius = s.search.radius.or(Some(BWBN_RADIUS));
             s.search.conditional_radius = s.search.conditional_radius.or(Some(BWBN_CONDITIONAL_RADIUS));
+            s.search.leash = s.search.leash.or(Some(BWBN_LEASH));
             s.final_lm.patience = s.final_lm.patience.max(BWBN_PATIENCE);
             s.lm.fd_step = s.lm.fd_step.max(BWBN_FD_STEP);
             s.final_lm.fd_step = s.final_lm.fd_step.max(BWBN_FD_STEP);
@@ -555,6 +556,16 @@ impl LawSearch {
         s
     }
 }
+
+/// The leash of bwbn's starts after the first batch
+/// ([`MultiStartOptions::leash`]): a start that has spent 2 000
+/// evaluations and is still above 1.5 times the best cost so far stops.
+/// Over 48 recovery truths (session 14) it stopped the 3 starts that ran
+/// out their patience on a plateau (6 000–7 000 evaluations each, 1.8–5.7
+/// times the best) and 6 more that converged to worse optima, 10 % of all
+/// evaluations; one of its starts ended among the agreeing ones after 3 500
+/// evaluations on a plateau at 3.5 times the best.
+pub const BWBN_LEASH: LeashRule = LeashRule { after: 2000, ratio: 1.5 };
 
 /// Patience of bwbn's Levenberg–Marquardt polishes (multiples of d + 1).
 pub const BWBN_PATIENCE: usize = 200;

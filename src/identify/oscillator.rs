@@ -486,7 +486,7 @@ fn fit_law(data: &Data, model: ModelKind, opts: &OscillatorOptions, warm: &[Osci
         };
         let search = problem(SEARCH_SUBSTEPS)?;
         let search_lm = LmOptions { patience: opts.search_patience, ..opts.lm };
-        let polish = |u: &[f64]| -> Result<FitResult> { Ok(lm::polish(&search, u, &search_lm, &count)) };
+        let polish = |u: &[f64], _: Option<lm::Leash>| -> Result<FitResult> { Ok(lm::polish(&search, u, &search_lm, &count)) };
         // the centre first, then the other candidates (in the box), once
         let mut starts = vec![search.start.clone()];
         if boxes == 1 {

@@ -194,6 +194,7 @@ pub fn response_search() -> MultiStartOptions {
         radius: Some(0.1),
         unboxed: 0,
         conditional_radius: None,
+        leash: None,
     }
 }
 
@@ -201,7 +202,7 @@ pub fn response_search() -> MultiStartOptions {
 /// (in the logistic coordinates), far above the integrator's relative
 /// error, and at most 30 (d + 1) rides.
 pub fn response_lm() -> LmOptions {
-    LmOptions { ftol: 1e-10, xtol: 1e-8, patience: 30, fd_step: 1e-2 }
+    LmOptions { ftol: 1e-10, xtol: 1e-8, patience: 30, fd_step: 1e-2, leash: None }
 }
 
 impl<'a> RideSetup<'a> {
@@ -531,7 +532,7 @@ fn fit_element(
     // stops short of the minimum (typically 5–15 % above it in J); a
     // Nelder–Mead polish from its end point, which only compares costs,
     // finishes the descent
-    let polish = |u: &[f64]| -> Result<FitResult> {
+    let polish = |u: &[f64], _: Option<crate::fit::Leash>| -> Result<FitResult> {
         let r = local_search(&prob, u, opts, &lm)?;
         if opts.solver != Solver::Lm {
             return Ok(r);
