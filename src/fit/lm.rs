@@ -55,7 +55,8 @@ impl Default for LmOptions {
 }
 
 /// A bound on a polish that is not going anywhere: once it has spent
-/// `after` residual evaluations (Jacobian columns included), it stops at
+/// `after` residual evaluations (Jacobian columns included, as counted in
+/// [`polish`]'s `count`), it stops at
 /// the next Jacobian whose cost is still above `above`. Its termination
 /// reads "left behind", and it is not converged.
 #[derive(Debug, Clone, Copy, PartialEq)]

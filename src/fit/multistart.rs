@@ -273,13 +273,14 @@ where
     let starts: Vec<Vec<f64>> = warm.iter().cloned().chain(design).take(opts.max_starts).collect();
     let mut results: Vec<FitResult> = Vec::new();
     let mut evaluations = screened;
+    // the best cost of the finished batches (none before the first)
+    let mut best = f64::INFINITY;
     for batch in starts.chunks(opts.batch) {
-        let best_so_far = results.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
-        let leash = opts.leash.filter(|_| best_so_far.is_finite()).map(|l| Leash { after: l.after, above: l.ratio * best_so_far });
+        let leash = opts.leash.filter(|_| best.is_finite()).map(|l| Leash { after: l.after, above: l.ratio * best });
         let done: Vec<FitResult> = batch.par_iter().map(|u| polish(u, leash)).collect::<Result<_>>()?;
         evaluations += done.iter().map(|r| r.evaluations).sum::<u64>();
+        best = done.iter().map(|r| r.cost).fold(best, f64::min);
         results.extend(done);
-        let best = results.iter().map(|r| r.cost).fold(f64::INFINITY, f64::min);
         let costs: Vec<f64> = results.iter().map(|r| r.cost).collect();
         if agreeing(&costs, warm.len(), best, opts) >= opts.agree {
             break;
@@ -405,20 +406,22 @@ mod tests {
         let fo = FitOptions::default();
         let o = MultiStartOptions { max_starts: 6, batch: 2, agree: 6, leash: Some(LeashRule { after: 10, ratio: 1.5 }), ..Default::default() };
         let polish = |u: &[f64], l: Option<Leash>| {
-            let r = nelder_mead_from(&TwoWells, u, &fo)?;
-            seen.lock().unwrap().push((u.to_vec(), l, r.cost));
-            Ok(r)
+            seen.lock().unwrap().push(l);
+            nelder_mead_from(&TwoWells, u, &fo)
         };
         let r = multistart(&TwoWells, &TwoWells, &[TwoWells.start()], polish, &o, 3).unwrap();
         let seen = seen.into_inner().unwrap();
         assert_eq!(seen.len(), 6);
         // the batches' bounds from the costs in the order polished
         let best_of = |n: usize| r.costs[..n].iter().cloned().fold(f64::INFINITY, f64::min);
-        let mut leashes: Vec<Option<Leash>> = seen.iter().map(|s| s.1).collect();
-        leashes.sort_by(|a, b| a.map(|l| l.above).unwrap_or(f64::INFINITY).total_cmp(&b.map(|l| l.above).unwrap_or(f64::INFINITY)).reverse());
+        // the batches run in parallel, so the leashes are compared as sets
+        // (sorted by bound, none first)
+        let by_bound = |v: &mut Vec<Option<Leash>>| v.sort_by(|a, b| b.map_or(f64::INFINITY, |l| l.above).total_cmp(&a.map_or(f64::INFINITY, |l| l.above)));
+        let mut leashes = seen;
         let mut want = vec![None, None];
         want.extend([1.5 * best_of(2), 1.5 * best_of(2), 1.5 * best_of(4), 1.5 * best_of(4)].map(|above| Some(Leash { after: 10, above })));
-        want.sort_by(|a, b| a.map(|l| l.above).unwrap_or(f64::INFINITY).total_cmp(&b.map(|l| l.above).unwrap_or(f64::INFINITY)).reverse());
+        by_bound(&mut leashes);
+        by_bound(&mut want);
         assert_eq!(leashes, want);
         // a bad rule is refused, naming the field
         for (rule, field) in [(LeashRule { after: 0, ratio: 2.0 }, "leash.after"), (LeashRule { after: 5, ratio: 1.0 }, "leash.ratio")] {

@@ -560,11 +560,12 @@ impl LawSearch {
 /// The leash of bwbn's starts after the first batch
 /// ([`MultiStartOptions::leash`]): a start that has spent 2 000
 /// evaluations and is still above 1.5 times the best cost so far stops.
-/// Over 48 recovery truths (session 14) it stopped the 3 starts that ran
-/// out their patience on a plateau (6 000–7 000 evaluations each, 1.8–5.7
-/// times the best) and 6 more that converged to worse optima, 10 % of all
-/// evaluations; one of its starts ended among the agreeing ones after 3 500
-/// evaluations on a plateau at 3.5 times the best.
+/// Chosen from the logged starts of 48 recovery truths (session 14): there
+/// 3 starts ran out their patience on a plateau (6 000–7 000 evaluations
+/// each, 1.8–5.7 times the best from their first 250 on), and converged
+/// starts needed a median of 233 evaluations. With it, the same 48 truths
+/// gave the same fits, agreement counts and verdicts, 6 % faster
+/// (docs/decisions.md).
 pub const BWBN_LEASH: LeashRule = LeashRule { after: 2000, ratio: 1.5 };
 
 /// Patience of bwbn's Levenberg–Marquardt polishes (multiples of d + 1).
