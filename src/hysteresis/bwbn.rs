@@ -319,8 +319,10 @@ impl BoucWenBaberNoori {
     /// vehicle's right-hand side.
     #[inline]
     pub fn z_rate_near(&self, delta_dot: f64, z: f64, eps: f64, anchor: &mut Anchor) -> f64 {
+        // |z|ⁿ first: its library call then overlaps the coefficients' chain
+        let zn = z.abs().powf(self.bw.n);
         let c = self.coefficients_near(eps, anchor);
-        self.slope_with(&c, sgn(delta_dot), z) * delta_dot
+        self.slope_from(&c, sgn(delta_dot), z, zn) * delta_dot
     }
 
     /// The pinching function h(z, ε) at direction sgn δ̇ = `dir`.
@@ -346,9 +348,15 @@ impl BoucWenBaberNoori {
     /// coefficients at ε.
     #[inline]
     fn slope_with(&self, c: &Coefficients, dir: f64, z: f64) -> f64 {
+        self.slope_from(c, dir, z, z.abs().powf(self.bw.n))
+    }
+
+    /// [`Self::slope_with`] given |z|ⁿ = `zn`.
+    #[inline]
+    fn slope_from(&self, c: &Coefficients, dir: f64, z: f64, zn: f64) -> f64 {
         let w = &self.bw;
         let psi = w.gamma + w.beta * sgn(dir * z);
-        self.pinching_with(c, dir, z) * (c.a - c.nu * z.abs().powf(w.n) * psi) * c.inv_eta
+        self.pinching_with(c, dir, z) * (c.a - c.nu * zn * psi) * c.inv_eta
     }
 
     /// (dz/dδ, dε/dδ) moving in direction `dir` = sgn δ̇: the law is rate

@@ -158,6 +158,43 @@ pub trait Hysteresis {
     }
 }
 
+/// The three coefficients of every law's force, F = k_e δ + k_h z + b δ̇:
+/// k_e = α k (k for the linear law), k_h = (1 − α) k (0 for the linear
+/// law) and b. Taken once from an element ([`ForceCoefficients::of`]), they
+/// give its force, ε̇ and dissipated power with no dispatch on its law: the
+/// vehicle's right-hand side evaluates them millions of times a ride.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForceCoefficients {
+    /// Elastic stiffness k_e = α k (N/m).
+    pub elastic: f64,
+    /// Weight of z, k_h = (1 − α) k (N/m).
+    pub hysteretic: f64,
+    /// Viscous coefficient b (N s/m).
+    pub damping: f64,
+}
+
+impl ForceCoefficients {
+    /// The coefficients of `law`.
+    pub fn of(law: &impl Hysteresis) -> Self {
+        ForceCoefficients { elastic: law.elastic_stiffness(), hysteretic: law.hysteretic_stiffness(), damping: law.damping() }
+    }
+    /// F = k_e δ + k_h z + b δ̇ (N), the same bits as [`Hysteresis::force`].
+    #[inline]
+    pub fn force(&self, delta: f64, delta_dot: f64, z: f64) -> f64 {
+        self.elastic * delta + self.hysteretic * z + self.damping * delta_dot
+    }
+    /// ε̇ = k_h z δ̇ (W): the rate of the hysteretic energy.
+    #[inline]
+    pub fn eps_rate(&self, delta_dot: f64, z: f64) -> f64 {
+        self.hysteretic * z * delta_dot
+    }
+    /// b δ̇² + k_h z (δ̇ − ż) (W), as [`Hysteresis::dissipation_rate`].
+    #[inline]
+    pub fn dissipation_rate(&self, delta_dot: f64, z: f64, z_dot: f64) -> f64 {
+        self.damping * delta_dot * delta_dot + self.hysteretic * z * (delta_dot - z_dot)
+    }
+}
+
 /// The common force law of the nonlinear elements, F = αkδ + (1−α)kz + bδ̇.
 #[inline]
 pub fn hysteretic_force(k: f64, alpha: f64, b: f64, delta: f64, delta_dot: f64, z: f64) -> f64 {
@@ -495,5 +532,30 @@ mod tests {
         }
         assert_eq!(ModelKind::Gbw.calibrated(), [Param::K, Param::Alpha, Param::N, Param::C]);
         assert!("bwx".parse::<ModelKind>().unwrap_err().to_string().contains("linear, bilinear, bw, ww, gbw, bwbn"));
+    }
+
+    #[test]
+    fn force_coefficients_give_each_laws_force_and_power_bit_for_bit() {
+        // the vehicle takes F, ε̇ and the dissipated power from the three
+        // coefficients: they must be the laws' own values exactly, or a
+        // ride would depend on which path computed them
+        let mut checked = 0;
+        for m in ModelKind::EVERY {
+            let e = Element::from_values(m, |p| m.param(p).and_then(|l| l.default).unwrap_or(0.3), generalized::DEFAULT_BETA_VEC);
+            let c = ForceCoefficients::of(&e);
+            for &d in &[-7e-3, -1e-4, 0.0, 2.5e-3, 1.1e-2] {
+                for &dd in &[-0.3, 0.0, 4e-2] {
+                    for &z in &[-3e-3, 0.0, 1e-3] {
+                        let z = if e.has_state() { z } else { 0.0 };
+                        assert_eq!(c.force(d, dd, z).to_bits(), e.force(d, dd, z).to_bits(), "{m}: F({d}, {dd}, {z})");
+                        let zd = 0.37 * dd;
+                        assert_eq!(c.dissipation_rate(dd, z, zd).to_bits(), e.dissipation_rate(dd, z, zd).to_bits(), "{m}");
+                        assert_eq!(c.eps_rate(dd, z), e.hysteretic_stiffness() * z * dd, "{m}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 6 * 45);
     }
 }

@@ -3,7 +3,7 @@
 use super::VehicleParams;
 use crate::error::{Error, Result};
 use crate::hysteresis::bwbn::Anchor;
-use crate::hysteresis::{Element, Hysteresis};
+use crate::hysteresis::{Element, ForceCoefficients, Hysteresis};
 use crate::ode::{integrate, DormandPrince5, DriverOptions, Rhs, Rk4, Stats, Switched};
 use std::time::Instant;
 
@@ -306,6 +306,8 @@ struct System<'a, E: Excitation> {
     /// Each bwbn element's expansion point of its ε coefficients
     /// ([`crate::hysteresis::BoucWenBaberNoori::coefficients_near`]).
     anchors: [Anchor; NE],
+    /// Each element's force coefficients (k_e, k_h, b), taken once.
+    coef: [ForceCoefficients; NE],
     stored0: f64,
 }
 
@@ -314,7 +316,7 @@ impl<E: Excitation> System<'_, E> {
     fn forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
-        let f = std::array::from_fn(|i| self.v.elements[i].force(d[i], dd[i], y[IZ + i]));
+        let f = std::array::from_fn(|i| self.coef[i].force(d[i], dd[i], y[IZ + i]));
         (d, dd, f, u, ud)
     }
 
@@ -354,9 +356,9 @@ impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
         for i in 0..NE {
             dy[IZ + i] = zd[i];
             if N == NS {
-                dy[IE + i] = self.v.elements[i].hysteretic_stiffness() * y[IZ + i] * dd[i];
+                dy[IE + i] = self.coef[i].eps_rate(dd[i], y[IZ + i]);
             }
-            p_diss += self.v.elements[i].dissipation_rate(dd[i], y[IZ + i], zd[i]);
+            p_diss += self.coef[i].dissipation_rate(dd[i], y[IZ + i], zd[i]);
             if i >= 4 {
                 p_in -= f[i] * ud[i - 4];
             }
@@ -434,6 +436,7 @@ fn ride<E: Excitation, const N: usize>(
         mass,
         regime: [0; NE],
         anchors: [Anchor::default(); NE],
+        coef: std::array::from_fn(|i| ForceCoefficients::of(&vehicle.elements[i])),
         stored0: 0.0,
     };
     let y0 = [0.0; N];
