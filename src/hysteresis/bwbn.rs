@@ -91,6 +91,18 @@ pub struct Coefficients {
     pub inv_zeta2: f64,
 }
 
+/// ż of a bwbn element up to its library calls
+/// ([`BoucWenBaberNoori::pinch_near`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pinch {
+    /// The coefficients at ε.
+    pub c: Coefficients,
+    /// sgn δ̇ (–).
+    pub dir: f64,
+    /// The exponent −u² of the pinching's Gaussian (–); None when h = 1.
+    pub exponent: Option<f64>,
+}
+
 /// Where [`BoucWenBaberNoori::coefficients_near`] expands from: ε₀ at
 /// the centre of a cell of ε (J), with e^{−pε₀}, 1/ν(ε₀) and z_u(ε₀) (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -319,10 +331,39 @@ impl BoucWenBaberNoori {
     /// vehicle's right-hand side.
     #[inline]
     pub fn z_rate_near(&self, delta_dot: f64, z: f64, eps: f64, anchor: &mut Anchor) -> f64 {
-        // |z|ⁿ first: its library call then overlaps the coefficients' chain
         let zn = z.abs().powf(self.bw.n);
+        let pinch = self.pinch_near(delta_dot, z, eps, anchor);
+        let gauss = pinch.exponent.map_or(0.0, f64::exp);
+        self.z_rate_pinched(&pinch, gauss, zn, z, delta_dot)
+    }
+
+    /// [`Self::z_rate_near`] up to its library calls: the coefficients
+    /// at ε and the exponent of the pinching's Gaussian. A caller with
+    /// many elements makes their calls (|z|ⁿ, e^{exponent}) in a row, where
+    /// they overlap, then finishes each with [`Self::z_rate_pinched`]: the
+    /// same bits as [`Self::z_rate_near`].
+    #[inline]
+    pub fn pinch_near(&self, delta_dot: f64, z: f64, eps: f64, anchor: &mut Anchor) -> Pinch {
         let c = self.coefficients_near(eps, anchor);
-        self.slope_from(&c, sgn(delta_dot), z, zn) * delta_dot
+        let dir = sgn(delta_dot);
+        Pinch { exponent: self.gaussian_exponent(&c, dir, z), c, dir }
+    }
+
+    /// ż at (z, ε) given |z|ⁿ = `zn`: the first of [`Self::rates`], the
+    /// coefficients computed directly.
+    #[inline]
+    fn z_rate_pow(&self, delta_dot: f64, z: f64, eps: f64, zn: f64) -> f64 {
+        let c = self.coefficients(eps);
+        let dir = sgn(delta_dot);
+        self.slope_of(&c, self.pinching_with(&c, dir, z), dir, z, zn) * delta_dot
+    }
+
+    /// ż from [`Self::pinch_near`]'s `pinch`, `gauss` = e^{exponent} (any
+    /// value when there is no exponent), |z|ⁿ = `zn`, z and δ̇ (m/s).
+    #[inline]
+    pub fn z_rate_pinched(&self, pinch: &Pinch, gauss: f64, zn: f64, z: f64, delta_dot: f64) -> f64 {
+        let h = if pinch.exponent.is_some() { 1.0 - pinch.c.zeta1 * gauss } else { 1.0 };
+        self.slope_of(&pinch.c, h, pinch.dir, z, zn) * delta_dot
     }
 
     /// The pinching function h(z, ε) at direction sgn δ̇ = `dir`.
@@ -333,30 +374,40 @@ impl BoucWenBaberNoori {
     /// h(z, ε) from the coefficients at ε.
     #[inline]
     fn pinching_with(&self, c: &Coefficients, dir: f64, z: f64) -> f64 {
+        match self.gaussian_exponent(c, dir, z) {
+            Some(x) => 1.0 - c.zeta1 * x.exp(),
+            None => 1.0,
+        }
+    }
+
+    /// The exponent −u² of h's Gaussian, u = (z sgn δ̇ − q z_u)/ζ₂; None
+    /// when h = 1: no pinching (ζ₁ or ζ₂ zero), or |u| > 6.5, where the
+    /// Gaussian is below 5·10⁻¹⁹ and h = 1 to round-off.
+    #[inline]
+    fn gaussian_exponent(&self, c: &Coefficients, dir: f64, z: f64) -> Option<f64> {
         if c.zeta1 == 0.0 || c.zeta2 == 0.0 {
-            return 1.0;
+            return None;
         }
         let u = (z * dir - self.q * c.zu) * c.inv_zeta2;
-        // beyond |u| = 6.5 the Gaussian is below 5e-19: h = 1 to round-off
         if u * u > 42.0 {
-            return 1.0;
+            return None;
         }
-        1.0 - c.zeta1 * (-u * u).exp()
+        Some(-u * u)
     }
 
     /// dz/dδ moving in direction `dir` = sgn δ̇ from z, with the
     /// coefficients at ε.
     #[inline]
     fn slope_with(&self, c: &Coefficients, dir: f64, z: f64) -> f64 {
-        self.slope_from(c, dir, z, z.abs().powf(self.bw.n))
+        self.slope_of(c, self.pinching_with(c, dir, z), dir, z, z.abs().powf(self.bw.n))
     }
 
-    /// [`Self::slope_with`] given |z|ⁿ = `zn`.
+    /// [`Self::slope_with`] given h = `h` and |z|ⁿ = `zn`.
     #[inline]
-    fn slope_from(&self, c: &Coefficients, dir: f64, z: f64, zn: f64) -> f64 {
+    fn slope_of(&self, c: &Coefficients, h: f64, dir: f64, z: f64, zn: f64) -> f64 {
         let w = &self.bw;
         let psi = w.gamma + w.beta * sgn(dir * z);
-        self.pinching_with(c, dir, z) * (c.a - c.nu * zn * psi) * c.inv_eta
+        h * (c.a - c.nu * zn * psi) * c.inv_eta
     }
 
     /// (dz/dδ, dε/dδ) moving in direction `dir` = sgn δ̇: the law is rate
@@ -510,6 +561,17 @@ impl Hysteresis for BoucWenBaberNoori {
     #[inline]
     fn z_rate_eps(&self, _regime: i8, _delta: f64, delta_dot: f64, z: f64, eps: f64) -> f64 {
         self.rates(delta_dot, State { z, eps }).0
+    }
+    fn z_exponent(&self) -> Option<f64> {
+        Some(self.bw.n)
+    }
+    #[inline]
+    fn z_rate_in_pow(&self, _regime: i8, _delta: f64, delta_dot: f64, z: f64, zn: f64) -> f64 {
+        self.z_rate_pow(delta_dot, z, 0.0, zn)
+    }
+    #[inline]
+    fn z_rate_eps_pow(&self, _regime: i8, _delta: f64, delta_dot: f64, z: f64, eps: f64, zn: f64) -> f64 {
+        self.z_rate_pow(delta_dot, z, eps, zn)
     }
 }
 

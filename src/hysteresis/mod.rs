@@ -110,6 +110,27 @@ pub trait Hysteresis {
     fn z_rate_eps(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, _eps: f64) -> f64 {
         self.z_rate_in(regime, delta, delta_dot, z)
     }
+    /// The exponent n of the power |z|ⁿ in ż (–), for a law that has one
+    /// (the smooth laws, bwbn). With [`Hysteresis::z_rate_in_pow`] it
+    /// splits ż at its library call: a caller with many elements (the
+    /// vehicle) makes the calls in a row, where they overlap, instead of
+    /// one between each element's arithmetic.
+    fn z_exponent(&self) -> Option<f64> {
+        None
+    }
+    /// [`Hysteresis::z_rate_in`] given `zn` = |z|ⁿ, n from
+    /// [`Hysteresis::z_exponent`] (any value for a law without): the same
+    /// bits.
+    #[inline]
+    fn z_rate_in_pow(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, _zn: f64) -> f64 {
+        self.z_rate_in(regime, delta, delta_dot, z)
+    }
+    /// [`Hysteresis::z_rate_eps`] given `zn` = |z|ⁿ; a law that does not
+    /// degrade ignores ε.
+    #[inline]
+    fn z_rate_eps_pow(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, _eps: f64, zn: f64) -> f64 {
+        self.z_rate_in_pow(regime, delta, delta_dot, z, zn)
+    }
     /// The smallest |z| at which z saturates on some loading branch (m);
     /// [`Hysteresis::z_saturation`] for laws with one value.
     fn z_saturation_min(&self) -> f64 {
@@ -453,6 +474,17 @@ impl Hysteresis for Element {
     fn z_rate_eps(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, eps: f64) -> f64 {
         dispatch!(self, e => e.z_rate_eps(regime, delta, delta_dot, z, eps))
     }
+    fn z_exponent(&self) -> Option<f64> {
+        dispatch!(self, e => e.z_exponent())
+    }
+    #[inline]
+    fn z_rate_in_pow(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, zn: f64) -> f64 {
+        dispatch!(self, e => e.z_rate_in_pow(regime, delta, delta_dot, z, zn))
+    }
+    #[inline]
+    fn z_rate_eps_pow(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, eps: f64, zn: f64) -> f64 {
+        dispatch!(self, e => e.z_rate_eps_pow(regime, delta, delta_dot, z, eps, zn))
+    }
     fn switches(&self) -> bool {
         dispatch!(self, e => e.switches())
     }
@@ -557,5 +589,53 @@ mod tests {
             }
         }
         assert_eq!(checked, 6 * 45);
+    }
+
+    #[test]
+    fn z_rate_split_at_its_power_gives_the_same_bits() {
+        // the vehicle computes |z|ⁿ of all elements first, then each ż:
+        // the split must not change a bit, for every law, regime and ε
+        use bwbn::{Anchor, BoucWenBaberNoori};
+        let worn = BoucWenBaberNoori { delta_nu: 1e-4, delta_eta: 5e-5, zeta_s: 0.3, p: 1e-2, q: 0.1, psi_p: 1e-3, lambda: 0.5, ..Default::default() };
+        let mut laws: Vec<Element> = ModelKind::EVERY
+            .iter()
+            .map(|&m| Element::from_values(m, |p| m.param(p).and_then(|l| l.default).unwrap_or(0.3), generalized::DEFAULT_BETA_VEC))
+            .collect();
+        laws.push(Element::Bwbn(worn));
+        let mut with_power = 0;
+        for e in &laws {
+            let n = e.z_exponent();
+            assert_eq!(n.is_some(), e.has_state() && !matches!(e, Element::Bilinear(_)), "{}", e.kind());
+            for &d in &[-4e-3, 0.0, 2e-3] {
+                for &dd in &[-0.2, 0.0, 0.05] {
+                    for &z in &[-2e-3f64, -1e-4, 0.0, 6e-4, 3e-3] {
+                        let zn = n.map_or(f64::NAN, |n| z.abs().powf(n));
+                        for regime in [-1, 0, 1] {
+                            let want = e.z_rate_in(regime, d, dd, z);
+                            assert_eq!(e.z_rate_in_pow(regime, d, dd, z, zn).to_bits(), want.to_bits(), "{}", e.kind());
+                            for eps in [0.0, 3.0, 250.0] {
+                                let want = e.z_rate_eps(regime, d, dd, z, eps);
+                                assert_eq!(e.z_rate_eps_pow(regime, d, dd, z, eps, zn).to_bits(), want.to_bits(), "{}", e.kind());
+                            }
+                        }
+                        with_power += n.is_some() as usize;
+                    }
+                }
+            }
+        }
+        assert_eq!(with_power, 5 * 45);
+        // bwbn's vehicle path: the coefficients from expansion points
+        // (equal to the direct ones to 4e-15 of their scale), the Gaussian
+        // apart; against ż of the direct coefficients
+        let mut anchor = Anchor::default();
+        for &eps in &[0.0, 1.0, 40.0, 39.9, 700.0] {
+            for &dd in &[-0.1, 0.03] {
+                for &z in &[-2e-3, 0.0, 4e-4, 9e-4] {
+                    let want = worn.rates(dd, bwbn::State { z, eps }).0;
+                    let got = worn.z_rate_near(dd, z, eps, &mut anchor);
+                    assert!((got - want).abs() <= 1e-14 * want.abs().max(1e-6), "eps {eps} z {z}: {got} vs {want}");
+                }
+            }
+        }
     }
 }

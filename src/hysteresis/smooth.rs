@@ -144,6 +144,13 @@ macro_rules! impl_smooth_hysteresis {
             fn z_rate_in(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
                 $crate::hysteresis::smooth::z_rate_frozen(self, regime, delta, delta_dot, z)
             }
+            fn z_exponent(&self) -> Option<f64> {
+                Some($crate::hysteresis::smooth::Shape::n(self))
+            }
+            #[inline]
+            fn z_rate_in_pow(&self, regime: i8, delta: f64, delta_dot: f64, z: f64, zn: f64) -> f64 {
+                $crate::hysteresis::smooth::z_rate_frozen_pow(self, regime, delta, delta_dot, z, zn)
+            }
             #[inline]
             fn guard(&self, regime: i8, delta: f64, _delta_dot: f64, _z: f64) -> f64 {
                 if regime == 0 { 1.0 } else { regime as f64 * delta }
@@ -161,9 +168,15 @@ macro_rules! impl_smooth_hysteresis {
 /// live signs of δ̇ and z enter as usual (ż is continuous across those).
 #[inline]
 pub fn z_rate_frozen<S: Shape + ?Sized>(s: &S, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
+    z_rate_frozen_pow(s, regime, delta, delta_dot, z, z.abs().powf(s.n()))
+}
+
+/// [`z_rate_frozen`] given |z|ⁿ = `zn`.
+#[inline]
+pub fn z_rate_frozen_pow<S: Shape + ?Sized>(s: &S, regime: i8, delta: f64, delta_dot: f64, z: f64, zn: f64) -> f64 {
     let sd = if regime == 0 { super::sgn(delta) } else { regime as f64 };
     let psi = s.psi(sd, super::sgn(delta_dot), super::sgn(z));
-    (s.a() - z.abs().powf(s.n()) * psi) * delta_dot
+    (s.a() - zn * psi) * delta_dot
 }
 
 /// ż = (A − |z|ⁿ ψ) δ̇ in m/s.

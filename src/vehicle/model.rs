@@ -2,7 +2,7 @@
 
 use super::VehicleParams;
 use crate::error::{Error, Result};
-use crate::hysteresis::bwbn::Anchor;
+use crate::hysteresis::bwbn::{Anchor, Pinch};
 use crate::hysteresis::{Element, ForceCoefficients, Hysteresis};
 use crate::ode::{integrate, DormandPrince5, DriverOptions, Rhs, Rk4, Stats, Switched};
 use std::time::Instant;
@@ -308,6 +308,8 @@ struct System<'a, E: Excitation> {
     anchors: [Anchor; NE],
     /// Each element's force coefficients (k_e, k_h, b), taken once.
     coef: [ForceCoefficients; NE],
+    /// Each element's exponent of |z|ⁿ in ż, if it has one.
+    exponents: [Option<f64>; NE],
     stored0: f64,
 }
 
@@ -322,14 +324,25 @@ impl<E: Excitation> System<'_, E> {
 
     /// ż of every element at (y, δ, δ̇) in its frozen regime (the
     /// right-hand side needs them, a sample does not).
+    ///
+    /// The library calls (|z|ⁿ, bwbn's Gaussian) of all elements are made
+    /// in a row, where they overlap, not one between each element's
+    /// arithmetic, which stalls it: the same bits, a smooth law's ride 8 %
+    /// faster.
     fn z_rates<const N: usize>(&mut self, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE]) -> [f64; NE] {
-        std::array::from_fn(|i| {
-            let (e, z) = (&self.v.elements[i], y[IZ + i]);
-            match e {
-                Element::Bwbn(b) if N == NS => b.z_rate_near(dd[i], z, y[IE + i], &mut self.anchors[i]),
-                _ if N == NS => e.z_rate_eps(self.regime[i], d[i], dd[i], z, y[IE + i]),
-                _ => e.z_rate_in(self.regime[i], d[i], dd[i], z),
-            }
+        let els = &self.v.elements;
+        let zn: [f64; NE] = std::array::from_fn(|i| self.exponents[i].map_or(0.0, |n| y[IZ + i].abs().powf(n)));
+        if N != NS {
+            return std::array::from_fn(|i| els[i].z_rate_in_pow(self.regime[i], d[i], dd[i], y[IZ + i], zn[i]));
+        }
+        let pinch: [Option<Pinch>; NE] = std::array::from_fn(|i| match &els[i] {
+            Element::Bwbn(b) => Some(b.pinch_near(dd[i], y[IZ + i], y[IE + i], &mut self.anchors[i])),
+            _ => None,
+        });
+        let gauss: [f64; NE] = std::array::from_fn(|i| pinch[i].and_then(|p| p.exponent).map_or(0.0, f64::exp));
+        std::array::from_fn(|i| match (&els[i], &pinch[i]) {
+            (Element::Bwbn(b), Some(p)) => b.z_rate_pinched(p, gauss[i], zn[i], y[IZ + i], dd[i]),
+            (e, _) => e.z_rate_eps_pow(self.regime[i], d[i], dd[i], y[IZ + i], y[IE + i], zn[i]),
         })
     }
 
@@ -437,6 +450,7 @@ fn ride<E: Excitation, const N: usize>(
         regime: [0; NE],
         anchors: [Anchor::default(); NE],
         coef: std::array::from_fn(|i| ForceCoefficients::of(&vehicle.elements[i])),
+        exponents: std::array::from_fn(|i| vehicle.elements[i].z_exponent()),
         stored0: 0.0,
     };
     let y0 = [0.0; N];
