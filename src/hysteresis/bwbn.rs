@@ -241,7 +241,11 @@ impl BoucWenBaberNoori {
 
     /// Everything of ż that depends on ε alone, at `eps` (J).
     pub fn coefficients(&self, eps: f64) -> Coefficients {
-        self.coefficients_with(eps, (-self.p * eps).exp(), |nu| self.zu_of(nu))
+        // e^{−pε} enters through ζ₁ = ζ_s (1 − e^{−pε}) alone: without
+        // pinching (ζ_s p = 0) ζ₁ = 0 whatever it is, and the library call
+        // is saved (a ride of degrading elements makes 30 million an hour)
+        let decay = if self.zeta_s * self.p == 0.0 { 1.0 } else { (-self.p * eps).exp() };
+        self.coefficients_with(eps, decay, |nu| self.zu_of(nu))
     }
 
     /// z_u = (ν (β + γ))^{−1/n} (m) at ν.
