@@ -182,8 +182,9 @@ pub trait Hysteresis {
 /// The three coefficients of every law's force, F = k_e δ + k_h z + b δ̇:
 /// k_e = α k (k for the linear law), k_h = (1 − α) k (0 for the linear
 /// law) and b. Taken once from an element ([`ForceCoefficients::of`]), they
-/// give its force, ε̇ and dissipated power with no dispatch on its law: the
-/// vehicle's right-hand side evaluates them millions of times a ride.
+/// give its force, ε̇, dissipated power and stored energy with no dispatch
+/// on its law: the vehicle's right-hand side evaluates them millions of
+/// times a ride.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ForceCoefficients {
     /// Elastic stiffness k_e = α k (N/m).
@@ -208,6 +209,11 @@ impl ForceCoefficients {
     #[inline]
     pub fn eps_rate(&self, delta_dot: f64, z: f64) -> f64 {
         self.hysteretic * z * delta_dot
+    }
+    /// ½ k_e δ² + ½ k_h z² (J), as [`Hysteresis::stored_energy`].
+    #[inline]
+    pub fn stored_energy(&self, delta: f64, z: f64) -> f64 {
+        0.5 * self.elastic * delta * delta + 0.5 * self.hysteretic * z * z
     }
     /// b δ̇² + k_h z (δ̇ − ż) (W), as [`Hysteresis::dissipation_rate`].
     #[inline]
@@ -567,7 +573,7 @@ mod tests {
     }
 
     #[test]
-    fn force_coefficients_give_each_laws_force_and_power_bit_for_bit() {
+    fn force_coefficients_give_each_laws_force_power_and_energy_bit_for_bit() {
         // the vehicle takes F, ε̇ and the dissipated power from the three
         // coefficients: they must be the laws' own values exactly, or a
         // ride would depend on which path computed them
@@ -582,6 +588,7 @@ mod tests {
                         assert_eq!(c.force(d, dd, z).to_bits(), e.force(d, dd, z).to_bits(), "{m}: F({d}, {dd}, {z})");
                         let zd = 0.37 * dd;
                         assert_eq!(c.dissipation_rate(dd, z, zd).to_bits(), e.dissipation_rate(dd, z, zd).to_bits(), "{m}");
+                        assert_eq!(c.stored_energy(d, z).to_bits(), e.stored_energy(d, z).to_bits(), "{m}");
                         assert_eq!(c.eps_rate(dd, z), e.hysteretic_stiffness() * z * dd, "{m}");
                         checked += 1;
                     }

@@ -327,8 +327,8 @@ impl<E: Excitation> System<'_, E> {
     ///
     /// The library calls (|z|ⁿ, bwbn's Gaussian) of all elements are made
     /// in a row, where they overlap, not one between each element's
-    /// arithmetic, which stalls it: the same bits, a smooth law's ride 8 %
-    /// faster.
+    /// arithmetic, which stalls it: the same bits, the bw ride 6 % and the
+    /// bwbn ride 7 % faster (docs/decisions.md).
     fn z_rates<const N: usize>(&mut self, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE]) -> [f64; NE] {
         let els = &self.v.elements;
         let zn: [f64; NE] = std::array::from_fn(|i| self.exponents[i].map_or(0.0, |n| y[IZ + i].abs().powf(n)));
@@ -352,7 +352,7 @@ impl<E: Excitation> System<'_, E> {
             e += 0.5 * self.mass[j] * y[NQ + j] * y[NQ + j];
         }
         for i in 0..NE {
-            e += self.v.elements[i].stored_energy(d[i], y[IZ + i]);
+            e += self.coef[i].stored_energy(d[i], y[IZ + i]);
         }
         e
     }
