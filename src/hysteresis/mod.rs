@@ -574,9 +574,9 @@ mod tests {
 
     #[test]
     fn force_coefficients_give_each_laws_force_power_and_energy_bit_for_bit() {
-        // the vehicle takes F, ε̇ and the dissipated power from the three
-        // coefficients: they must be the laws' own values exactly, or a
-        // ride would depend on which path computed them
+        // the vehicle takes F, ε̇, the dissipated power and the stored
+        // energy from the three coefficients: they must be the laws' own
+        // values exactly, or a ride would depend on which path computed them
         let mut checked = 0;
         for m in ModelKind::EVERY {
             let e = Element::from_values(m, |p| m.param(p).and_then(|l| l.default).unwrap_or(0.3), generalized::DEFAULT_BETA_VEC);
