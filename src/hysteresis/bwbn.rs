@@ -97,8 +97,6 @@ pub struct Coefficients {
 pub struct Pinch {
     /// The coefficients at ε.
     pub c: Coefficients,
-    /// sgn δ̇ (–).
-    pub dir: f64,
     /// The exponent −u² of the pinching's Gaussian (–); None when h = 1.
     pub exponent: Option<f64>,
 }
@@ -349,8 +347,7 @@ impl BoucWenBaberNoori {
     #[inline]
     pub fn pinch_near(&self, delta_dot: f64, z: f64, eps: f64, anchor: &mut Anchor) -> Pinch {
         let c = self.coefficients_near(eps, anchor);
-        let dir = sgn(delta_dot);
-        Pinch { exponent: self.gaussian_exponent(&c, dir, z), c, dir }
+        Pinch { exponent: self.gaussian_exponent(&c, sgn(delta_dot), z), c }
     }
 
     /// ż at (z, ε) given |z|ⁿ = `zn`: the first of [`Self::rates`], the
@@ -367,7 +364,7 @@ impl BoucWenBaberNoori {
     #[inline]
     pub fn z_rate_pinched(&self, pinch: &Pinch, gauss: f64, zn: f64, z: f64, delta_dot: f64) -> f64 {
         let h = if pinch.exponent.is_some() { 1.0 - pinch.c.zeta1 * gauss } else { 1.0 };
-        self.slope_of(&pinch.c, h, pinch.dir, z, zn) * delta_dot
+        self.slope_of(&pinch.c, h, sgn(delta_dot), z, zn) * delta_dot
     }
 
     /// The pinching function h(z, ε) at direction sgn δ̇ = `dir`.
