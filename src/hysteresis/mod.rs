@@ -167,16 +167,6 @@ pub trait Hysteresis {
     fn switch(&self, regime: i8, _delta: f64, _delta_dot: f64, z: f64) -> (i8, f64) {
         (regime, z)
     }
-    /// Energy stored at (δ, z): ½ α k δ² + ½ (1 − α) k z² (J); with
-    /// [`Hysteresis::dissipation_rate`] it closes the energy balance
-    /// F δ̇ = d(stored)/dt + dissipation.
-    fn stored_energy(&self, delta: f64, z: f64) -> f64 {
-        0.5 * self.elastic_stiffness() * delta * delta + 0.5 * self.hysteretic_stiffness() * z * z
-    }
-    /// Power dissipated, b δ̇² + (1 − α) k z (δ̇ − ż) (W).
-    fn dissipation_rate(&self, delta_dot: f64, z: f64, z_dot: f64) -> f64 {
-        self.damping() * delta_dot * delta_dot + self.hysteretic_stiffness() * z * (delta_dot - z_dot)
-    }
 }
 
 /// The three coefficients of every law's force, F = k_e δ + k_h z + b δ̇:
@@ -210,12 +200,14 @@ impl ForceCoefficients {
     pub fn eps_rate(&self, delta_dot: f64, z: f64) -> f64 {
         self.hysteretic * z * delta_dot
     }
-    /// ½ k_e δ² + ½ k_h z² (J), as [`Hysteresis::stored_energy`].
+    /// Energy stored at (δ, z), ½ k_e δ² + ½ k_h z² (J); with
+    /// [`ForceCoefficients::dissipation_rate`] it closes the energy balance
+    /// F δ̇ = d(stored)/dt + dissipation.
     #[inline]
     pub fn stored_energy(&self, delta: f64, z: f64) -> f64 {
         0.5 * self.elastic * delta * delta + 0.5 * self.hysteretic * z * z
     }
-    /// b δ̇² + k_h z (δ̇ − ż) (W), as [`Hysteresis::dissipation_rate`].
+    /// Power dissipated, b δ̇² + k_h z (δ̇ − ż) (W).
     #[inline]
     pub fn dissipation_rate(&self, delta_dot: f64, z: f64, z_dot: f64) -> f64 {
         self.damping * delta_dot * delta_dot + self.hysteretic * z * (delta_dot - z_dot)
@@ -575,8 +567,9 @@ mod tests {
     #[test]
     fn force_coefficients_give_each_laws_force_power_and_energy_bit_for_bit() {
         // the vehicle takes F, ε̇, the dissipated power and the stored
-        // energy from the three coefficients: they must be the laws' own
-        // values exactly, or a ride would depend on which path computed them
+        // energy from the three coefficients: F must be each law's own
+        // value exactly, or a ride would depend on which path computed it,
+        // and the energies the textbook forms in the law's α k, (1 − α) k, b
         let mut checked = 0;
         for m in ModelKind::EVERY {
             let e = Element::from_values(m, |p| m.param(p).and_then(|l| l.default).unwrap_or(0.3), generalized::DEFAULT_BETA_VEC);
@@ -587,8 +580,11 @@ mod tests {
                         let z = if e.has_state() { z } else { 0.0 };
                         assert_eq!(c.force(d, dd, z).to_bits(), e.force(d, dd, z).to_bits(), "{m}: F({d}, {dd}, {z})");
                         let zd = 0.37 * dd;
-                        assert_eq!(c.dissipation_rate(dd, z, zd).to_bits(), e.dissipation_rate(dd, z, zd).to_bits(), "{m}");
-                        assert_eq!(c.stored_energy(d, z).to_bits(), e.stored_energy(d, z).to_bits(), "{m}");
+                        let (ke, kh, b) = (e.elastic_stiffness(), e.hysteretic_stiffness(), e.damping());
+                        let power = b * dd * dd + kh * z * (dd - zd);
+                        assert_eq!(c.dissipation_rate(dd, z, zd).to_bits(), power.to_bits(), "{m}");
+                        let stored = 0.5 * ke * d * d + 0.5 * kh * z * z;
+                        assert_eq!(c.stored_energy(d, z).to_bits(), stored.to_bits(), "{m}");
                         assert_eq!(c.eps_rate(dd, z), e.hysteretic_stiffness() * z * dd, "{m}");
                         checked += 1;
                     }
