@@ -33,6 +33,7 @@ pub mod bwbn;
 pub mod energy;
 pub mod generalized;
 pub mod linear;
+pub mod master;
 pub mod param;
 pub mod smooth;
 pub mod spec;

@@ -1,0 +1,583 @@
+//! The smooth laws' z in the time domain without integrating it: z read off
+//! tabulated master curves along each monotone stretch of δ(t).
+//!
+//! Along a path on which sgn δ̇ (and, for the generalised law, sgn δ) stay
+//! fixed, every smooth law is the autonomous equation in δ
+//!
+//! ```text
+//! dz/dδ = A − ψ(sgn z) |z|ⁿ
+//! ```
+//!
+//! ([`super::smooth`]). Every solution of it is a shift of one **branch**
+//! z = B(δ − c), the solution through B(0) = 0; each side of z = 0 is a
+//! scaling of a universal curve of the law's n,
+//!
+//! ```text
+//! B(x) =  s₊ U(x / t₊)      x ≥ 0,    s = (A/|ψ|)^(1/n),  t = s/A
+//! B(x) = −s₋ U(−x / t₋)     x < 0,    du/dσ = 1 − sgn(ψ) uⁿ,  u(0) = 0
+//! ```
+//!
+//! (ψ = 0: U(σ) = σ). A ride then keeps, per element, the offset c of its
+//! current branch: z and dz/dδ at any stage are one table look-up. A
+//! reversal (δ̇ changes sign) or a sign change of δ (generalised law)
+//! starts a new branch through the point reached, found by inverting the
+//! table ([`MasterTable::inverse`]).
+//!
+//! **The table.** U is tabulated as cubic Hermite cells with the exact
+//! derivative 1 − sgn(ψ) uⁿ at their ends, 128 cells per octave of σ from
+//! 2⁻⁴⁰ up: the cells' relative width is constant, so the cusp of uⁿ at
+//! u = 0 is resolved at every scale (the interpolation error of a cell of
+//! width h at σ is ~ h⁴ |U''''| ~ 128⁻⁴ σ^(1+n), below 1e-11 of s for
+//! σ ≤ 1, and smaller on the smooth saturating tail). A cell is found from
+//! the bits of σ (exponent and leading mantissa bits) without a search. The
+//! node values are integrated by Dormand–Prince 5(4) at a relative
+//! tolerance of 1e-13.
+//!
+//! **Within a step.** A reversal inside an integration step is placed at
+//! the root of δ̇ interpolated linearly between the step's start and the
+//! stage, and δ there by the cubic Hermite interpolant of (δ, δ̇) at both
+//! ends ([`Branches::at`]); the step's end state commits the same
+//! construction ([`Branches::commit`]), so the stage the next step starts
+//! from (first-same-as-last) and the committed branch agree bit for bit.
+//!
+//! States no branch through z = 0 reaches (|z| above a phase's saturation,
+//! which the generalised law can enter when ψ jumps at δ = 0) are swept by
+//! the adaptive master curves of [`SmoothSweeper`] from the anchor point
+//! instead, until the next reversal.
+//!
+//! References: the rate-independent form and master curves as in
+//! [`super::smooth`]; cubic Hermite interpolation, e.g. C. de Boor, *A
+//! Practical Guide to Splines*, Springer 1978, ch. IV.
+
+use super::smooth::{Shape, SmoothSweeper};
+use super::Sweeper;
+use crate::ode::{dp5_new_step, dp5_step};
+
+/// log₂ of the cells per octave of σ.
+const OCTAVE_BITS: u32 = 7;
+/// Cells per octave of σ.
+const CELLS_PER_OCTAVE: usize = 1 << OCTAVE_BITS;
+/// σ below 2^this: U(σ) = σ (the next term, σ^(1+n)/(1+n), is below 2⁻⁵² for n ≥ 0.3).
+const SIGMA_LO_EXP: i32 = -40;
+/// Relative tolerance of the node values.
+const TABLE_RTOL: f64 = 1e-13;
+/// The largest σ an octave can start at (2^this): a table ends here at the latest.
+const SIGMA_TOP_EXP: i32 = 24;
+
+/// One universal curve du/dσ = 1 − κ uⁿ, u(0) = 0, tabulated (module docs):
+/// κ = +1 saturates (u → 1), κ = −1 hardens (u grows without bound; the
+/// table ends at the cap it is built for).
+#[derive(Debug, Clone)]
+pub struct MasterTable {
+    n: f64,
+    kappa: f64,
+    /// (biased exponent of σ_lo) << OCTAVE_BITS: a cell's index is
+    /// (σ's bits >> (52 − OCTAVE_BITS)) − base.
+    base: u64,
+    sigma_lo: f64,
+    sigma_hi: f64,
+    u_hi: f64,
+    /// Per cell: σ at its start, 1/width, and the cubic's coefficients in
+    /// θ = (σ − σ₀)/width: u = a₀ + θ (a₁ + θ (a₂ + θ a₃)).
+    cells: Vec<[f64; 6]>,
+}
+
+impl MasterTable {
+    /// The table of du/dσ = 1 − κ uⁿ (κ = ±1); a hardening table (κ = −1)
+    /// ends where u passes `u_cap`, a saturating one where 1 − u < 4 ε.
+    pub fn new(n: f64, kappa: f64, u_cap: f64) -> Self {
+        let rate = |u: f64| 1.0 - kappa * u.abs().powf(n);
+        let mut f = |_t: f64, y: &[f64; 1], dy: &mut [f64; 1]| dy[0] = rate(y[0]);
+        let sigma_lo = 2f64.powi(SIGMA_LO_EXP);
+        let base = (sigma_lo.to_bits() >> 52) << OCTAVE_BITS;
+        let mut cells = Vec::new();
+        let (mut s0, mut u0) = (sigma_lo, sigma_lo - kappa * sigma_lo.powf(1.0 + n) / (1.0 + n));
+        let mut h = sigma_lo / CELLS_PER_OCTAVE as f64 / 4.0;
+        'octaves: for e in SIGMA_LO_EXP..SIGMA_TOP_EXP {
+            let width = 2f64.powi(e) / CELLS_PER_OCTAVE as f64;
+            for k in 0..CELLS_PER_OCTAVE {
+                let s1 = 2f64.powi(e) + (k + 1) as f64 * width;
+                // adaptive steps from s0 to s1
+                let (mut s, mut y) = (s0, [u0]);
+                while s < s1 {
+                    let hh = h.min(s1 - s);
+                    let mut k1 = [0.0];
+                    f(s, &y, &mut k1);
+                    let st = dp5_step(&mut f, s, &y, &k1, hh, TABLE_RTOL, &[TABLE_RTOL * 1e-3]);
+                    if !(st.err <= 1.0) {
+                        h = dp5_new_step(hh, if st.err.is_finite() { st.err } else { 1e10 });
+                        if h < 1e-18 * s1 {
+                            // a hardening curve blowing up short of its cap
+                            break 'octaves;
+                        }
+                        continue;
+                    }
+                    h = dp5_new_step(hh, st.err);
+                    s = if hh >= s1 - s { s1 } else { s + hh };
+                    y = st.y;
+                }
+                let u1 = y[0];
+                let (d0, d1) = (rate(u0) * width, rate(u1) * width);
+                cells.push([s0, 1.0 / width, u0, d0, 3.0 * (u1 - u0) - 2.0 * d0 - d1, 2.0 * (u0 - u1) + d0 + d1]);
+                s0 = s1;
+                u0 = u1;
+                let done = if kappa > 0.0 { 1.0 - u1 < 4.0 * f64::EPSILON } else { u1 > u_cap };
+                if done {
+                    break 'octaves;
+                }
+            }
+        }
+        MasterTable { n, kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells }
+    }
+
+    /// Exponent n of the curve.
+    pub fn n(&self) -> f64 {
+        self.n
+    }
+
+    /// The largest u the table holds.
+    pub fn u_max(&self) -> f64 {
+        self.u_hi
+    }
+
+    /// (U(σ), dU/dσ) for σ ≥ 0; past the table's end, its last value and
+    /// slope 0 (a saturated curve; a hardening curve is never read there,
+    /// see [`Branches`]).
+    #[inline]
+    pub fn eval(&self, sigma: f64) -> (f64, f64) {
+        if sigma < self.sigma_lo {
+            return (sigma, 1.0);
+        }
+        if !(sigma < self.sigma_hi) {
+            return if sigma.is_nan() { (sigma, sigma) } else { (self.u_hi, 0.0) };
+        }
+        let i = ((sigma.to_bits() >> (52 - OCTAVE_BITS)) - self.base) as usize;
+        let [s0, inv_w, a0, a1, a2, a3] = self.cells[i];
+        let th = (sigma - s0) * inv_w;
+        (a0 + th * (a1 + th * (a2 + th * a3)), (a1 + th * (2.0 * a2 + 3.0 * th * a3)) * inv_w)
+    }
+
+    /// σ with U(σ) = u, for u ≥ 0; None above the table (u > 1 on a
+    /// saturating curve: a state above saturation; or past a hardening
+    /// curve's cap).
+    pub fn inverse(&self, u: f64) -> Option<f64> {
+        if u < self.cells[0][2] {
+            return Some(u);
+        }
+        if u >= self.u_hi {
+            return (self.kappa > 0.0 && u <= 1.0 + 1e-12).then_some(self.sigma_hi);
+        }
+        let i = self.cells.partition_point(|c| c[2] <= u).saturating_sub(1);
+        let [s0, inv_w, a0, a1, a2, a3] = self.cells[i];
+        let u1 = a0 + a1 + a2 + a3;
+        let mut th = if u1 > a0 { ((u - a0) / (u1 - a0)).clamp(0.0, 1.0) } else { 0.0 };
+        // Newton on the cell's cubic, which is increasing on [0, 1]
+        for _ in 0..8 {
+            let r = a0 + th * (a1 + th * (a2 + th * a3)) - u;
+            let d = a1 + th * (2.0 * a2 + 3.0 * th * a3);
+            if !(d > 0.0) {
+                break;
+            }
+            let next = (th - r / d).clamp(0.0, 1.0);
+            let moved = (next - th).abs();
+            th = next;
+            if moved <= 1e-15 {
+                break;
+            }
+        }
+        Some(s0 + th / inv_w)
+    }
+}
+
+/// One side of a branch: z = ±s U(|x| A/s) on the table `table` (None:
+/// ψ = 0, U(σ) = σ).
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    table: Option<usize>,
+    /// Scale s of z (m).
+    s: f64,
+    /// A/s (1/m): σ per metre of x.
+    inv_t: f64,
+}
+
+/// The branches of one smooth law (module docs): its tables, the two sides
+/// of each regime's branch, and the adaptive sweeper for states off them.
+#[derive(Debug, Clone)]
+pub struct Branches {
+    a: f64,
+    n: f64,
+    /// ψ by (sgn δ, sgn δ̇, sgn z), as [`SmoothSweeper`] indexes it.
+    psi: [f64; 8],
+    by_delta: bool,
+    tables: Vec<MasterTable>,
+    /// [(δ̇ > 0) · 2 + (δ > 0)][0: z ≥ 0, 1: z < 0].
+    pieces: [[Piece; 2]; 4],
+    sweeper: SmoothSweeper,
+}
+
+/// Where one element is on its law's branches: the current branch and the
+/// start of the integration step (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Branch {
+    /// sgn δ̇ of the branch (±1).
+    dir: f64,
+    /// sgn δ of the branch (±1; +1 for a law whose ψ ignores it).
+    sd: f64,
+    /// Offset c (m): z = B(δ − c).
+    c: f64,
+    /// Off the tables: z is swept from (δ_a, z_a).
+    slow: bool,
+    d_a: f64,
+    z_a: f64,
+    /// The step's start: t (s), δ (m), δ̇ (m/s).
+    t0: f64,
+    d0: f64,
+    v0: f64,
+}
+
+fn pattern(sd: f64, dir: f64, sz: f64) -> usize {
+    ((sd > 0.0) as usize) << 2 | ((dir > 0.0) as usize) << 1 | (sz > 0.0) as usize
+}
+
+impl Branches {
+    /// The branches of law `s`, or None for a law with a loading phase that
+    /// does not saturate (ψ ≤ 0 when δ̇ z > 0): its z is unbounded and stays
+    /// an integrated state. `scale` (m) is the largest deflection of
+    /// interest, for the fallback sweeper's tolerances.
+    pub fn new<S: Shape + ?Sized>(s: &S, scale: f64) -> Option<Self> {
+        let z_reach = s.saturation();
+        if !z_reach.is_finite() {
+            return None;
+        }
+        let (a, n) = (s.a(), s.n());
+        let mut psi = [0.0; 8];
+        for sd in [-1.0, 1.0] {
+            for dir in [-1.0, 1.0] {
+                for sz in [-1.0, 1.0] {
+                    psi[pattern(sd, dir, sz)] = s.psi(sd, dir, sz);
+                }
+            }
+        }
+        let by_delta = s.depends_on_delta_sign();
+        let mut tables = Vec::new();
+        let mut table_for = |kappa: f64, u_cap: f64| -> Option<usize> {
+            if let Some(i) = tables.iter().position(|t: &MasterTable| t.kappa == kappa && (kappa > 0.0 || t.u_hi >= u_cap)) {
+                return Some(i);
+            }
+            let t = MasterTable::new(n, kappa, u_cap);
+            if kappa < 0.0 && t.u_hi < u_cap {
+                return None;
+            }
+            tables.push(t);
+            Some(tables.len() - 1)
+        };
+        let mut pieces = [[Piece { table: None, s: 1.0, inv_t: a }; 2]; 4];
+        for (r, side) in pieces.iter_mut().enumerate() {
+            let dir = if r & 2 != 0 { 1.0 } else { -1.0 };
+            let sd = if r & 1 != 0 { 1.0 } else { -1.0 };
+            for (k, sz) in [1.0, -1.0].into_iter().enumerate() {
+                let p = psi[pattern(sd, dir, sz)];
+                if p == 0.0 {
+                    continue;
+                }
+                let scale_z = (a / p.abs()).powf(1.0 / n);
+                // a hardening side holds every |z| the law reaches, twice over
+                let table = table_for(p.signum(), 2.0 * z_reach / scale_z)?;
+                side[k] = Piece { table: Some(table), s: scale_z, inv_t: a / scale_z };
+            }
+        }
+        Some(Branches { a, n, psi, by_delta, tables, pieces, sweeper: SmoothSweeper::new(s, scale) })
+    }
+
+    /// The tables built (one or two: saturating and hardening).
+    pub fn tables(&self) -> &[MasterTable] {
+        &self.tables
+    }
+
+    fn regime(&self, b: &Branch) -> usize {
+        ((b.dir > 0.0) as usize) << 1 | (b.sd > 0.0) as usize
+    }
+
+    /// z and dz/dδ on the branch of `b` at δ.
+    #[inline]
+    fn value(&mut self, b: &Branch, delta: f64) -> (f64, f64) {
+        if b.slow {
+            let z = self.sweeper.sweep(b.d_a, delta, b.z_a).z1;
+            let sd = if self.by_delta { b.sd } else { 1.0 };
+            let slope = self.a - self.psi[pattern(sd, b.dir, z)] * z.abs().powf(self.n);
+            return (z, slope);
+        }
+        let x = delta - b.c;
+        let side = &self.pieces[self.regime(b)];
+        let (p, sign) = if x >= 0.0 { (&side[0], 1.0) } else { (&side[1], -1.0) };
+        let sigma = sign * x * p.inv_t;
+        let (u, du) = match p.table {
+            Some(t) => self.tables[t].eval(sigma),
+            None => (sigma, 1.0),
+        };
+        (sign * p.s * u, self.a * du)
+    }
+
+    /// Start `b`'s branch at (δ_a, z_a) in its regime.
+    fn anchor(&mut self, b: &mut Branch, d_a: f64, z_a: f64) {
+        let side = &self.pieces[self.regime(b)];
+        let (p, sign) = if z_a >= 0.0 { (&side[0], 1.0) } else { (&side[1], -1.0) };
+        let u = sign * z_a / p.s;
+        let sigma = match p.table {
+            Some(t) => self.tables[t].inverse(u),
+            None => Some(u),
+        };
+        match sigma {
+            Some(sg) => {
+                b.c = d_a - sign * sg / p.inv_t;
+                b.slow = false;
+            }
+            None => {
+                b.slow = true;
+                b.d_a = d_a;
+                b.z_a = z_a;
+            }
+        }
+    }
+
+    /// The generalised law's regime changes where δ crosses 0 in the
+    /// direction of the branch, on the way to `delta`.
+    #[inline]
+    fn cross_zero(&mut self, b: &mut Branch, delta: f64) {
+        if !self.by_delta {
+            return;
+        }
+        let s = if delta != 0.0 { delta.signum() } else { b.dir };
+        if s != b.sd && s == b.dir {
+            let (z0, _) = self.value(b, 0.0);
+            b.sd = s;
+            self.anchor(b, 0.0, z0);
+        }
+    }
+
+    /// `b` walked from its step's start to (t, δ, δ̇): a reversal on the
+    /// way starts the opposite branch at the turning point (module docs).
+    #[inline]
+    fn walk(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
+        if delta_dot * b.dir < 0.0 {
+            let h = t - b.t0;
+            let th = b.v0 / (b.v0 - delta_dot);
+            let (th2, th3) = (th * th, th * th * th);
+            let p = b.d0 * (2.0 * th3 - 3.0 * th2 + 1.0)
+                + h * b.v0 * (th3 - 2.0 * th2 + th)
+                + delta * (3.0 * th2 - 2.0 * th3)
+                + h * delta_dot * (th3 - th2);
+            // the turning point is the extreme of the stretch
+            let turn = if b.dir > 0.0 { p.max(b.d0).max(delta) } else { p.min(b.d0).min(delta) };
+            self.cross_zero(b, turn);
+            let (z_turn, _) = self.value(b, turn);
+            b.dir = -b.dir;
+            self.anchor(b, turn, z_turn);
+        }
+        self.cross_zero(b, delta);
+        self.value(b, delta)
+    }
+
+    /// A branch at rest state (t, δ, δ̇, z) that starts a ride or an
+    /// identification record.
+    pub fn start(&mut self, t: f64, delta: f64, delta_dot: f64, z: f64) -> Branch {
+        let dir = if delta_dot < 0.0 { -1.0 } else { 1.0 };
+        let sd = if !self.by_delta {
+            1.0
+        } else if delta != 0.0 {
+            delta.signum()
+        } else {
+            dir
+        };
+        let mut b = Branch { dir, sd, c: 0.0, slow: false, d_a: delta, z_a: z, t0: t, d0: delta, v0: delta_dot };
+        self.anchor(&mut b, delta, z);
+        b
+    }
+
+    /// (z, dz/dδ) of an element on branch `b` at (t, δ, δ̇) within the
+    /// step that started at `b`'s start; `b` is left as it is.
+    #[inline]
+    pub fn at(&mut self, b: &Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
+        let mut w = *b;
+        self.walk(&mut w, t, delta, delta_dot)
+    }
+
+    /// The step ends at (t, δ, δ̇): `b` takes the branch it reached there
+    /// (the same arithmetic as [`Branches::at`]) and starts the next step
+    /// there. Returns (z, dz/dδ) there.
+    pub fn commit(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
+        let out = self.walk(b, t, delta, delta_dot);
+        b.t0 = t;
+        b.d0 = delta;
+        b.v0 = delta_dot;
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hysteresis::{BoucWen, GeneralizedBoucWen, WangWen};
+
+    /// The table against direct integration of du/dσ = 1 − κ uⁿ in fixed
+    /// steps of 2e-4 σ, over σ from 1e-9 to past saturation.
+    #[test]
+    fn tables_match_direct_integration() {
+        for &n in &[0.3, 0.5, 1.0, 1.5] {
+            for &kappa in &[1.0, -1.0] {
+                let t = MasterTable::new(n, kappa, 10.0);
+                let mut f = |_t: f64, y: &[f64; 1], dy: &mut [f64; 1]| dy[0] = 1.0 - kappa * y[0].abs().powf(n);
+                // reference: fine fixed DP5 steps from a series start
+                let s_lo: f64 = 1e-12;
+                let (mut s, mut y) = (s_lo, [s_lo - kappa * s_lo.powf(1.0 + n) / (1.0 + n)]);
+                let mut worst: f64 = 0.0;
+                let mut next = 1e-9;
+                // a hardening curve is read up to twice the largest saturation over
+                // its own scale, a few units (Branches::new)
+                while s < 60.0 && y[0] < 5.0 {
+                    let hh = (s * 2e-4).min(next - s).max(1e-300);
+                    let mut k1 = [0.0];
+                    f(s, &y, &mut k1);
+                    y = dp5_step(&mut f, s, &y, &k1, hh, 1e-14, &[1e-18]).y;
+                    s += hh;
+                    if (s - next).abs() <= 1e-12 * next {
+                        s = next;
+                        let (u, du) = t.eval(s);
+                        worst = worst.max((u - y[0]).abs() / y[0].max(1e-3));
+                        assert!((du - (1.0 - kappa * u.powf(n))).abs() < 1e-6 * (1.0 + u.powf(n)), "n {n} κ {kappa} σ {s}: slope {du} vs {}", 1.0 - kappa * u.powf(n));
+                        next *= 1.07;
+                    }
+                }
+                // 1e-8: a thousandth of the ride's relative tolerance (1e-5); the
+                // cubic cells reach 1e-11 on the saturating curves, ~1e-9 where
+                // a hardening curve steepens
+                assert!(worst < 1e-8, "n {n} κ {kappa}: worst relative error {worst:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn inverse_undoes_eval() {
+        for &n in &[0.3, 1.0, 1.5] {
+            for &kappa in &[1.0, -1.0] {
+                let t = MasterTable::new(n, kappa, 10.0);
+                let mut sigma = 1e-12;
+                while sigma < 30.0 {
+                    let (u, du) = t.eval(sigma);
+                    if kappa < 0.0 && u > 9.0 {
+                        break;
+                    }
+                    if du > 1e-6 {
+                        let back = t.inverse(u).unwrap();
+                        // σ is determined to the rounding of u over the slope
+                        assert!((back - sigma).abs() <= 1e-13 * sigma.max(1.0) / du.min(1.0), "n {n} κ {kappa} σ {sigma}: {back}");
+                    }
+                    sigma *= 1.3;
+                }
+                if kappa > 0.0 {
+                    assert!(t.inverse(1.01).is_none(), "above saturation has no σ");
+                } else {
+                    assert!(t.inverse(t.u_max() * 2.0).is_none());
+                }
+            }
+        }
+    }
+
+    /// z along a path of half-cosine stretches between the extremes
+    /// `amp × EXTREMES` (δ̇ = 0 exactly at each extreme, where a sample
+    /// falls), read off the branches, against an independent integration
+    /// of dz/dδ = A − ψ|z|ⁿ by classic RK4 in δ, 1000 steps between
+    /// samples (refined where z changes sign, at the cusp of |z|ⁿ), split
+    /// where δ crosses 0 (ψ jumps there); its error is ~1e-12 of z_sat.
+    /// The bound, 1e-10 of the saturation value, is the tables' own
+    /// accuracy (module docs), 1e-5 of the ride's relative tolerance.
+    fn check_path<S: Shape + crate::hysteresis::Hysteresis>(law: &S, amp: f64) {
+        const EXTREMES: [f64; 12] = [-0.1, 0.3, -0.5, 0.9, 0.2, 0.6, -1.0, -0.4, 1.0, -0.05, 0.1, -0.8];
+        let mut br = Branches::new(law, amp).unwrap();
+        let m = 200;
+        let mut b = br.start(0.0, amp * EXTREMES[0], 0.0, 0.0);
+        let (mut z_ref, mut worst) = (0.0, 0.0f64);
+        let mut t = 0.0;
+        // one RK4 run in δ from d_from to d_to, in direction dir, with
+        // the regime of the side of 0 it is on
+        let rk4 = |d_from: f64, d_to: f64, z0: f64, dir: f64, steps: usize| {
+            let h = (d_to - d_from) / steps as f64;
+            let sd = if d_from + 0.5 * h >= 0.0 { 1.0 } else { -1.0 };
+            let g = |z: f64| law.a() - law.psi(sd, dir, if z > 0.0 { 1.0 } else { -1.0 }) * z.abs().powf(law.n());
+            let mut z = z0;
+            for _ in 0..steps {
+                let k1 = g(z);
+                let k2 = g(z + 0.5 * h * k1);
+                let k3 = g(z + 0.5 * h * k2);
+                let k4 = g(z + h * k3);
+                z += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            z
+        };
+        // where z changes sign the cusp of |z|ⁿ costs RK4 its order:
+        // quadruple the steps until two runs agree to 1e-12 of z_sat
+        let zsat = law.saturation();
+        let refined = |d_from: f64, d_to: f64, z0: f64, dir: f64| {
+            let mut steps = 1000;
+            let mut z = rk4(d_from, d_to, z0, dir, steps);
+            while z * z0 < 0.0 && steps < 4_096_000 {
+                steps *= 4;
+                let finer = rk4(d_from, d_to, z0, dir, steps);
+                let moved = (finer - z).abs();
+                z = finer;
+                if moved < 1e-12 * zsat {
+                    break;
+                }
+            }
+            z
+        };
+        for w in EXTREMES.windows(2) {
+            let (e0, e1) = (amp * w[0], amp * w[1]);
+            let dir = (e1 - e0).signum();
+            let mut d_prev = e0;
+            for j in 1..=m {
+                let tau = j as f64 / m as f64;
+                let d = e0 + (e1 - e0) * 0.5 * (1.0 - (std::f64::consts::PI * tau).cos());
+                let v = if j == m { 0.0 } else { (e1 - e0) * 0.5 * std::f64::consts::PI * (std::f64::consts::PI * tau).sin() };
+                t += 1.0 / m as f64;
+                let (z, slope) = br.commit(&mut b, t, d, v);
+                z_ref = if law.depends_on_delta_sign() && d_prev * d < 0.0 {
+                    let z0 = refined(d_prev, 0.0, z_ref, dir);
+                    refined(0.0, d, z0, dir)
+                } else {
+                    refined(d_prev, d, z_ref, dir)
+                };
+                d_prev = d;
+                worst = worst.max((z - z_ref).abs());
+                if v != 0.0 {
+                    // the slope is the law's dz/dδ at the point reached, to
+                    // the accuracy of the cubic's derivative (~1e-8)
+                    let sd = if d != 0.0 { d.signum() } else { dir };
+                    let g = law.a() - law.psi(sd, dir, crate::hysteresis::sgn(z)) * z.abs().powf(law.n());
+                    assert!((slope - g).abs() <= 1e-7 * law.a(), "t {t}: slope {slope} vs {g}");
+                }
+            }
+        }
+        assert!(worst <= 1e-10 * zsat, "worst |z − z_ref| = {worst:e} (z_sat {zsat})");
+    }
+
+    #[test]
+    fn branches_follow_the_sweeps_of_every_smooth_law() {
+        let bw = BoucWen { n: 0.3, beta: 3.58, gamma: 0.1, ..Default::default() };
+        check_path(&bw, 0.01);
+        let bw1 = BoucWen { n: 1.0, beta: 300.0, gamma: 200.0, ..Default::default() };
+        check_path(&bw1, 0.01);
+        let ww = WangWen { n: 0.3, beta: 8.48, gamma: 0.1, phi: 3.63, ..Default::default() };
+        check_path(&ww, 0.01);
+        let gbw = GeneralizedBoucWen { n: 0.3, c: 8.63, ..Default::default() };
+        check_path(&gbw, 0.012);
+        let gbw15 = GeneralizedBoucWen { n: 1.5, c: 3000.0, ..Default::default() };
+        check_path(&gbw15, 0.012);
+    }
+
+    #[test]
+    fn a_law_that_does_not_saturate_has_no_branches() {
+        let hard = BoucWen { beta: 1.0, gamma: -2.0, ..Default::default() };
+        assert!(Branches::new(&hard, 0.01).is_none());
+    }
+}
