@@ -429,7 +429,8 @@ fn halving_the_tolerances_barely_changes_the_statistics() {
 /// m⁻ⁿ, the one-hour ride's z = 0 cusp) a factor 10 must save steps (the
 /// one-hour ride: 28–37 %; this 300 s ride at 25 m/s: 24 % measured, bound
 /// 15 %) and keep σ within the 0.5 % of the tolerance-halving test
-/// (measured 4·10⁻⁴ for y_C, 7·10⁻⁴ for F_7).
+/// (measured 4·10⁻⁴ for y_C, 7·10⁻⁴ for F_7). The factor applies to an
+/// integrated z: the rides integrate it (`master_curves: false`).
 #[test]
 fn a_looser_z_tolerance_saves_steps_and_keeps_the_statistics() {
     let dur = 300.0;
@@ -437,7 +438,7 @@ fn a_looser_z_tolerance_saves_steps_and_keeps_the_statistics() {
     let p = track(dur, 11);
     let shape = |k: f64, alpha: f64| Element::Bw(BoucWen { k, alpha, n: 0.3, beta: 3.58, gamma: 0.1, a: 1.0, b: 0.0 });
     let v = vehicle_of(shape(2.2e5, 0.01), shape(1.03e6, 0.895));
-    let base = SimOptions::default();
+    let base = SimOptions { master_curves: false, ..Default::default() };
     let loose = SimOptions { atol_z_factor: 10.0, ..base.clone() };
     let (a, sa_run) = ride(&v, &p, dur, &base);
     let (b, sb_run) = ride(&v, &p, dur, &loose);
@@ -490,8 +491,17 @@ fn identical_rails_give_no_roll() {
     // of the order of the bounce itself).
     let dur = 100.0;
     let p = identical_rails(dur, 3);
-    for (name, v) in [("linear", linear_vehicle()), ("bw", bw_vehicle())] {
-        let (r, _) = ride(&v, &p, dur, &SimOptions::default());
+    let gbw = |k, b| Element::Gbw(GeneralizedBoucWen { k, b, ..Default::default() });
+    // bw and gbw with z off their master curves (the default), bw integrated
+    let integrated = SimOptions { master_curves: false, ..Default::default() };
+    let cases = [
+        ("linear", linear_vehicle(), SimOptions::default()),
+        ("bw", bw_vehicle(), SimOptions::default()),
+        ("bw integrated", bw_vehicle(), integrated),
+        ("gbw", vehicle_of(gbw(KA, BA), gbw(KB, BB)), SimOptions::default()),
+    ];
+    for (name, v, opts) in cases {
+        let (r, _) = ride(&v, &p, dur, &opts);
         let (roll, roll_rate, y, yd) = roll_and_scale(&v, &r);
         eprintln!("identical rails {name}: max c|phi| {roll:.2e} m (max|y_C| {y:.2e} m), max c|phi'| {roll_rate:.2e} m/s (max|y_C'| {yd:.2e} m/s)");
         assert!(y > 1e-3, "{name}: the ride moves the body ({y} m)");
@@ -503,7 +513,8 @@ fn identical_rails_give_no_roll() {
 #[test]
 fn identical_rails_give_no_roll_with_event_driven_laws() {
     // As above, for the two laws integrated with located switching events
-    // (bilinear: yield and reversal; gbw: δ = 0 crossings). Left and right
+    // (bilinear: yield and reversal; gbw, its z integrated: δ = 0
+    // crossings). Left and right
     // elements of a pair see bitwise equal δ, so their guards cross zero at
     // the same instant and both must switch: their z must stay equal
     // (|z_left − z_right| ≤ 1e-12 x_scale) and the roll must vanish as in the
@@ -523,8 +534,10 @@ fn identical_rails_give_no_roll_with_event_driven_laws() {
         ),
     ];
     let mut failures = Vec::new();
+    // gbw's switches are events only with its z integrated
+    let integrated = SimOptions { master_curves: false, ..Default::default() };
     for (name, v, zscale) in cases {
-        let (r, summary) = ride(&v, &p, dur, &SimOptions::default());
+        let (r, summary) = ride(&v, &p, dur, &integrated);
         let (roll, roll_rate, y, yd) = roll_and_scale(&v, &r);
         // first sample at which a left/right pair's z differ: (t, the pair
         // that differs most, its two z)
@@ -609,15 +622,19 @@ fn gbw_with_bw_vector_equals_bw_in_the_six_phases() {
     // 1e-11, atol 1e-13 m (measured ratio 1.1–1.7). A wrong sign-vector
     // order, phase sign or regime after an event changes ψ by O(β) and z by
     // O(z_u), i.e. F by O(1).
+    //
+    // The same holds with z read off the master curves (the default): gbw's
+    // branches then change regime at δ = 0 without events, and both laws'
+    // z agree to the tables' accuracy; the bound is the same.
     let dur = 40.0;
     let rate = 1000.0;
-    let tight = SimOptions { rtol: 1e-9, atol_m: 1e-11, rate_hz: rate, ..Default::default() };
-    let reference = SimOptions { rtol: 1e-11, atol_m: 1e-13, rate_hz: rate, ..Default::default() };
     let bw_v = bw_vehicle();
     let gbw_v = vehicle_of(Element::Gbw(gbw_as_bw(&bw_law(KA, BA))), Element::Gbw(gbw_as_bw(&bw_law(KB, BB))));
     let dq = bw_v.d_q();
     let z_u = 1.0 / 500.0;
-    for (f, amp) in [(1.5, 8e-3), (2.5, 6e-3)] {
+    for (f, amp, master) in [(1.5, 8e-3, false), (2.5, 6e-3, false), (1.5, 8e-3, true), (2.5, 6e-3, true)] {
+        let tight = SimOptions { rtol: 1e-9, atol_m: 1e-11, rate_hz: rate, master_curves: master, ..Default::default() };
+        let reference = SimOptions { rtol: 1e-11, atol_m: 1e-13, ..tight.clone() };
         let sines = || Sines { amp, w: 2.0 * PI * f, phase: [0.0, 0.9, 2.1, 3.4], ramp: 8.0 };
         let (b, _) = ride_on(&bw_v, &mut sines(), dur, &tight);
         let (g, gs) = ride_on(&gbw_v, &mut sines(), dur, &tight);
@@ -639,7 +656,9 @@ fn gbw_with_bw_vector_equals_bw_in_the_six_phases() {
             }
         }
         assert!(off_phase.is_empty(), "f {f} Hz: the bw ride leaves the six phases at (t, element) {:?}…", &off_phase[..off_phase.len().min(5)]);
-        assert!(gs.stats.events > 100, "f {f} Hz: gbw took {} events", gs.stats.events);
+        if !master {
+            assert!(gs.stats.events > 100, "f {f} Hz: gbw took {} events", gs.stats.events);
+        }
         for i in 0..8 {
             let zmax = max_abs(b.iter().map(|s| s.z[i]));
             assert!(zmax > 0.4 * z_u, "f {f} Hz: element {} stays linear (max |z| {zmax})", i + 1);
@@ -650,7 +669,7 @@ fn gbw_with_bw_vector_equals_bw_in_the_six_phases() {
             let e = max_abs(b.iter().zip(&b_ref).map(|(x, y)| get(x) - get(y)));
             let (sb, sg) = (std_dev(&series(&b, get)), std_dev(&series(&g, get)));
             eprintln!(
-                "gbw(bw vector) vs bw, f {f} Hz, {ch}: max|diff|/max {:.2e}, bw error/max {:.2e}, sigma rel {:.2e}, gbw events {}",
+                "gbw(bw vector) vs bw, f {f} Hz, master curves {master}, {ch}: max|diff|/max {:.2e}, bw error/max {:.2e}, sigma rel {:.2e}, gbw events {}",
                 d / scale,
                 e / scale,
                 sg / sb - 1.0,
@@ -811,6 +830,56 @@ fn identical_rails_give_no_roll_with_degrading_elements() {
     assert!(roll <= 1e-12 * y && roll_rate <= 1e-12 * yd, "roll {roll} m, rate {roll_rate} m/s vs bounce {y} m, {yd} m/s");
 }
 
+/// The smooth laws' z read off their master curves (the default) against
+/// z integrated as a state: two independent computations of one ride. On
+/// a 30 s good-track ride at 25 m/s with the calibrated shapes' n = 0.3
+/// (the cusp of |z|ⁿ at its sharpest), each at rtol 1e-9, atol 1e-11 m,
+/// the histories of y_C, F_7 and z_7 must agree within 10 E + 2e-4 max|x|,
+/// E the integrated ride's own error against rtol 1e-11, atol 1e-13 m.
+/// The second term is the master curves' own error: z is exact for the
+/// stage's δ, but the turning points inside a step are not under the step
+/// control (measured at rtol 1e-9: 3.4e-5 of max|z_7| for bw, 7.1e-5 for
+/// ww, 7.8e-5 for gbw; for bw it falls to 4.7e-9 m, ~3e-6 of max, at
+/// rtol 1e-11). A wrong branch (a reversal or a sign change of δ missed,
+/// a wrong side of z = 0) moves z by O(z_u), i.e. O(1) of max|z|.
+#[test]
+fn master_curves_and_integrated_z_ride_alike() {
+    let dur = 30.0;
+    let p = track(dur, 21);
+    let shape_bw = |k: f64, alpha: f64| Element::Bw(BoucWen { k, alpha, n: 0.3, beta: 3.58, gamma: 0.1, a: 1.0, b: 0.0 });
+    let shape_ww = |k: f64, alpha: f64| Element::Ww(hysfit::hysteresis::WangWen { k, alpha, n: 0.3, beta: 8.48, gamma: 0.1, phi: 3.63, a: 1.0, b: 0.0 });
+    let shape_gbw = |k: f64, alpha: f64| Element::Gbw(GeneralizedBoucWen { k, alpha, n: 0.3, c: 8.63, ..Default::default() });
+    let cases = [
+        ("bw", vehicle_of(shape_bw(2.2e5, 0.01), shape_bw(1.03e6, 0.895))),
+        ("ww", vehicle_of(shape_ww(3.1e5, 0.46), shape_ww(8.5e5, 0.9))),
+        ("gbw", vehicle_of(shape_gbw(2.6e5, 0.0), shape_gbw(1.03e6, 0.873))),
+    ];
+    let tight = SimOptions { rtol: 1e-9, atol_m: 1e-11, ..Default::default() };
+    let integrated = SimOptions { master_curves: false, ..tight.clone() };
+    let reference = SimOptions { rtol: 1e-11, atol_m: 1e-13, ..integrated.clone() };
+    for (name, v) in cases {
+        let (m, ms) = ride(&v, &p, dur, &tight);
+        let (i, is) = ride(&v, &p, dur, &integrated);
+        let (r, _) = ride(&v, &p, dur, &reference);
+        for (ch, get) in [("y_C", (|s: &Sample| s.q[0]) as fn(&Sample) -> f64), ("F_7", |s: &Sample| s.force[6]), ("z_7", |s: &Sample| s.z[6])] {
+            let scale = max_abs(i.iter().map(get));
+            let d = max_abs(m.iter().zip(&i).map(|(x, y)| get(x) - get(y)));
+            let e = max_abs(i.iter().zip(&r).map(|(x, y)| get(x) - get(y)));
+            eprintln!(
+                "{name} {ch}: master vs integrated max|diff|/max {:.2e}, integrated error/max {:.2e} (steps {} + {} vs {} + {})",
+                d / scale,
+                e / scale,
+                ms.stats.accepted,
+                ms.stats.rejected,
+                is.stats.accepted,
+                is.stats.rejected
+            );
+            assert!(scale > 0.0);
+            assert!(d <= 10.0 * e + 2e-4 * scale, "{name} {ch}: master and integrated differ by {d} (integrated error {e}, max {scale})");
+        }
+    }
+}
+
 #[test]
 fn bwbn_without_degradation_rides_as_bouc_wen() {
     // Every δ and ζ_s zero: ż is Bouc–Wen's expression (to round-off) and ε
@@ -819,8 +888,10 @@ fn bwbn_without_degradation_rides_as_bouc_wen() {
     let dur = 60.0;
     let p = track(dur, 5);
     let off = |k, b| Element::Bwbn(BoucWenBaberNoori { bw: bw_law(k, b), ..Default::default() });
-    let (a, _) = ride(&bw_vehicle(), &p, dur, &SimOptions::default());
-    let (b, _) = ride(&vehicle_of(off(KA, BA), off(KB, BB)), &p, dur, &SimOptions::default());
+    // bw with its z integrated, as bwbn's always is
+    let integrated = SimOptions { master_curves: false, ..Default::default() };
+    let (a, _) = ride(&bw_vehicle(), &p, dur, &integrated);
+    let (b, _) = ride(&vehicle_of(off(KA, BA), off(KB, BB)), &p, dur, &integrated);
     for (ch, get) in [("y_C", (|s: &Sample| s.q[0]) as fn(&Sample) -> f64), ("F_7", |s: &Sample| s.force[6])] {
         let scale = max_abs(a.iter().map(get));
         let d = max_abs(a.iter().zip(&b).map(|(x, y)| get(x) - get(y)));

@@ -34,9 +34,11 @@
 //! tolerance of 1e-13.
 //!
 //! **Within a step.** A reversal inside an integration step is placed at
-//! the root of δ̇ interpolated linearly between the step's start and the
-//! stage, and δ there by the cubic Hermite interpolant of (δ, δ̇) at both
-//! ends ([`Branches::at`]); the step's end state commits the same
+//! the extreme of the cubic Hermite interpolant of (δ, δ̇) between the
+//! step's start and the stage ([`Branches::at`]; its error is O(h⁴), where
+//! the root of a linear interpolant of δ̇ would leave an error ½ δ̈ Δτ² of
+//! the root's O(h²) offset Δτ, measured to cost the ride's z a thousand
+//! times its integration error); the step's end state commits the same
 //! construction ([`Branches::commit`]), so the stage the next step starts
 //! from (first-same-as-last) and the committed branch agree bit for bit.
 //!
@@ -77,10 +79,22 @@ pub struct MasterTable {
     sigma_lo: f64,
     sigma_hi: f64,
     u_hi: f64,
-    /// Per cell: σ at its start, 1/width, and the cubic's coefficients in
-    /// θ = (σ − σ₀)/width: u = a₀ + θ (a₁ + θ (a₂ + θ a₃)).
-    cells: Vec<[f64; 6]>,
+    /// Per cell, the cubic's coefficients in θ = (σ − σ₀)/width, the
+    /// position in the cell: u = a₀ + θ (a₁ + θ (a₂ + θ a₃)). A cell's
+    /// start σ₀ and width are those of its index ([`cell_of`]).
+    cells: Vec<[f64; 4]>,
+    /// Per cell, the inverse's first guess: 1/(u₁ − u₀) and the cubic
+    /// Hermite of θ in v = (u − u₀)/(u₁ − u₀) with the inverse slopes at
+    /// the ends, θ ≈ v (b₁ + v (b₂ + v b₃)).
+    inv: Vec<[f64; 4]>,
+    /// The inverse's index: for u in [k, k + 1) / `bucket_scale`, the
+    /// cell holding u is between `buckets[k]` and `buckets[k + 1]`.
+    buckets: Vec<u32>,
+    bucket_scale: f64,
 }
+
+/// Buckets of the inverse's index, uniform in u.
+const BUCKETS: usize = 16384;
 
 impl MasterTable {
     /// The table of du/dσ = 1 − κ uⁿ (κ = ±1); a hardening table (κ = −1)
@@ -118,7 +132,7 @@ impl MasterTable {
                 }
                 let u1 = y[0];
                 let (d0, d1) = (rate(u0) * width, rate(u1) * width);
-                cells.push([s0, 1.0 / width, u0, d0, 3.0 * (u1 - u0) - 2.0 * d0 - d1, 2.0 * (u0 - u1) + d0 + d1]);
+                cells.push([u0, d0, 3.0 * (u1 - u0) - 2.0 * d0 - d1, 2.0 * (u0 - u1) + d0 + d1]);
                 s0 = s1;
                 u0 = u1;
                 let done = if kappa > 0.0 { 1.0 - u1 < 4.0 * f64::EPSILON } else { u1 > u_cap };
@@ -127,7 +141,22 @@ impl MasterTable {
                 }
             }
         }
-        MasterTable { n, kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells }
+        let bucket_scale = BUCKETS as f64 / u0;
+        let buckets = (0..=BUCKETS)
+            .map(|k| {
+                let u = k as f64 / bucket_scale;
+                cells.partition_point(|c| c[0] <= u).saturating_sub(1) as u32
+            })
+            .collect();
+        let inv = cells
+            .iter()
+            .map(|&[a0, a1, a2, a3]| {
+                let du = a1 + a2 + a3;
+                let (m0, m1) = (du / a1, du / (a1 + 2.0 * a2 + 3.0 * a3));
+                [1.0 / du, m0, 3.0 - 2.0 * m0 - m1, m0 + m1 - 2.0]
+            })
+            .collect();
+        MasterTable { n, kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells, inv, buckets, bucket_scale }
     }
 
     /// Exponent n of the curve.
@@ -143,7 +172,7 @@ impl MasterTable {
     /// (U(σ), dU/dσ) for σ ≥ 0; past the table's end, its last value and
     /// slope 0 (a saturated curve; a hardening curve is never read there,
     /// see [`Branches`]).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, sigma: f64) -> (f64, f64) {
         if sigma < self.sigma_lo {
             return (sigma, 1.0);
@@ -151,9 +180,8 @@ impl MasterTable {
         if !(sigma < self.sigma_hi) {
             return if sigma.is_nan() { (sigma, sigma) } else { (self.u_hi, 0.0) };
         }
-        let i = ((sigma.to_bits() >> (52 - OCTAVE_BITS)) - self.base) as usize;
-        let [s0, inv_w, a0, a1, a2, a3] = self.cells[i];
-        let th = (sigma - s0) * inv_w;
+        let (i, th, inv_w) = cell_of(sigma, self.base);
+        let [a0, a1, a2, a3] = self.cells[i];
         (a0 + th * (a1 + th * (a2 + th * a3)), (a1 + th * (2.0 * a2 + 3.0 * th * a3)) * inv_w)
     }
 
@@ -161,17 +189,22 @@ impl MasterTable {
     /// saturating curve: a state above saturation; or past a hardening
     /// curve's cap).
     pub fn inverse(&self, u: f64) -> Option<f64> {
-        if u < self.cells[0][2] {
+        if u < self.cells[0][0] {
             return Some(u);
         }
         if u >= self.u_hi {
             return (self.kappa > 0.0 && u <= 1.0 + 1e-12).then_some(self.sigma_hi);
         }
-        let i = self.cells.partition_point(|c| c[2] <= u).saturating_sub(1);
-        let [s0, inv_w, a0, a1, a2, a3] = self.cells[i];
-        let u1 = a0 + a1 + a2 + a3;
-        let mut th = if u1 > a0 { ((u - a0) / (u1 - a0)).clamp(0.0, 1.0) } else { 0.0 };
-        // Newton on the cell's cubic, which is increasing on [0, 1]
+        let k = ((u * self.bucket_scale) as usize).min(BUCKETS - 1);
+        let (lo, hi) = (self.buckets[k] as usize, self.buckets[k + 1] as usize);
+        let i = lo + self.cells[lo..=hi].partition_point(|c| c[0] <= u).saturating_sub(1);
+        let [a0, a1, a2, a3] = self.cells[i];
+        let [inv_du, b1, b2, b3] = self.inv[i];
+        let v = (u - a0) * inv_du;
+        let mut th = if v.is_finite() { (v * (b1 + v * (b2 + v * b3))).clamp(0.0, 1.0) } else { 0.0 };
+        // Newton on the cell's cubic, which is increasing on [0, 1], from
+        // the inverse cubic's guess; it converges quadratically, so a step
+        // below 1e-8 leaves an error ~1e-16 and is the last one needed
         for _ in 0..8 {
             let r = a0 + th * (a1 + th * (a2 + th * a3)) - u;
             let d = a1 + th * (2.0 * a2 + 3.0 * th * a3);
@@ -181,19 +214,38 @@ impl MasterTable {
             let next = (th - r / d).clamp(0.0, 1.0);
             let moved = (next - th).abs();
             th = next;
-            if moved <= 1e-15 {
+            if moved <= 1e-8 {
                 break;
             }
         }
-        Some(s0 + th / inv_w)
+        // the cell's start and width from its index (see cell_of)
+        let start = f64::from_bits(((i as u64) + self.base) << (52 - OCTAVE_BITS));
+        let width = f64::from_bits(((start.to_bits() >> 52) - OCTAVE_BITS as u64) << 52);
+        Some(start + th * width)
     }
 }
 
-/// One side of a branch: z = ±s U(|x| A/s) on the table `table` (None:
-/// ψ = 0, U(σ) = σ).
-#[derive(Debug, Clone, Copy)]
+/// The cell of σ (a positive normal number) in a table whose first cell's
+/// bits start with `base`, the position θ ∈ [0, 1) in it and 1/width: all
+/// from σ's bits. σ = 2^e (1 + m/2⁵²) lies in octave e, cell = the top
+/// [`OCTAVE_BITS`] bits of m, θ = the rest over their range, width =
+/// 2^(e − OCTAVE_BITS).
+#[inline(always)]
+fn cell_of(sigma: f64, base: u64) -> (usize, f64, f64) {
+    const LOW: u32 = 52 - OCTAVE_BITS;
+    let bits = sigma.to_bits();
+    let i = ((bits >> LOW) - base) as usize;
+    let th = (bits & ((1u64 << LOW) - 1)) as f64 * f64::from_bits((1023 - LOW as u64) << 52);
+    // 1/width = 2^(OCTAVE_BITS − e), with e + 1023 the exponent field
+    let inv_w = f64::from_bits((2 * 1023 + OCTAVE_BITS as u64 - (bits >> 52)) << 52);
+    (i, th, inv_w)
+}
+
+/// One side of a branch: z = ±s U(|x| A/s) on the table `table` (for
+/// ψ = 0 a table of U(σ) = σ, s = 1 m).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Piece {
-    table: Option<usize>,
+    table: usize,
     /// Scale s of z (m).
     s: f64,
     /// A/s (1/m): σ per metre of x.
@@ -217,7 +269,7 @@ pub struct Branches {
 
 /// Where one element is on its law's branches: the current branch and the
 /// start of the integration step (module docs).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Branch {
     /// sgn δ̇ of the branch (±1).
     dir: f64,
@@ -225,6 +277,9 @@ pub struct Branch {
     sd: f64,
     /// Offset c (m): z = B(δ − c).
     c: f64,
+    /// The branch's sides (the pieces of its regime): z ≥ 0 and z < 0.
+    pos: Piece,
+    neg: Piece,
     /// Off the tables: z is swept from (δ_a, z_a).
     slow: bool,
     d_a: f64,
@@ -265,25 +320,23 @@ impl Branches {
                 return Some(i);
             }
             let t = MasterTable::new(n, kappa, u_cap);
-            if kappa < 0.0 && t.u_hi < u_cap {
+            if kappa <= 0.0 && t.u_hi < u_cap {
                 return None;
             }
             tables.push(t);
             Some(tables.len() - 1)
         };
-        let mut pieces = [[Piece { table: None, s: 1.0, inv_t: a }; 2]; 4];
+        let mut pieces = [[Piece::default(); 2]; 4];
         for (r, side) in pieces.iter_mut().enumerate() {
             let dir = if r & 2 != 0 { 1.0 } else { -1.0 };
             let sd = if r & 1 != 0 { 1.0 } else { -1.0 };
             for (k, sz) in [1.0, -1.0].into_iter().enumerate() {
                 let p = psi[pattern(sd, dir, sz)];
-                if p == 0.0 {
-                    continue;
-                }
-                let scale_z = (a / p.abs()).powf(1.0 / n);
-                // a hardening side holds every |z| the law reaches, twice over
-                let table = table_for(p.signum(), 2.0 * z_reach / scale_z)?;
-                side[k] = Piece { table: Some(table), s: scale_z, inv_t: a / scale_z };
+                let scale_z = if p == 0.0 { 1.0 } else { (a / p.abs()).powf(1.0 / n) };
+                // a hardening (or linear) side holds every |z| the law
+                // reaches, twice over
+                let table = table_for(p.signum() * (p != 0.0) as u8 as f64, 2.0 * z_reach / scale_z)?;
+                side[k] = Piece { table, s: scale_z, inv_t: a / scale_z };
             }
         }
         Some(Branches { a, n, psi, by_delta, tables, pieces, sweeper: SmoothSweeper::new(s, scale) })
@@ -294,12 +347,12 @@ impl Branches {
         &self.tables
     }
 
+    #[inline(always)]
     fn regime(&self, b: &Branch) -> usize {
         ((b.dir > 0.0) as usize) << 1 | (b.sd > 0.0) as usize
     }
 
     /// z and dz/dδ on the branch of `b` at δ.
-    #[inline]
     fn value(&mut self, b: &Branch, delta: f64) -> (f64, f64) {
         if b.slow {
             let z = self.sweeper.sweep(b.d_a, delta, b.z_a).z1;
@@ -307,27 +360,24 @@ impl Branches {
             let slope = self.a - self.psi[pattern(sd, b.dir, z)] * z.abs().powf(self.n);
             return (z, slope);
         }
+        self.on_tables(b, delta)
+    }
+
+    /// [`Branches::value`] of a branch on the tables.
+    #[inline(always)]
+    fn on_tables(&self, b: &Branch, delta: f64) -> (f64, f64) {
         let x = delta - b.c;
-        let side = &self.pieces[self.regime(b)];
-        let (p, sign) = if x >= 0.0 { (&side[0], 1.0) } else { (&side[1], -1.0) };
-        let sigma = sign * x * p.inv_t;
-        let (u, du) = match p.table {
-            Some(t) => self.tables[t].eval(sigma),
-            None => (sigma, 1.0),
-        };
-        (sign * p.s * u, self.a * du)
+        let neg = x < 0.0;
+        let p = if neg { &b.neg } else { &b.pos };
+        let (u, du) = self.tables[p.table].eval(x.abs() * p.inv_t);
+        (if neg { -p.s * u } else { p.s * u }, self.a * du)
     }
 
     /// Start `b`'s branch at (δ_a, z_a) in its regime.
     fn anchor(&mut self, b: &mut Branch, d_a: f64, z_a: f64) {
-        let side = &self.pieces[self.regime(b)];
-        let (p, sign) = if z_a >= 0.0 { (&side[0], 1.0) } else { (&side[1], -1.0) };
-        let u = sign * z_a / p.s;
-        let sigma = match p.table {
-            Some(t) => self.tables[t].inverse(u),
-            None => Some(u),
-        };
-        match sigma {
+        [b.pos, b.neg] = self.pieces[self.regime(b)];
+        let (p, sign) = if z_a >= 0.0 { (&b.pos, 1.0) } else { (&b.neg, -1.0) };
+        match self.tables[p.table].inverse(sign * z_a / p.s) {
             Some(sg) => {
                 b.c = d_a - sign * sg / p.inv_t;
                 b.slow = false;
@@ -342,7 +392,6 @@ impl Branches {
 
     /// The generalised law's regime changes where δ crosses 0 in the
     /// direction of the branch, on the way to `delta`.
-    #[inline]
     fn cross_zero(&mut self, b: &mut Branch, delta: f64) {
         if !self.by_delta {
             return;
@@ -357,11 +406,30 @@ impl Branches {
 
     /// `b` walked from its step's start to (t, δ, δ̇): a reversal on the
     /// way starts the opposite branch at the turning point (module docs).
-    #[inline]
+    ///
+    /// Each stage places the turning point from its own (δ, δ̇): placing
+    /// it once per step, from the first stage past it, saves a fifth of
+    /// the bw ride but multiplies the error of σ by ten (those stages are
+    /// of low order; docs/decisions.md).
     fn walk(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
         if delta_dot * b.dir < 0.0 {
             let h = t - b.t0;
-            let th = b.v0 / (b.v0 - delta_dot);
+            // the turning point: the extreme of the cubic Hermite p(θ) of
+            // (δ, δ̇) at both ends, the one root in [0, 1] of p'(θ) = A₀ +
+            // A₁ θ + A₂ θ² (δ̇ changes sign there), by the quadratic formula
+            // in its stable form; δ there is p(θ)
+            let (hv0, hv1, dd) = (h * b.v0, h * delta_dot, delta - b.d0);
+            let (a0, a1, a2) = (hv0, 6.0 * dd - 4.0 * hv0 - 2.0 * hv1, 3.0 * (hv0 + hv1) - 6.0 * dd);
+            let q = -0.5 * (a1 + a1.signum() * (a1 * a1 - 4.0 * a2 * a0).max(0.0).sqrt());
+            let linear = b.v0 / (b.v0 - delta_dot);
+            let r2 = if q != 0.0 { a0 / q } else { linear };
+            let th = if (0.0..=1.0).contains(&r2) {
+                r2
+            } else if a2 != 0.0 {
+                (q / a2).clamp(0.0, 1.0)
+            } else {
+                linear
+            };
             let (th2, th3) = (th * th, th * th * th);
             let p = b.d0 * (2.0 * th3 - 3.0 * th2 + 1.0)
                 + h * b.v0 * (th3 - 2.0 * th2 + th)
@@ -389,21 +457,44 @@ impl Branches {
         } else {
             dir
         };
-        let mut b = Branch { dir, sd, c: 0.0, slow: false, d_a: delta, z_a: z, t0: t, d0: delta, v0: delta_dot };
+        let mut b = Branch { dir, sd, d_a: delta, z_a: z, t0: t, d0: delta, v0: delta_dot, ..Default::default() };
         self.anchor(&mut b, delta, z);
         b
     }
 
     /// (z, dz/dδ) of an element on branch `b` at (t, δ, δ̇) within the
-    /// step that started at `b`'s start; `b` is left as it is.
-    #[inline]
+    /// step that started at `b`'s start; `b` is left as it is. On the
+    /// branch's own stretch (no reversal since the step's start, no sign
+    /// change of δ where ψ depends on it) this is one table look-up.
+    #[inline(always)]
     pub fn at(&mut self, b: &Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
+        let crosses = self.by_delta && {
+            let s = if delta > 0.0 {
+                1.0
+            } else if delta < 0.0 {
+                -1.0
+            } else {
+                b.dir
+            };
+            s != b.sd && s == b.dir
+        };
+        if delta_dot * b.dir < 0.0 || b.slow || crosses {
+            return self.at_off(b, t, delta, delta_dot);
+        }
+        self.on_tables(b, delta)
+    }
+
+    /// [`Branches::at`] off the branch's own stretch.
+    #[cold]
+    #[inline(never)]
+    fn at_off(&mut self, b: &Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
         let mut w = *b;
         self.walk(&mut w, t, delta, delta_dot)
     }
 
     /// The step ends at (t, δ, δ̇): `b` takes the branch it reached there
-    /// (the same arithmetic as [`Branches::at`]) and starts the next step
+    /// (the arithmetic of [`Branches::at`], so that the stage there and
+    /// the next step's start agree bit for bit) and starts the next step
     /// there. Returns (z, dz/dδ) there.
     pub fn commit(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
         let out = self.walk(b, t, delta, delta_dot);
@@ -488,7 +579,7 @@ mod tests {
     /// falls), read off the branches, against an independent integration
     /// of dz/dδ = A − ψ|z|ⁿ by classic RK4 in δ, 1000 steps between
     /// samples (refined where z changes sign, at the cusp of |z|ⁿ), split
-    /// where δ crosses 0 (ψ jumps there); its error is ~1e-12 of z_sat.
+    /// where δ crosses 0 (ψ jumps there); its error is ~1e-11 of z_sat.
     /// The bound, 1e-10 of the saturation value, is the tables' own
     /// accuracy (module docs), 1e-5 of the ride's relative tolerance.
     fn check_path<S: Shape + crate::hysteresis::Hysteresis>(law: &S, amp: f64) {
@@ -515,17 +606,17 @@ mod tests {
             z
         };
         // where z changes sign the cusp of |z|ⁿ costs RK4 its order:
-        // quadruple the steps until two runs agree to 1e-12 of z_sat
+        // quadruple the steps until two runs agree to 1e-11 of z_sat
         let zsat = law.saturation();
         let refined = |d_from: f64, d_to: f64, z0: f64, dir: f64| {
             let mut steps = 1000;
             let mut z = rk4(d_from, d_to, z0, dir, steps);
-            while z * z0 < 0.0 && steps < 4_096_000 {
+            while z * z0 < 0.0 && steps < 1_024_000 {
                 steps *= 4;
                 let finer = rk4(d_from, d_to, z0, dir, steps);
                 let moved = (finer - z).abs();
                 z = finer;
-                if moved < 1e-12 * zsat {
+                if moved < 1e-11 * zsat {
                     break;
                 }
             }
@@ -579,5 +670,43 @@ mod tests {
     fn a_law_that_does_not_saturate_has_no_branches() {
         let hard = BoucWen { beta: 1.0, gamma: -2.0, ..Default::default() };
         assert!(Branches::new(&hard, 0.01).is_none());
+    }
+
+    /// Steps that end between turning points: δ(t) with two fast wiggles
+    /// on a slow swing (reversals every few steps, none at a commit),
+    /// committed every dt with the exact (δ, δ̇), against dz/dt = g(z) δ̇
+    /// integrated in time by RK4 at dt/200. The turning point is the
+    /// extreme of the cubic Hermite of each step, error O(dt⁴): measured
+    /// 2.1e-10, 9.1e-12 and 1.3e-12 m at dt = 1, 0.3 and 0.1 ms (the last
+    /// the reference's own floor), on z ~ 1e-4 m.
+    #[test]
+    fn turning_points_inside_steps_converge() {
+        let law = BoucWen { n: 0.3, beta: 3.58, gamma: 0.1, ..Default::default() };
+        let mut br = Branches::new(&law, 0.05).unwrap();
+        let path = |t: f64| -8e-4 + 3e-4 * (3.0 * t).sin() + 2e-5 * (97.0 * t).sin() + 1e-5 * (181.0 * t + 0.3).sin();
+        let vel = |t: f64| 9e-4 * (3.0 * t).cos() + 2e-5 * 97.0 * (97.0 * t).cos() + 1e-5 * 181.0 * (181.0 * t + 0.3).cos();
+        let g = |z: f64, v: f64| (1.0 - law.psi(1.0, v.signum(), z.signum()) * z.abs().powf(0.3)) * v;
+        let mut worst = Vec::new();
+        for &dt in &[1e-3, 1e-4] {
+            let mut b = br.start(0.0, path(0.0), vel(0.0), 0.0);
+            let (mut zr, mut t, mut w) = (0.0, 0.0, 0.0f64);
+            let sub = 200;
+            for _ in 0..(2.0 / dt) as usize {
+                let h = dt / sub as f64;
+                for _ in 0..sub {
+                    let k1 = g(zr, vel(t));
+                    let k2 = g(zr + 0.5 * h * k1, vel(t + 0.5 * h));
+                    let k3 = g(zr + 0.5 * h * k2, vel(t + 0.5 * h));
+                    let k4 = g(zr + h * k3, vel(t + h));
+                    zr += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                    t += h;
+                }
+                let (z, _) = br.commit(&mut b, t, path(t), vel(t));
+                w = w.max((z - zr).abs());
+            }
+            worst.push(w);
+        }
+        assert!(worst[0] < 2e-9, "dt = 1 ms: worst |z − z_ref| = {:e}", worst[0]);
+        assert!(worst[1] < worst[0] / 20.0 || worst[1] < 1e-11, "dt = 0.1 ms: {:e} (1 ms: {:e})", worst[1], worst[0]);
     }
 }

@@ -411,6 +411,18 @@ impl Element {
         dispatch!(self, e => e.validate())
     }
 
+    /// The shape of a smooth law (Bouc–Wen, Wang–Wen, generalised): the
+    /// rate-independent form its z follows ([`smooth::Shape`]); None for
+    /// the others.
+    pub fn shape(&self) -> Option<&dyn smooth::Shape> {
+        match self {
+            Element::Bw(e) => Some(e),
+            Element::Ww(e) => Some(e),
+            Element::Gbw(e) => Some(e),
+            _ => None,
+        }
+    }
+
     /// A scalar parameter's value (SI; NaN for one the law does not have).
     pub fn get(&self, p: Param) -> f64 {
         dispatch!(self, e => e.get(p))

@@ -162,10 +162,18 @@ pub struct IntegratorCfg {
     /// Absolute tolerance of z over atol_m (–); default 1.
     #[serde(default = "one")]
     pub atol_z_factor: f64,
+    /// Read the smooth laws' z off their master curves (true) or integrate
+    /// it (false); default true ([`crate::vehicle::SimOptions::master_curves`]).
+    #[serde(default = "yes")]
+    pub master_curves: bool,
 }
 
 fn one() -> f64 {
     1.0
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// `[output]`.
@@ -419,6 +427,7 @@ impl Config {
             h_max_s: i.h_max_s,
             atol_z_factor: i.atol_z_factor,
             rate_hz: self.output.rate_hz,
+            master_curves: i.master_curves,
         };
         o.validate()?;
         Ok(o)

@@ -242,6 +242,7 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
                 }
             }
         }
+        f.sys.accepted(t, &y);
         // a switch changes the right-hand side: nothing carries over
         if switched {
             stepper.restart(&mut f, t, &y);

@@ -73,6 +73,12 @@ pub trait Switched<const N: usize>: Rhs<N> {
     fn next_breakpoint(&mut self, _t: f64) -> f64 {
         f64::INFINITY
     }
+    /// A step was accepted and ends at (t, y), after its switches: the
+    /// next step starts here. A system with algebraic states that depend
+    /// on the path within a step (the smooth laws' branches,
+    /// [`crate::hysteresis::master`]) commits them here; the stages of the
+    /// next step are evaluated from this point.
+    fn accepted(&mut self, _t: f64, _y: &[f64; N]) {}
 }
 
 /// One explicit one-step method as the driver uses it: a step attempted

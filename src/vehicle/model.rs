@@ -3,6 +3,7 @@
 use super::VehicleParams;
 use crate::error::{Error, Result};
 use crate::hysteresis::bwbn::{Anchor, Pinch};
+use crate::hysteresis::master::{Branch, Branches};
 use crate::hysteresis::{Element, ForceCoefficients, Hysteresis};
 use crate::ode::{integrate, DormandPrince5, DriverOptions, Rhs, Rk4, Stats, Switched};
 use std::time::Instant;
@@ -17,6 +18,10 @@ pub const NS: usize = 2 * NQ + 2 * NE + 2;
 /// State size of a ride without one: q, q̇, z, work in, energy dissipated
 /// (no element's z depends on ε, so ε is not integrated and reads 0).
 pub const NS_PLAIN: usize = 2 * NQ + NE + 2;
+/// State size of a ride in which no element's z is integrated (linear
+/// elements, and smooth laws read off their master curves,
+/// [`crate::hysteresis::master`]): q, q̇, work in, energy dissipated.
+pub const NS_COMPACT: usize = 2 * NQ + 2;
 const IZ: usize = 2 * NQ;
 const IE: usize = 2 * NQ + NE;
 /// Index of the work in, in a state of size `n` (the energy dissipated follows).
@@ -266,11 +271,19 @@ pub struct SimOptions {
     pub atol_z_factor: f64,
     /// Output rate (Hz). Default 100.
     pub rate_hz: f64,
+    /// Read the smooth laws' z (Bouc–Wen, Wang–Wen, generalised Bouc–Wen)
+    /// off their tabulated master curves (true), or integrate it as a
+    /// state like the other laws' (false; `atol_z_factor` applies).
+    /// Default true: z is then exact to ~1e-10 of its saturation value at
+    /// every stage, and the steps are the mechanical states' own
+    /// (docs/decisions.md). Laws with a loading phase that does not
+    /// saturate are always integrated.
+    pub master_curves: bool,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { adaptive: true, rtol: 1e-5, atol_m: 1e-7, h_max_s: 0.02, atol_z_factor: 1.0, rate_hz: 100.0 }
+        SimOptions { adaptive: true, rtol: 1e-5, atol_m: 1e-7, h_max_s: 0.02, atol_z_factor: 1.0, rate_hz: 100.0, master_curves: true }
     }
 }
 
@@ -297,6 +310,45 @@ pub struct SimSummary {
     pub samples: u64,
 }
 
+/// How a ride has an element's z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Hyst {
+    /// None: a linear element (z = 0).
+    None,
+    /// Integrated as a state.
+    State,
+    /// Read off the master curves of `System::laws[i]`.
+    Branch(usize),
+}
+
+/// How each element's z is had in a ride with options `opts`, and the
+/// master curves of the distinct smooth laws read off them.
+fn hysteresis_of(vehicle: &Vehicle, opts: &SimOptions) -> ([Hyst; NE], Vec<Branches>) {
+    let mut laws: Vec<Branches> = Vec::new();
+    let mut owner: Vec<usize> = Vec::new();
+    let mut hyst = [Hyst::None; NE];
+    for (i, e) in vehicle.elements.iter().enumerate() {
+        if !e.has_state() {
+            continue;
+        }
+        hyst[i] = Hyst::State;
+        let Some(shape) = e.shape().filter(|_| opts.master_curves) else { continue };
+        // elements of one law share its tables
+        if let Some(k) = owner.iter().position(|&j| vehicle.elements[j] == *e) {
+            hyst[i] = Hyst::Branch(k);
+        } else if let Some(b) = Branches::new(shape, BRANCH_SCALE) {
+            laws.push(b);
+            owner.push(i);
+            hyst[i] = Hyst::Branch(laws.len() - 1);
+        }
+    }
+    (hyst, laws)
+}
+
+/// The deflection scale (m) of a ride's fallback sweeps (the tolerances of
+/// states off the master curves, [`crate::hysteresis::master`]).
+const BRANCH_SCALE: f64 = 0.05;
+
 struct System<'a, E: Excitation> {
     v: &'a Vehicle,
     ex: &'a mut E,
@@ -308,22 +360,61 @@ struct System<'a, E: Excitation> {
     anchors: [Anchor; NE],
     /// Each element's force coefficients (k_e, k_h, b), taken once.
     coef: [ForceCoefficients; NE],
-    /// Each element's exponent of |z|ⁿ in ż, if it has one.
+    /// Each integrated element's exponent of |z|ⁿ in ż, if it has one.
     exponents: [Option<f64>; NE],
+    /// How each element's z is had.
+    hyst: [Hyst; NE],
+    /// Some element's z is integrated.
+    any_state: bool,
+    /// The master curves of the smooth laws read off them.
+    laws: Vec<Branches>,
+    /// Where each element read off master curves is on them.
+    branches: [Branch; NE],
     stored0: f64,
 }
 
 impl<E: Excitation> System<'_, E> {
-    /// δ, δ̇, F, u and u̇ at (t, y).
-    fn forces<const N: usize>(&mut self, t: f64, y: &[f64; N]) -> ([f64; NE], [f64; NE], [f64; NE], [f64; 4], [f64; 4]) {
-        let (u, ud) = self.ex.inputs(t);
-        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
-        let f = std::array::from_fn(|i| self.coef[i].force(d[i], dd[i], y[IZ + i]));
-        (d, dd, f, u, ud)
+    /// z and ż of every element at (t, y) with deflections δ, δ̇: integrated
+    /// ones from the state (ż only when `rates`), the others off their
+    /// master curves from the step's start (0 for linear elements).
+    #[inline]
+    fn hysteretic<const N: usize>(&mut self, t: f64, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE], rates: bool) -> ([f64; NE], [f64; NE]) {
+        let mut z = [0.0; NE];
+        let mut zd = [0.0; NE];
+        if N >= NS_PLAIN && self.any_state {
+            if rates {
+                zd = self.z_rates(y, d, dd);
+            }
+            for i in 0..NE {
+                if self.hyst[i] == Hyst::State {
+                    z[i] = y[IZ + i];
+                } else {
+                    zd[i] = 0.0;
+                }
+            }
+        }
+        for i in 0..NE {
+            if let Hyst::Branch(l) = self.hyst[i] {
+                let (zi, slope) = self.laws[l].at(&self.branches[i], t, d[i], dd[i]);
+                z[i] = zi;
+                zd[i] = slope * dd[i];
+            }
+        }
+        (z, zd)
     }
 
-    /// ż of every element at (y, δ, δ̇) in its frozen regime (the
-    /// right-hand side needs them, a sample does not).
+    /// δ, δ̇, z, ż (when `rates`), F, u and u̇ at (t, y).
+    #[inline]
+    fn at<const N: usize>(&mut self, t: f64, y: &[f64; N], rates: bool) -> At {
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
+        let (z, zd) = self.hysteretic(t, y, &d, &dd, rates);
+        let f = std::array::from_fn(|i| self.coef[i].force(d[i], dd[i], z[i]));
+        At { d, dd, z, zd, f, u, ud }
+    }
+
+    /// ż of every integrated element at (y, δ, δ̇) in its frozen regime
+    /// (the right-hand side needs them, a sample does not).
     ///
     /// The library calls (|z|ⁿ, bwbn's Gaussian) of all elements are made
     /// in a row, where they overlap, not one between each element's
@@ -346,32 +437,44 @@ impl<E: Excitation> System<'_, E> {
         })
     }
 
-    fn stored<const N: usize>(&self, y: &[f64; N], d: &[f64; NE]) -> f64 {
+    fn stored<const N: usize>(&self, y: &[f64; N], d: &[f64; NE], z: &[f64; NE]) -> f64 {
         let mut e = 0.0;
         for j in 0..NQ {
             e += 0.5 * self.mass[j] * y[NQ + j] * y[NQ + j];
         }
         for i in 0..NE {
-            e += self.coef[i].stored_energy(d[i], y[IZ + i]);
+            e += self.coef[i].stored_energy(d[i], z[i]);
         }
         e
     }
 }
 
+/// The vehicle's state at one (t, y), as the right-hand side and the samples see it.
+struct At {
+    d: [f64; NE],
+    dd: [f64; NE],
+    z: [f64; NE],
+    zd: [f64; NE],
+    f: [f64; NE],
+    u: [f64; 4],
+    ud: [f64; 4],
+}
+
 impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
     fn eval(&mut self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
-        let (d, dd, f, _u, ud) = self.forces(t, y);
-        let zd = self.z_rates(y, &d, &dd);
+        let At { d: _, dd, z, zd, f, u: _, ud } = self.at(t, y, true);
         dy[..NQ].copy_from_slice(&y[NQ..2 * NQ]);
         dy[NQ..2 * NQ].copy_from_slice(&qdd_of(&self.v.params, &self.minv, &f));
         let mut p_in = 0.0;
         let mut p_diss = 0.0;
         for i in 0..NE {
-            dy[IZ + i] = zd[i];
-            if N == NS {
-                dy[IE + i] = self.coef[i].eps_rate(dd[i], y[IZ + i]);
+            if N >= NS_PLAIN {
+                dy[IZ + i] = if self.hyst[i] == Hyst::State { zd[i] } else { 0.0 };
             }
-            p_diss += self.coef[i].dissipation_rate(dd[i], y[IZ + i], zd[i]);
+            if N == NS {
+                dy[IE + i] = self.coef[i].eps_rate(dd[i], z[i]);
+            }
+            p_diss += self.coef[i].dissipation_rate(dd[i], z[i], zd[i]);
             if i >= 4 {
                 p_in -= f[i] * ud[i - 4];
             }
@@ -383,8 +486,8 @@ impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
 
 impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
     fn guard_count(&self) -> usize {
-        // none when no element switches regimes: the driver then skips them
-        if self.v.elements.iter().any(|e| e.switches()) {
+        // none when no integrated element switches regimes: the driver then skips them
+        if self.v.elements.iter().zip(&self.hyst).any(|(e, h)| *h == Hyst::State && e.switches()) {
             NE
         } else {
             0
@@ -394,7 +497,7 @@ impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
         for i in 0..NE {
-            out[i] = self.v.elements[i].guard(self.regime[i], d[i], dd[i], y[IZ + i]);
+            out[i] = if self.hyst[i] == Hyst::State { self.v.elements[i].guard(self.regime[i], d[i], dd[i], y[IZ + i]) } else { 1.0 };
         }
     }
     fn next_breakpoint(&mut self, t: f64) -> f64 {
@@ -406,6 +509,18 @@ impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
         let (r, z) = self.v.elements[which].switch(self.regime[which], d[which], dd[which], y[IZ + which]);
         self.regime[which] = r;
         y[IZ + which] = z;
+    }
+    fn accepted(&mut self, t: f64, y: &[f64; N]) {
+        if self.laws.is_empty() {
+            return;
+        }
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
+        for i in 0..NE {
+            if let Hyst::Branch(l) = self.hyst[i] {
+                self.laws[l].commit(&mut self.branches[i], t, d[i], dd[i]);
+            }
+        }
     }
 }
 
@@ -425,16 +540,22 @@ pub fn simulate<E: Excitation>(
     }
     // ε joins the state only when some element's z depends on it: eight
     // more components cost a ride of the paper's laws about half again
+    let (hyst, laws) = hysteresis_of(vehicle, opts);
     if vehicle.elements.iter().any(|e| e.degrades()) {
-        ride::<E, NS>(vehicle, excitation, duration, opts, observe)
+        ride::<E, NS>(vehicle, hyst, laws, excitation, duration, opts, observe)
+    } else if hyst.contains(&Hyst::State) {
+        ride::<E, NS_PLAIN>(vehicle, hyst, laws, excitation, duration, opts, observe)
     } else {
-        ride::<E, NS_PLAIN>(vehicle, excitation, duration, opts, observe)
+        ride::<E, NS_COMPACT>(vehicle, hyst, laws, excitation, duration, opts, observe)
     }
 }
 
-/// [`simulate`] with a state of `N` components ([`NS`] or [`NS_PLAIN`]).
+/// [`simulate`] with a state of `N` components ([`NS`], [`NS_PLAIN`] or
+/// [`NS_COMPACT`]) and elements' z had as `hyst` says.
 fn ride<E: Excitation, const N: usize>(
     vehicle: &Vehicle,
+    hyst: [Hyst; NE],
+    laws: Vec<Branches>,
     excitation: &mut E,
     duration: f64,
     opts: &SimOptions,
@@ -450,7 +571,11 @@ fn ride<E: Excitation, const N: usize>(
         regime: [0; NE],
         anchors: [Anchor::default(); NE],
         coef: std::array::from_fn(|i| ForceCoefficients::of(&vehicle.elements[i])),
-        exponents: std::array::from_fn(|i| vehicle.elements[i].z_exponent()),
+        exponents: std::array::from_fn(|i| if hyst[i] == Hyst::State { vehicle.elements[i].z_exponent() } else { None }),
+        hyst,
+        any_state: hyst.contains(&Hyst::State),
+        laws,
+        branches: [Branch::default(); NE],
         stored0: 0.0,
     };
     let y0 = [0.0; N];
@@ -459,9 +584,12 @@ fn ride<E: Excitation, const N: usize>(
         let (d, dd) = deflections(&sys.v.params, &y0, &u, &ud);
         for i in 0..NE {
             sys.regime[i] = vehicle.elements[i].regime(d[i], dd[i], 0.0);
+            if let Hyst::Branch(l) = hyst[i] {
+                sys.branches[i] = sys.laws[l].start(0.0, d[i], dd[i], 0.0);
+            }
         }
         // at rest, but the rails under the wheels already deflect 5–8
-        sys.stored0 = sys.stored(&y0, &d);
+        sys.stored0 = sys.stored(&y0, &d, &[0.0; NE]);
     }
     let n_out = (duration * opts.rate_hz).floor() as u64;
     let mut samples = 0u64;
@@ -474,8 +602,13 @@ fn ride<E: Excitation, const N: usize>(
         for v in &mut a[NQ..2 * NQ] {
             *v = 10.0 * opts.atol_m;
         }
-        for v in &mut a[IZ..IZ + NE] {
-            *v = opts.atol_z_factor * opts.atol_m;
+        // z: atol_z_factor times it where integrated; the slots of
+        // elements without an integrated z (linear, or read off master
+        // curves) are left out of the error norm (an infinite tolerance)
+        if N >= NS_PLAIN {
+            for i in 0..NE {
+                a[IZ + i] = if hyst[i] == Hyst::State { opts.atol_z_factor * opts.atol_m } else { f64::INFINITY };
+            }
         }
         // energies (J): controlled like the rest, so the balance closes
         a[iw(N)] = ENERGY_ATOL;
@@ -510,7 +643,7 @@ fn ride<E: Excitation, const N: usize>(
 }
 
 fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f64; N]) -> Sample {
-    let (d, _dd, f, u, _ud) = sys.forces(t, y);
+    let At { d, dd: _, z, zd: _, f, u, ud: _ } = sys.at(t, y, false);
     let (v, s) = sys.ex.speed_distance(t);
     // the integrator's right-hand side at this state and time
     let qdd = qdd_of(&sys.v.params, &sys.minv, &f);
@@ -518,8 +651,6 @@ fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f
     let mut qd = [0.0; NQ];
     q.copy_from_slice(&y[..NQ]);
     qd.copy_from_slice(&y[NQ..2 * NQ]);
-    let mut z = [0.0; NE];
-    z.copy_from_slice(&y[IZ..IZ + NE]);
     let mut eps = [0.0; NE];
     if N == NS {
         eps.copy_from_slice(&y[IE..IE + NE]);
@@ -539,6 +670,6 @@ fn sample<E: Excitation, const N: usize>(sys: &mut System<'_, E>, t: f64, y: &[f
         s,
         work_in: y[iw(N)],
         dissipated: y[iw(N) + 1],
-        stored_change: sys.stored(y, &d) - sys.stored0,
+        stored_change: sys.stored(y, &d, &z) - sys.stored0,
     }
 }
