@@ -150,7 +150,7 @@ impl MasterTable {
             .collect();
         let inv = cells
             .iter()
-            .map(|&[a0, a1, a2, a3]| {
+            .map(|&[_, a1, a2, a3]| {
                 let du = a1 + a2 + a3;
                 let (m0, m1) = (du / a1, du / (a1 + 2.0 * a2 + 3.0 * a3));
                 [1.0 / du, m0, 3.0 - 2.0 * m0 - m1, m0 + m1 - 2.0]

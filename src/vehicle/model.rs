@@ -374,42 +374,49 @@ struct System<'a, E: Excitation> {
 }
 
 impl<E: Excitation> System<'_, E> {
-    /// z and ż of every element at (t, y) with deflections δ, δ̇: integrated
-    /// ones from the state (ż only when `rates`), the others off their
-    /// master curves from the step's start (0 for linear elements).
-    #[inline]
-    fn hysteretic<const N: usize>(&mut self, t: f64, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE], rates: bool) -> ([f64; NE], [f64; NE]) {
+    /// δ, δ̇, z, ż (when `rates`), F, u and u̇ at (t, y): an integrated z
+    /// from the state, the others off their master curves from the step's
+    /// start (0 for linear elements). F is formed before the integrated
+    /// laws' ż, whose library calls it then overlaps.
+    #[inline(always)]
+    fn at<const N: usize>(&mut self, t: f64, y: &[f64; N], rates: bool) -> At {
+        let (u, ud) = self.ex.inputs(t);
+        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
+        if self.laws.is_empty() && N >= NS_PLAIN {
+            // every z integrated (a linear element's slot stays 0)
+            let z: [f64; NE] = std::array::from_fn(|i| y[IZ + i]);
+            let f = std::array::from_fn(|i| self.coef[i].force(d[i], dd[i], z[i]));
+            let zd = if rates { self.z_rates(y, &d, &dd) } else { [0.0; NE] };
+            return At { d, dd, z, zd, f, u, ud };
+        }
         let mut z = [0.0; NE];
-        let mut zd = [0.0; NE];
+        let mut slope = [0.0; NE];
         if N >= NS_PLAIN && self.any_state {
-            if rates {
-                zd = self.z_rates(y, d, dd);
-            }
             for i in 0..NE {
                 if self.hyst[i] == Hyst::State {
                     z[i] = y[IZ + i];
-                } else {
-                    zd[i] = 0.0;
                 }
             }
         }
         for i in 0..NE {
             if let Hyst::Branch(l) = self.hyst[i] {
-                let (zi, slope) = self.laws[l].at(&self.branches[i], t, d[i], dd[i]);
-                z[i] = zi;
-                zd[i] = slope * dd[i];
+                (z[i], slope[i]) = self.laws[l].at(&self.branches[i], t, d[i], dd[i]);
             }
         }
-        (z, zd)
-    }
-
-    /// δ, δ̇, z, ż (when `rates`), F, u and u̇ at (t, y).
-    #[inline]
-    fn at<const N: usize>(&mut self, t: f64, y: &[f64; N], rates: bool) -> At {
-        let (u, ud) = self.ex.inputs(t);
-        let (d, dd) = deflections(&self.v.params, y, &u, &ud);
-        let (z, zd) = self.hysteretic(t, y, &d, &dd, rates);
         let f = std::array::from_fn(|i| self.coef[i].force(d[i], dd[i], z[i]));
+        let mut zd = [0.0; NE];
+        if rates {
+            if N >= NS_PLAIN && self.any_state {
+                zd = self.z_rates(y, &d, &dd);
+            }
+            for i in 0..NE {
+                zd[i] = match self.hyst[i] {
+                    Hyst::State => zd[i],
+                    Hyst::Branch(_) => slope[i] * dd[i],
+                    Hyst::None => 0.0,
+                };
+            }
+        }
         At { d, dd, z, zd, f, u, ud }
     }
 
@@ -420,6 +427,7 @@ impl<E: Excitation> System<'_, E> {
     /// in a row, where they overlap, not one between each element's
     /// arithmetic, which stalls it: the same bits, the bw ride 6 % and the
     /// bwbn ride 7 % faster (docs/decisions.md).
+    #[inline(always)]
     fn z_rates<const N: usize>(&mut self, y: &[f64; N], d: &[f64; NE], dd: &[f64; NE]) -> [f64; NE] {
         let els = &self.v.elements;
         let zn: [f64; NE] = std::array::from_fn(|i| self.exponents[i].map_or(0.0, |n| y[IZ + i].abs().powf(n)));
