@@ -17,6 +17,10 @@ pub struct TrackExcitation<'a> {
     hint_rear: usize,
     cached_from: f64,
     cached_bp: f64,
+    /// The last (t, u, u̇): a Dormand–Prince step evaluates its last two
+    /// stages at the same t, and the step's end is evaluated again when
+    /// the step is committed.
+    last: (f64, [f64; 4], [f64; 4]),
 }
 
 impl<'a> TrackExcitation<'a> {
@@ -42,6 +46,7 @@ impl<'a> TrackExcitation<'a> {
             hint_rear: 0,
             cached_from: f64::INFINITY,
             cached_bp: f64::NEG_INFINITY,
+            last: (f64::NAN, [0.0; 4], [0.0; 4]),
         })
     }
 }
@@ -49,11 +54,16 @@ impl<'a> TrackExcitation<'a> {
 impl Excitation for TrackExcitation<'_> {
     #[inline]
     fn inputs(&mut self, t: f64) -> ([f64; 4], [f64; 4]) {
+        if t == self.last.0 {
+            return (self.last.1, self.last.2);
+        }
         let s = self.speed.distance(t);
         let v = self.speed.v(t);
         let (fl, fr) = self.profile.eval_with_hint(s, &mut self.hint_front);
         let (rl, rr) = self.profile.eval_with_hint(s - self.wheelbase, &mut self.hint_rear);
-        ([rl[0], rr[0], fl[0], fr[0]], [rl[1] * v, rr[1] * v, fl[1] * v, fr[1] * v])
+        let (u, ud) = ([rl[0], rr[0], fl[0], fr[0]], [rl[1] * v, rr[1] * v, fl[1] * v, fr[1] * v]);
+        self.last = (t, u, ud);
+        (u, ud)
     }
     fn speed_distance(&mut self, t: f64) -> (f64, f64) {
         (self.speed.v(t), self.speed.distance(t))
