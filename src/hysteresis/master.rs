@@ -51,7 +51,7 @@
 //! [`super::smooth`]; cubic Hermite interpolation, e.g. C. de Boor, *A
 //! Practical Guide to Splines*, Springer 1978, ch. IV.
 
-use super::smooth::{Shape, SmoothSweeper};
+use super::smooth::{pattern, psi_table, Shape, SmoothSweeper};
 use super::Sweeper;
 use crate::ode::{dp5_new_step, dp5_step};
 
@@ -71,7 +71,6 @@ const SIGMA_TOP_EXP: i32 = 24;
 /// table ends at the cap it is built for).
 #[derive(Debug, Clone)]
 pub struct MasterTable {
-    n: f64,
     kappa: f64,
     /// (biased exponent of σ_lo) << OCTAVE_BITS: a cell's index is
     /// (σ's bits >> (52 − OCTAVE_BITS)) − base.
@@ -156,13 +155,9 @@ impl MasterTable {
                 [1.0 / du, m0, 3.0 - 2.0 * m0 - m1, m0 + m1 - 2.0]
             })
             .collect();
-        MasterTable { n, kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells, inv, buckets, bucket_scale }
+        MasterTable { kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells, inv, buckets, bucket_scale }
     }
 
-    /// Exponent n of the curve.
-    pub fn n(&self) -> f64 {
-        self.n
-    }
 
     /// The largest u the table holds.
     pub fn u_max(&self) -> f64 {
@@ -290,10 +285,6 @@ pub struct Branch {
     v0: f64,
 }
 
-fn pattern(sd: f64, dir: f64, sz: f64) -> usize {
-    ((sd > 0.0) as usize) << 2 | ((dir > 0.0) as usize) << 1 | (sz > 0.0) as usize
-}
-
 impl Branches {
     /// The branches of law `s`, or None for a law with a loading phase that
     /// does not saturate (ψ ≤ 0 when δ̇ z > 0): its z is unbounded and stays
@@ -305,14 +296,7 @@ impl Branches {
             return None;
         }
         let (a, n) = (s.a(), s.n());
-        let mut psi = [0.0; 8];
-        for sd in [-1.0, 1.0] {
-            for dir in [-1.0, 1.0] {
-                for sz in [-1.0, 1.0] {
-                    psi[pattern(sd, dir, sz)] = s.psi(sd, dir, sz);
-                }
-            }
-        }
+        let psi = psi_table(s);
         let by_delta = s.depends_on_delta_sign();
         let mut tables = Vec::new();
         let mut table_for = |kappa: f64, u_cap: f64| -> Option<usize> {
@@ -342,10 +326,6 @@ impl Branches {
         Some(Branches { a, n, psi, by_delta, tables, pieces, sweeper: SmoothSweeper::new(s, scale) })
     }
 
-    /// The tables built (one or two: saturating and hardening).
-    pub fn tables(&self) -> &[MasterTable] {
-        &self.tables
-    }
 
     #[inline(always)]
     fn regime(&self, b: &Branch) -> usize {

@@ -404,22 +404,29 @@ pub struct SmoothSweeper {
 /// hundred steps instead of the step limit.
 const Z_CAP: f64 = 1e3;
 
-fn pattern(sd: f64, dir: f64, sz: f64) -> usize {
+/// The index of a sign pattern (sgn δ, sgn δ̇, sgn z; each ±1) in [`psi_table`].
+pub(super) fn pattern(sd: f64, dir: f64, sz: f64) -> usize {
     ((sd > 0.0) as usize) << 2 | ((dir > 0.0) as usize) << 1 | (sz > 0.0) as usize
+}
+
+/// ψ of law `s` for each of the eight sign patterns, by [`pattern`].
+pub(super) fn psi_table<S: Shape + ?Sized>(s: &S) -> [f64; 8] {
+    let mut psi = [0.0; 8];
+    for sd in [-1.0, 1.0] {
+        for dir in [-1.0, 1.0] {
+            for sz in [-1.0, 1.0] {
+                psi[pattern(sd, dir, sz)] = s.psi(sd, dir, sz);
+            }
+        }
+    }
+    psi
 }
 
 impl SmoothSweeper {
     /// A sweeper for law `s`; `scale` (m) is the largest path length of
     /// interest and sets the absolute tolerance.
     pub fn new<S: Shape + ?Sized>(s: &S, scale: f64) -> Self {
-        let mut psi = [0.0; 8];
-        for sd in [-1.0, 1.0] {
-            for dir in [-1.0, 1.0] {
-                for sz in [-1.0, 1.0] {
-                    psi[pattern(sd, dir, sz)] = s.psi(sd, dir, sz);
-                }
-            }
-        }
+        let psi = psi_table(s);
         let zsat = s.saturation();
         let w_top = 1.05 * zsat.min(1e6 * scale);
         // absolute tolerances follow the smaller of path length and |z| bound
