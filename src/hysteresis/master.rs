@@ -38,9 +38,15 @@
 //! step's start and the stage ([`Branches::at`]; its error is O(h⁴), where
 //! the root of a linear interpolant of δ̇ would leave an error ½ δ̈ Δτ² of
 //! the root's O(h²) offset Δτ, measured to cost the ride's z a thousand
-//! times its integration error); the step's end state commits the same
-//! construction ([`Branches::commit`]), so the stage the next step starts
-//! from (first-same-as-last) and the committed branch agree bit for bit.
+//! times its integration error). The first stage past the reversal places
+//! it and starts the new branch there (the table inverted by Newton's
+//! method from the step's previous start on that table, if any); the
+//! step's later stages read that branch, and its last stage, at the
+//! step's end, places the reversal again from the step's most accurate
+//! state. The step commits the branch that last stage reached
+//! ([`Branches::commit`]), so the stage the next step starts from
+//! (first-same-as-last) and the committed branch agree bit for bit.
+//! Observations between stages read the branches and change nothing.
 //!
 //! States no branch through z = 0 reaches (|z| above a phase's saturation,
 //! which the generalised law can enter when ψ jumps at δ = 0) are swept by
@@ -243,9 +249,16 @@ struct Piece {
     table: usize,
     /// Scale s of z (m).
     s: f64,
+    /// 1/s (1/m).
+    inv_s: f64,
     /// A/s (1/m): σ per metre of x.
     inv_t: f64,
+    /// s/A (m): metres of x per unit of σ.
+    t: f64,
 }
+
+/// Most tables a law has: one per sign of κ and one for κ = 0.
+const MAX_TABLES: usize = 3;
 
 /// The branches of one smooth law (module docs): its tables, the two sides
 /// of each regime's branch, and the adaptive sweeper for states off them.
@@ -262,10 +275,10 @@ pub struct Branches {
     sweeper: SmoothSweeper,
 }
 
-/// Where one element is on its law's branches: the current branch and the
-/// start of the integration step (module docs).
+/// A branch: z = B(δ − c) in one regime (module docs), or a sweep from an
+/// anchor point for a state off the tables.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Branch {
+struct OnBranch {
     /// sgn δ̇ of the branch (±1).
     dir: f64,
     /// sgn δ of the branch (±1; +1 for a law whose ψ ignores it).
@@ -279,10 +292,70 @@ pub struct Branch {
     slow: bool,
     d_a: f64,
     z_a: f64,
+}
+
+/// Where one element is on its law's branches: the current branch, the
+/// start of the integration step, and what the step's stages found off
+/// the branch's stretch (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Branch {
+    on: OnBranch,
     /// The step's start: t (s), δ (m), δ̇ (m/s).
     t0: f64,
     d0: f64,
     v0: f64,
+    /// Per table, the σ of the step's latest start of a branch on it (NaN:
+    /// none yet), from which the next one is found by Newton's method.
+    hints: [f64; MAX_TABLES],
+    /// The step's latest stage off the branch's stretch: the bits of its
+    /// (t, δ, δ̇) and the branch it reached, for the step's commit.
+    walked: Option<([u64; 3], OnBranch)>,
+}
+
+impl Branch {
+    /// The step attempt the latest stages were part of was rejected: the
+    /// branch they reached is dropped (their warm starts are kept).
+    pub fn rejected(&mut self) {
+        self.walked = None;
+    }
+}
+
+/// The bits of a stage's (t, δ, δ̇).
+#[inline(always)]
+fn key(t: f64, delta: f64, delta_dot: f64) -> [u64; 3] {
+    [t.to_bits(), delta.to_bits(), delta_dot.to_bits()]
+}
+
+impl MasterTable {
+    /// σ with U(σ) = u by Newton's method from `sigma0` (a nearby root,
+    /// typically one found at an earlier stage of the same step), each
+    /// iterate one look-up; None when it does not settle in a few steps
+    /// on the table (the caller then uses [`MasterTable::inverse`]). U is
+    /// monotone and convex or concave on each side, so the iterates
+    /// settle from any start near the root; a step below 1e-8 σ leaves an
+    /// error ~1e-16 σ, as the inverse's own.
+    #[inline]
+    fn inverse_from(&self, u: f64, sigma0: f64) -> Option<f64> {
+        if !(sigma0 >= self.sigma_lo && u >= self.cells[0][0] && u < self.u_hi) {
+            return None;
+        }
+        let mut sigma = sigma0;
+        for _ in 0..6 {
+            let (v, d) = self.eval(sigma);
+            if !(d > 0.0) {
+                return None;
+            }
+            let step = (v - u) / d;
+            sigma -= step;
+            if !(sigma >= self.sigma_lo && sigma < self.sigma_hi) {
+                return None;
+            }
+            if step.abs() <= 1e-8 * sigma {
+                return Some(sigma);
+            }
+        }
+        None
+    }
 }
 
 impl Branches {
@@ -320,32 +393,41 @@ impl Branches {
                 // a hardening (or linear) side holds every |z| the law
                 // reaches, twice over
                 let table = table_for(p.signum() * (p != 0.0) as u8 as f64, 2.0 * z_reach / scale_z)?;
-                side[k] = Piece { table, s: scale_z, inv_t: a / scale_z };
+                side[k] = Piece { table, s: scale_z, inv_s: 1.0 / scale_z, inv_t: a / scale_z, t: scale_z / a };
             }
         }
+        // one table per κ ∈ {+1, −1, 0} at most
+        debug_assert!(tables.len() <= MAX_TABLES);
         Some(Branches { a, n, psi, by_delta, tables, pieces, sweeper: SmoothSweeper::new(s, scale) })
     }
 
-
     #[inline(always)]
-    fn regime(&self, b: &Branch) -> usize {
+    fn regime(&self, b: &OnBranch) -> usize {
         ((b.dir > 0.0) as usize) << 1 | (b.sd > 0.0) as usize
     }
 
-    /// z and dz/dδ on the branch of `b` at δ.
-    fn value(&mut self, b: &Branch, delta: f64) -> (f64, f64) {
+    /// z and dz/dδ on branch `b` at δ.
+    #[inline(always)]
+    fn value(&mut self, b: &OnBranch, delta: f64) -> (f64, f64) {
         if b.slow {
-            let z = self.sweeper.sweep(b.d_a, delta, b.z_a).z1;
-            let sd = if self.by_delta { b.sd } else { 1.0 };
-            let slope = self.a - self.psi[pattern(sd, b.dir, z)] * z.abs().powf(self.n);
-            return (z, slope);
+            return self.swept(b, delta);
         }
         self.on_tables(b, delta)
     }
 
+    /// [`Branches::value`] of a branch off the tables.
+    #[cold]
+    #[inline(never)]
+    fn swept(&mut self, b: &OnBranch, delta: f64) -> (f64, f64) {
+        let z = self.sweeper.sweep(b.d_a, delta, b.z_a).z1;
+        let sd = if self.by_delta { b.sd } else { 1.0 };
+        let slope = self.a - self.psi[pattern(sd, b.dir, z)] * z.abs().powf(self.n);
+        (z, slope)
+    }
+
     /// [`Branches::value`] of a branch on the tables.
     #[inline(always)]
-    fn on_tables(&self, b: &Branch, delta: f64) -> (f64, f64) {
+    fn on_tables(&self, b: &OnBranch, delta: f64) -> (f64, f64) {
         let x = delta - b.c;
         let neg = x < 0.0;
         let p = if neg { &b.neg } else { &b.pos };
@@ -353,14 +435,18 @@ impl Branches {
         (if neg { -p.s * u } else { p.s * u }, self.a * du)
     }
 
-    /// Start `b`'s branch at (δ_a, z_a) in its regime.
-    fn anchor(&mut self, b: &mut Branch, d_a: f64, z_a: f64) {
+    /// Start `b`'s branch at (δ_a, z_a) in its regime; `hints` as in
+    /// [`Branch`], updated.
+    fn anchor(&mut self, b: &mut OnBranch, hints: &mut [f64; MAX_TABLES], d_a: f64, z_a: f64) {
         [b.pos, b.neg] = self.pieces[self.regime(b)];
         let (p, sign) = if z_a >= 0.0 { (&b.pos, 1.0) } else { (&b.neg, -1.0) };
-        match self.tables[p.table].inverse(sign * z_a / p.s) {
+        let table = &self.tables[p.table];
+        let u = sign * z_a * p.inv_s;
+        match table.inverse_from(u, hints[p.table]).or_else(|| table.inverse(u)) {
             Some(sg) => {
-                b.c = d_a - sign * sg / p.inv_t;
+                b.c = d_a - sign * sg * p.t;
                 b.slow = false;
+                hints[p.table] = sg;
             }
             None => {
                 b.slow = true;
@@ -371,58 +457,66 @@ impl Branches {
     }
 
     /// The generalised law's regime changes where δ crosses 0 in the
-    /// direction of the branch, on the way to `delta`.
-    fn cross_zero(&mut self, b: &mut Branch, delta: f64) {
-        if !self.by_delta {
-            return;
-        }
-        let s = if delta != 0.0 { delta.signum() } else { b.dir };
-        if s != b.sd && s == b.dir {
-            let (z0, _) = self.value(b, 0.0);
-            b.sd = s;
-            self.anchor(b, 0.0, z0);
+    /// direction of the branch (between `b`'s regime and δ).
+    #[inline(always)]
+    fn crosses(&self, b: &OnBranch, delta: f64) -> bool {
+        self.by_delta && {
+            let s = if delta > 0.0 {
+                1.0
+            } else if delta < 0.0 {
+                -1.0
+            } else {
+                b.dir
+            };
+            s != b.sd && s == b.dir
         }
     }
 
-    /// `b` walked from its step's start to (t, δ, δ̇): a reversal on the
-    /// way starts the opposite branch at the turning point (module docs).
+    /// The generalised law's regime change on the way to `delta`, if any.
+    fn cross_zero(&mut self, b: &mut OnBranch, hints: &mut [f64; MAX_TABLES], delta: f64) {
+        if self.crosses(b, delta) {
+            let (z0, _) = self.value(b, 0.0);
+            b.sd = b.dir;
+            self.anchor(b, hints, 0.0, z0);
+        }
+    }
+
+    /// `b` walked from its step's start (t₀, δ₀, δ̇₀) to (t, δ, δ̇): a
+    /// reversal on the way starts the opposite branch at the turning point
+    /// (module docs).
     ///
-    /// Each stage places the turning point from its own (δ, δ̇): placing
-    /// it once per step, from the first stage past it, saves a fifth of
-    /// the bw ride but multiplies the error of σ by ten (those stages are
-    /// of low order; docs/decisions.md).
-    fn walk(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
+    /// The turning point is placed from this (δ, δ̇) and the step's start
+    /// (who calls it when: [`Branches::at`]).
+    #[allow(clippy::too_many_arguments)]
+    fn walk(&mut self, b: &mut OnBranch, (t0, d0, v0): (f64, f64, f64), hints: &mut [f64; MAX_TABLES], t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
         if delta_dot * b.dir < 0.0 {
-            let h = t - b.t0;
+            let h = t - t0;
             // the turning point: the extreme of the cubic Hermite p(θ) of
             // (δ, δ̇) at both ends, the one root in [0, 1] of p'(θ) = A₀ +
             // A₁ θ + A₂ θ² (δ̇ changes sign there), by the quadratic formula
             // in its stable form; δ there is p(θ)
-            let (hv0, hv1, dd) = (h * b.v0, h * delta_dot, delta - b.d0);
+            let (hv0, hv1, dd) = (h * v0, h * delta_dot, delta - d0);
             let (a0, a1, a2) = (hv0, 6.0 * dd - 4.0 * hv0 - 2.0 * hv1, 3.0 * (hv0 + hv1) - 6.0 * dd);
             let q = -0.5 * (a1 + a1.signum() * (a1 * a1 - 4.0 * a2 * a0).max(0.0).sqrt());
-            let linear = b.v0 / (b.v0 - delta_dot);
-            let r2 = if q != 0.0 { a0 / q } else { linear };
+            let linear = || v0 / (v0 - delta_dot);
+            let r2 = if q != 0.0 { a0 / q } else { linear() };
             let th = if (0.0..=1.0).contains(&r2) {
                 r2
             } else if a2 != 0.0 {
                 (q / a2).clamp(0.0, 1.0)
             } else {
-                linear
+                linear()
             };
             let (th2, th3) = (th * th, th * th * th);
-            let p = b.d0 * (2.0 * th3 - 3.0 * th2 + 1.0)
-                + h * b.v0 * (th3 - 2.0 * th2 + th)
-                + delta * (3.0 * th2 - 2.0 * th3)
-                + h * delta_dot * (th3 - th2);
+            let p = d0 * (2.0 * th3 - 3.0 * th2 + 1.0) + hv0 * (th3 - 2.0 * th2 + th) + delta * (3.0 * th2 - 2.0 * th3) + hv1 * (th3 - th2);
             // the turning point is the extreme of the stretch
-            let turn = if b.dir > 0.0 { p.max(b.d0).max(delta) } else { p.min(b.d0).min(delta) };
-            self.cross_zero(b, turn);
+            let turn = if b.dir > 0.0 { p.max(d0).max(delta) } else { p.min(d0).min(delta) };
+            self.cross_zero(b, hints, turn);
             let (z_turn, _) = self.value(b, turn);
             b.dir = -b.dir;
-            self.anchor(b, turn, z_turn);
+            self.anchor(b, hints, turn, z_turn);
         }
-        self.cross_zero(b, delta);
+        self.cross_zero(b, hints, delta);
         self.value(b, delta)
     }
 
@@ -437,51 +531,84 @@ impl Branches {
         } else {
             dir
         };
-        let mut b = Branch { dir, sd, d_a: delta, z_a: z, t0: t, d0: delta, v0: delta_dot, ..Default::default() };
-        self.anchor(&mut b, delta, z);
-        b
+        let mut on = OnBranch { dir, sd, d_a: delta, z_a: z, ..Default::default() };
+        let mut hints = [f64::NAN; MAX_TABLES];
+        self.anchor(&mut on, &mut hints, delta, z);
+        Branch { on, t0: t, d0: delta, v0: delta_dot, hints: [f64::NAN; MAX_TABLES], walked: None }
     }
 
     /// (z, dz/dδ) of an element on branch `b` at (t, δ, δ̇) within the
-    /// step that started at `b`'s start; `b` is left as it is. On the
-    /// branch's own stretch (no reversal since the step's start, no sign
-    /// change of δ where ψ depends on it) this is one table look-up.
+    /// step that started at `b`'s start. On the branch's own stretch (no
+    /// reversal since the step's start, no sign change of δ where ψ
+    /// depends on it) this is one table look-up.
+    ///
+    /// `stage`: (t, δ, δ̇) is a stage of the integration step. What it
+    /// finds off the stretch is kept in `b` for the step's later stages
+    /// (a warm start) and its commit (the same branch, bit for bit); an
+    /// observation between stages (`false`) leaves `b` as it is, so
+    /// observing never changes a ride.
     #[inline(always)]
-    pub fn at(&mut self, b: &Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
-        let crosses = self.by_delta && {
-            let s = if delta > 0.0 {
-                1.0
-            } else if delta < 0.0 {
-                -1.0
-            } else {
-                b.dir
-            };
-            s != b.sd && s == b.dir
-        };
-        if delta_dot * b.dir < 0.0 || b.slow || crosses {
-            return self.at_off(b, t, delta, delta_dot);
+    pub fn at(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64, stage: bool) -> (f64, f64) {
+        if delta_dot * b.on.dir < 0.0 || b.on.slow || self.crosses(&b.on, delta) {
+            return self.at_off(b, t, delta, delta_dot, stage);
         }
-        self.on_tables(b, delta)
+        self.on_tables(&b.on, delta)
     }
 
     /// [`Branches::at`] off the branch's own stretch.
+    ///
+    /// The first stage of a step past a reversal (or a sign change of δ)
+    /// walks to it from the step's start and keeps the branch it reached;
+    /// the step's later stages read that branch, except the last one, at
+    /// the step's end (a second stage at the same t as the one before it,
+    /// first-same-as-last), which walks again from its own (δ, δ̇): the
+    /// branch committed is placed from the step's most accurate state. A
+    /// stage earlier than the last one kept belongs to a new attempt and
+    /// walks too. Placing the turning point at every stage instead costs
+    /// the one-hour bw ride 0.85 s against 0.65 s, for σ errors 1.5 times
+    /// smaller (3.6e-5 against 5.6e-5 of an rtol 1e-8 reference;
+    /// docs/decisions.md).
     #[cold]
     #[inline(never)]
-    fn at_off(&mut self, b: &Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
-        let mut w = *b;
-        self.walk(&mut w, t, delta, delta_dot)
+    fn at_off(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64, stage: bool) -> (f64, f64) {
+        if let Some((k, w)) = b.walked {
+            let later = !stage || t > f64::from_bits(k[0]);
+            if later && w.dir != b.on.dir && delta_dot * w.dir >= 0.0 && !w.slow && !self.crosses(&w, delta) {
+                if stage {
+                    b.walked = Some((key(t, delta, delta_dot), w));
+                }
+                return self.on_tables(&w, delta);
+            }
+        }
+        let mut on = b.on;
+        let mut hints = b.hints;
+        let out = self.walk(&mut on, (b.t0, b.d0, b.v0), &mut hints, t, delta, delta_dot);
+        if stage {
+            b.hints = hints;
+            b.walked = Some((key(t, delta, delta_dot), on));
+        }
+        out
     }
 
     /// The step ends at (t, δ, δ̇): `b` takes the branch it reached there
-    /// (the arithmetic of [`Branches::at`], so that the stage there and
-    /// the next step's start agree bit for bit) and starts the next step
-    /// there. Returns (z, dz/dδ) there.
-    pub fn commit(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
-        let out = self.walk(b, t, delta, delta_dot);
+    /// (the one its last stage there found, so that this stage and the
+    /// next step's start, first-same-as-last, agree bit for bit) and
+    /// starts the next step there.
+    pub fn commit(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) {
+        if delta_dot * b.on.dir < 0.0 || self.crosses(&b.on, delta) {
+            match b.walked {
+                Some((k, on)) if k == key(t, delta, delta_dot) => b.on = on,
+                _ => {
+                    let mut hints = b.hints;
+                    self.walk(&mut b.on, (b.t0, b.d0, b.v0), &mut hints, t, delta, delta_dot);
+                }
+            }
+        }
         b.t0 = t;
         b.d0 = delta;
         b.v0 = delta_dot;
-        out
+        b.hints = [f64::NAN; MAX_TABLES];
+        b.walked = None;
     }
 }
 
@@ -541,7 +668,14 @@ mod tests {
                     if du > 1e-6 {
                         let back = t.inverse(u).unwrap();
                         // σ is determined to the rounding of u over the slope
-                        assert!((back - sigma).abs() <= 1e-13 * sigma.max(1.0) / du.min(1.0), "n {n} κ {kappa} σ {sigma}: {back}");
+                        let tol = 1e-13 * sigma.max(1.0) / du.min(1.0);
+                        assert!((back - sigma).abs() <= tol, "n {n} κ {kappa} σ {sigma}: {back}");
+                        // Newton from a start 1 % off, as a later stage of a step starts
+                        if let Some(warm) = t.inverse_from(u, 1.01 * sigma) {
+                            assert!((warm - sigma).abs() <= tol, "n {n} κ {kappa} σ {sigma}: from 1.01 σ {warm}");
+                        } else {
+                            assert!(sigma < 2e-12 || 1.01 * sigma >= t.sigma_hi, "n {n} κ {kappa} σ {sigma}: Newton did not settle");
+                        }
                     }
                     sigma *= 1.3;
                 }
@@ -611,7 +745,8 @@ mod tests {
                 let d = e0 + (e1 - e0) * 0.5 * (1.0 - (std::f64::consts::PI * tau).cos());
                 let v = if j == m { 0.0 } else { (e1 - e0) * 0.5 * std::f64::consts::PI * (std::f64::consts::PI * tau).sin() };
                 t += 1.0 / m as f64;
-                let (z, slope) = br.commit(&mut b, t, d, v);
+                br.commit(&mut b, t, d, v);
+                let (z, slope) = br.at(&mut b, t, d, v, true);
                 z_ref = if law.depends_on_delta_sign() && d_prev * d < 0.0 {
                     let z0 = refined(d_prev, 0.0, z_ref, dir);
                     refined(0.0, d, z0, dir)
@@ -652,6 +787,34 @@ mod tests {
         assert!(Branches::new(&hard, 0.01).is_none());
     }
 
+    /// δ(t) (m) with two fast wiggles on a slow swing: reversals every
+    /// few milliseconds, at no particular step.
+    fn wiggle(t: f64) -> f64 {
+        -8e-4 + 3e-4 * (3.0 * t).sin() + 2e-5 * (97.0 * t).sin() + 1e-5 * (181.0 * t + 0.3).sin()
+    }
+
+    /// dδ/dt of [`wiggle`] (m/s).
+    fn wiggle_rate(t: f64) -> f64 {
+        9e-4 * (3.0 * t).cos() + 2e-5 * 97.0 * (97.0 * t).cos() + 1e-5 * 181.0 * (181.0 * t + 0.3).cos()
+    }
+
+    /// z of `law` along [`wiggle`] from (t, z) to t1, by classic RK4 in
+    /// time on dz/dt = (A − ψ|z|ⁿ) δ̇ in `n` steps: the reference of the
+    /// tests of turning points inside steps.
+    fn wiggle_z(law: &BoucWen, mut z: f64, mut t: f64, t1: f64, n: usize) -> f64 {
+        let g = |z: f64, v: f64| (law.a - law.psi(1.0, v.signum(), z.signum()) * z.abs().powf(law.n)) * v;
+        let h = (t1 - t) / n as f64;
+        for _ in 0..n {
+            let k1 = g(z, wiggle_rate(t));
+            let k2 = g(z + 0.5 * h * k1, wiggle_rate(t + 0.5 * h));
+            let k3 = g(z + 0.5 * h * k2, wiggle_rate(t + 0.5 * h));
+            let k4 = g(z + h * k3, wiggle_rate(t + h));
+            z += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            t += h;
+        }
+        z
+    }
+
     /// Steps that end between turning points: δ(t) with two fast wiggles
     /// on a slow swing (reversals every few steps, none at a commit),
     /// committed every dt with the exact (δ, δ̇), against dz/dt = g(z) δ̇
@@ -663,30 +826,79 @@ mod tests {
     fn turning_points_inside_steps_converge() {
         let law = BoucWen { n: 0.3, beta: 3.58, gamma: 0.1, ..Default::default() };
         let mut br = Branches::new(&law, 0.05).unwrap();
-        let path = |t: f64| -8e-4 + 3e-4 * (3.0 * t).sin() + 2e-5 * (97.0 * t).sin() + 1e-5 * (181.0 * t + 0.3).sin();
-        let vel = |t: f64| 9e-4 * (3.0 * t).cos() + 2e-5 * 97.0 * (97.0 * t).cos() + 1e-5 * 181.0 * (181.0 * t + 0.3).cos();
-        let g = |z: f64, v: f64| (1.0 - law.psi(1.0, v.signum(), z.signum()) * z.abs().powf(0.3)) * v;
         let mut worst = Vec::new();
         for &dt in &[1e-3, 1e-4] {
-            let mut b = br.start(0.0, path(0.0), vel(0.0), 0.0);
-            let (mut zr, mut t, mut w) = (0.0, 0.0, 0.0f64);
-            let sub = 200;
-            for _ in 0..(2.0 / dt) as usize {
-                let h = dt / sub as f64;
-                for _ in 0..sub {
-                    let k1 = g(zr, vel(t));
-                    let k2 = g(zr + 0.5 * h * k1, vel(t + 0.5 * h));
-                    let k3 = g(zr + 0.5 * h * k2, vel(t + 0.5 * h));
-                    let k4 = g(zr + h * k3, vel(t + h));
-                    zr += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-                    t += h;
-                }
-                let (z, _) = br.commit(&mut b, t, path(t), vel(t));
+            let mut b = br.start(0.0, wiggle(0.0), wiggle_rate(0.0), 0.0);
+            let (mut zr, mut w) = (0.0, 0.0f64);
+            for k in 0..(2.0 / dt) as usize {
+                let t = (k + 1) as f64 * dt;
+                zr = wiggle_z(&law, zr, k as f64 * dt, t, 200);
+                br.commit(&mut b, t, wiggle(t), wiggle_rate(t));
+                let (z, _) = br.at(&mut b, t, wiggle(t), wiggle_rate(t), true);
                 w = w.max((z - zr).abs());
             }
             worst.push(w);
         }
         assert!(worst[0] < 2e-9, "dt = 1 ms: worst |z − z_ref| = {:e}", worst[0]);
         assert!(worst[1] < worst[0] / 20.0 || worst[1] < 1e-11, "dt = 0.1 ms: {:e} (1 ms: {:e})", worst[1], worst[0]);
+    }
+
+    /// Steps evaluated as Dormand–Prince does (stages at c = 1/5, 3/10,
+    /// 4/5, 8/9, 1 and 1 again), with reversals inside them, on the exact
+    /// path [`wiggle`]:
+    /// - the step's last stage and the branch committed agree bit for bit
+    ///   (first-same-as-last);
+    /// - observations between the stages change no bit of any stage;
+    /// - every stage's z, read off the branch the first stage past a
+    ///   reversal placed, is within 2e-9 m of RK4 in time (the bound of
+    ///   the committed test at 1 ms; measured 2.1e-10 m on z ~ 1e-4 m);
+    /// - a rejected attempt leaves nothing behind.
+    #[test]
+    fn stages_of_a_step_share_its_branch_and_commit_its_last() {
+        let law = BoucWen { n: 0.3, beta: 3.58, gamma: 0.1, ..Default::default() };
+        let (path, vel) = (wiggle, wiggle_rate);
+        let rk4 = |z: f64, t: f64, t1: f64| wiggle_z(&law, z, t, t1, 200);
+        const C: [f64; 6] = [0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+        let dt = 1e-3;
+        // one run: every stage's z, with or without observations between stages
+        let run = |observe: bool| {
+            let mut br = Branches::new(&law, 0.05).unwrap();
+            let mut b = br.start(0.0, path(0.0), vel(0.0), 0.0);
+            let (mut zr, mut worst, mut zs, mut reversals) = (0.0, 0.0f64, Vec::new(), 0);
+            for k in 0..2000 {
+                let t0 = k as f64 * dt;
+                if k % 7 == 3 {
+                    // an attempt twice as long, rejected
+                    for c in C {
+                        let t = t0 + 2.0 * c * dt;
+                        br.at(&mut b, t, path(t), vel(t), true);
+                    }
+                    b.rejected();
+                }
+                let mut last = 0.0;
+                for c in C {
+                    let t = t0 + c * dt;
+                    let (z, _) = br.at(&mut b, t, path(t), vel(t), true);
+                    worst = worst.max((z - rk4(zr, t0, t)).abs());
+                    zs.push(z);
+                    last = z;
+                    if observe {
+                        br.at(&mut b, t - 0.1 * dt, path(t - 0.1 * dt), vel(t - 0.1 * dt), false);
+                    }
+                }
+                let t = t0 + dt;
+                reversals += (vel(t) * vel(t0) < 0.0) as usize;
+                br.commit(&mut b, t, path(t), vel(t));
+                let (z, _) = br.at(&mut b, t, path(t), vel(t), true);
+                assert_eq!(z.to_bits(), last.to_bits(), "t {t}: committed z {z} vs last stage {last}");
+                zr = rk4(zr, t0, t);
+            }
+            (worst, zs, reversals)
+        };
+        let (worst, zs, reversals) = run(false);
+        let (_, zs_observed, _) = run(true);
+        assert!(reversals > 20, "{reversals} reversals");
+        assert!(zs.iter().zip(&zs_observed).all(|(a, b)| a.to_bits() == b.to_bits()), "observing changed a stage");
+        assert!(worst < 2e-9, "worst |z − z_ref| at the stages = {worst:e}");
     }
 }

@@ -172,6 +172,7 @@ pub fn integrate<const N: usize, S: Switched<N>, M: Stepper<N>, I: Iterator<Item
         let err = stepper.attempt(&mut f, t, &y, hh);
         if !ctl.acceptable(err) {
             st.rejected += 1;
+            f.sys.rejected();
             if !ctl.rejected(hh, err) {
                 return Err(format!("step size underflow at t = {t:.6} s"));
             }

@@ -79,6 +79,10 @@ pub trait Switched<const N: usize>: Rhs<N> {
     /// [`crate::hysteresis::master`]) commits them here; the stages of the
     /// next step are evaluated from this point.
     fn accepted(&mut self, _t: f64, _y: &[f64; N]) {}
+    /// A step attempt was rejected: the next attempt starts again from
+    /// the last accepted state, and what the rejected one's stages left
+    /// behind is dropped.
+    fn rejected(&mut self) {}
 }
 
 /// One explicit one-step method as the driver uses it: a step attempted

@@ -400,7 +400,8 @@ impl<E: Excitation> System<'_, E> {
         }
         for i in 0..NE {
             if let Hyst::Branch(l) = self.hyst[i] {
-                (z[i], slope[i]) = self.laws[l].at(&self.branches[i], t, d[i], dd[i]);
+                // a stage (rates) keeps what it finds for the step's commit; a sample does not
+                (z[i], slope[i]) = self.laws[l].at(&mut self.branches[i], t, d[i], dd[i], rates);
             }
         }
         let f = std::array::from_fn(|i| self.coef[i].force(d[i], dd[i], z[i]));
@@ -517,6 +518,11 @@ impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
         let (r, z) = self.v.elements[which].switch(self.regime[which], d[which], dd[which], y[IZ + which]);
         self.regime[which] = r;
         y[IZ + which] = z;
+    }
+    fn rejected(&mut self) {
+        for b in &mut self.branches {
+            b.rejected();
+        }
     }
     fn accepted(&mut self, t: f64, y: &[f64; N]) {
         if self.laws.is_empty() {
