@@ -571,14 +571,14 @@ impl Branches {
     #[cold]
     #[inline(never)]
     fn at_off(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64, stage: bool) -> (f64, f64) {
-        if let Some((k, w)) = b.walked {
+        if let Some((k, w)) = &mut b.walked {
             let later = !stage || t > f64::from_bits(k[0]);
             let moved = w.dir != b.on.dir || w.sd != b.on.sd;
-            if later && moved && delta_dot * w.dir >= 0.0 && !w.slow && !self.crosses(&w, delta) {
+            if later && moved && delta_dot * w.dir >= 0.0 && !w.slow && !self.crosses(w, delta) {
                 if stage {
-                    b.walked = Some((key(t, delta, delta_dot), w));
+                    *k = key(t, delta, delta_dot);
                 }
-                return self.on_tables(&w, delta);
+                return self.on_tables(w, delta);
             }
         }
         let mut on = b.on;
