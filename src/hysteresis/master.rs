@@ -60,6 +60,7 @@
 use super::smooth::{pattern, psi_table, Shape, SmoothSweeper};
 use super::Sweeper;
 use crate::ode::{dp5_new_step, dp5_step};
+use std::sync::{Arc, Mutex};
 
 /// log₂ of the cells per octave of σ.
 const OCTAVE_BITS: u32 = 7;
@@ -226,6 +227,65 @@ impl MasterTable {
     }
 }
 
+/// Tables built so far in this process, the most recently used first. A
+/// table is a pure function of its key (n, the sign of κ and, for κ ≤ 0,
+/// the octave of its cap), so sharing one changes no result: the rides of
+/// an ensemble, or of an identification that moves k, α or ψ but not n,
+/// tabulate each curve once (a law's tables cost 6–9 ms, as much as a
+/// 40 s ride).
+static SHARED: Mutex<Vec<(TableKey, Arc<MasterTable>)>> = Mutex::new(Vec::new());
+
+/// Most tables kept in [`SHARED`] (each ~0.4 MB).
+const SHARED_MAX: usize = 24;
+
+/// What a shared table is a function of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TableKey {
+    n: u64,
+    kappa: i8,
+    cap_octave: i32,
+}
+
+impl MasterTable {
+    /// The table of du/dσ = 1 − κ uⁿ as [`MasterTable::new`] builds it, a
+    /// hardening one (κ ≤ 0) for a cap rounded up to the next power of 2,
+    /// shared with every other caller in the process that asks for the
+    /// same: a table is a pure function of n, the sign of κ and the cap's
+    /// octave, so sharing it changes no result. Rounding the cap only
+    /// lengthens the table: its cells below the cap, and so every look-up
+    /// and inverse there, are the same bits.
+    pub fn shared(n: f64, kappa: f64, u_cap: f64) -> Arc<MasterTable> {
+        let sign = if kappa > 0.0 {
+            1
+        } else if kappa < 0.0 {
+            -1
+        } else {
+            0
+        };
+        let cap_octave = if sign > 0 { 0 } else { u_cap.max(f64::MIN_POSITIVE).log2().ceil().clamp(-1000.0, 1000.0) as i32 };
+        let key = TableKey { n: n.to_bits(), kappa: sign, cap_octave };
+        let lock = || SHARED.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        {
+            let mut shared = lock();
+            if let Some(i) = shared.iter().position(|(k, _)| *k == key) {
+                let hit = shared.remove(i);
+                let table = hit.1.clone();
+                shared.insert(0, hit);
+                return table;
+            }
+        }
+        // built outside the lock; a second thread building the same key
+        // builds the same table
+        let table = Arc::new(MasterTable::new(n, kappa, 2f64.powi(cap_octave)));
+        let mut shared = lock();
+        if !shared.iter().any(|(k, _)| *k == key) {
+            shared.insert(0, (key, table.clone()));
+            shared.truncate(SHARED_MAX);
+        }
+        table
+    }
+}
+
 /// The cell of σ (a positive normal number) in a table whose first cell's
 /// bits start with `base`, the position θ ∈ [0, 1) in it and 1/width: all
 /// from σ's bits. σ = 2^e (1 + m/2⁵²) lies in octave e, cell = the top
@@ -269,7 +329,7 @@ pub struct Branches {
     /// ψ by (sgn δ, sgn δ̇, sgn z), as [`SmoothSweeper`] indexes it.
     psi: [f64; 8],
     by_delta: bool,
-    tables: Vec<MasterTable>,
+    tables: Vec<Arc<MasterTable>>,
     /// [(δ̇ > 0) · 2 + (δ > 0)][0: z ≥ 0, 1: z < 0].
     pieces: [[Piece; 2]; 4],
     sweeper: SmoothSweeper,
@@ -373,10 +433,10 @@ impl Branches {
         let by_delta = s.depends_on_delta_sign();
         let mut tables = Vec::new();
         let mut table_for = |kappa: f64, u_cap: f64| -> Option<usize> {
-            if let Some(i) = tables.iter().position(|t: &MasterTable| t.kappa == kappa && (kappa > 0.0 || t.u_hi >= u_cap)) {
+            if let Some(i) = tables.iter().position(|t: &Arc<MasterTable>| t.kappa == kappa && (kappa > 0.0 || t.u_hi >= u_cap)) {
                 return Some(i);
             }
-            let t = MasterTable::new(n, kappa, u_cap);
+            let t = MasterTable::shared(n, kappa, u_cap);
             if kappa <= 0.0 && t.u_hi < u_cap {
                 return None;
             }
@@ -901,5 +961,28 @@ mod tests {
         assert!(reversals > 20, "{reversals} reversals");
         assert!(zs.iter().zip(&zs_observed).all(|(a, b)| a.to_bits() == b.to_bits()), "observing changed a stage");
         assert!(worst < 2e-9, "worst |z − z_ref| at the stages = {worst:e}");
+    }
+
+    /// A shared table is the table: the same cells, bit for bit, as one
+    /// built for the cap rounded up, and every look-up and inverse below
+    /// the cap asked for the same bits as a table built for that cap
+    /// exactly; asking again gives the same table, not a copy.
+    #[test]
+    fn shared_tables_are_the_tables_built_for_the_cap() {
+        for &(n, kappa, cap) in &[(0.3, -1.0, 5.0), (0.7, -1.0, 0.3), (0.3, 1.0, 2.0), (1.5, 0.0, 3.0)] {
+            let shared = MasterTable::shared(n, kappa, cap);
+            let exact = MasterTable::new(n, kappa, cap);
+            let rounded = MasterTable::new(n, kappa, if kappa > 0.0 { cap } else { 2f64.powi(cap.log2().ceil() as i32) });
+            assert!(shared.cells.len() == rounded.cells.len() && shared.cells.iter().zip(&rounded.cells).all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)));
+            assert!(Arc::ptr_eq(&shared, &MasterTable::shared(n, kappa, cap)), "asked again: the same table");
+            assert!(shared.u_max() >= exact.u_max());
+            let mut sigma = 1e-13;
+            while sigma < exact.sigma_hi {
+                let (u, du) = exact.eval(sigma);
+                assert_eq!(shared.eval(sigma), (u, du), "n {n} κ {kappa}: eval at σ {sigma}");
+                assert_eq!(shared.inverse(u).map(f64::to_bits), exact.inverse(u).map(f64::to_bits), "n {n} κ {kappa}: inverse at u {u}");
+                sigma *= 1.01;
+            }
+        }
     }
 }
