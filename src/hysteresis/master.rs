@@ -31,7 +31,8 @@
 //! σ ≤ 1, and smaller on the smooth saturating tail). A cell is found from
 //! the bits of σ (exponent and leading mantissa bits) without a search. The
 //! node values are integrated by Dormand–Prince 5(4) at a relative
-//! tolerance of 1e-13.
+//! tolerance of 1e-13. A table is built once per process and shared by
+//! every ride that needs it ([`MasterTable::shared`]).
 //!
 //! **Within a step.** A reversal inside an integration step is placed at
 //! the extreme of the cubic Hermite interpolant of (δ, δ̇) between the
