@@ -226,6 +226,36 @@ impl MasterTable {
         let width = f64::from_bits(((start.to_bits() >> 52) - OCTAVE_BITS as u64) << 52);
         Some(start + th * width)
     }
+
+    /// σ with U(σ) = u by Newton's method from `sigma0` (a nearby root,
+    /// typically one found at an earlier stage of the same step), each
+    /// iterate one look-up; None when it does not settle in a few steps
+    /// on the table (the caller then uses [`MasterTable::inverse`]). U is
+    /// monotone and convex or concave on each side, so the iterates
+    /// settle from any start near the root; a step below 1e-8 σ leaves an
+    /// error ~1e-16 σ, as the inverse's own.
+    #[inline]
+    fn inverse_from(&self, u: f64, sigma0: f64) -> Option<f64> {
+        if !(sigma0 >= self.sigma_lo && u >= self.cells[0][0] && u < self.u_hi) {
+            return None;
+        }
+        let mut sigma = sigma0;
+        for _ in 0..6 {
+            let (v, d) = self.eval(sigma);
+            if !(d > 0.0) {
+                return None;
+            }
+            let step = (v - u) / d;
+            sigma -= step;
+            if !(sigma >= self.sigma_lo && sigma < self.sigma_hi) {
+                return None;
+            }
+            if step.abs() <= 1e-8 * sigma {
+                return Some(sigma);
+            }
+        }
+        None
+    }
 }
 
 /// Tables built so far in this process, the most recently used first. A
@@ -321,6 +351,9 @@ struct Piece {
 /// Most tables a law has: one per sign of κ and one for κ = 0.
 const MAX_TABLES: usize = 3;
 
+/// A step's warm starts before its first start of a branch ([`Branch`]).
+const NO_HINTS: [f64; MAX_TABLES] = [f64::NAN; MAX_TABLES];
+
 /// The branches of one smooth law (module docs): its tables, the two sides
 /// of each regime's branch, and the adaptive sweeper for states off them.
 #[derive(Debug, Clone)]
@@ -385,38 +418,6 @@ impl Branch {
 #[inline(always)]
 fn key(t: f64, delta: f64, delta_dot: f64) -> [u64; 3] {
     [t.to_bits(), delta.to_bits(), delta_dot.to_bits()]
-}
-
-impl MasterTable {
-    /// σ with U(σ) = u by Newton's method from `sigma0` (a nearby root,
-    /// typically one found at an earlier stage of the same step), each
-    /// iterate one look-up; None when it does not settle in a few steps
-    /// on the table (the caller then uses [`MasterTable::inverse`]). U is
-    /// monotone and convex or concave on each side, so the iterates
-    /// settle from any start near the root; a step below 1e-8 σ leaves an
-    /// error ~1e-16 σ, as the inverse's own.
-    #[inline]
-    fn inverse_from(&self, u: f64, sigma0: f64) -> Option<f64> {
-        if !(sigma0 >= self.sigma_lo && u >= self.cells[0][0] && u < self.u_hi) {
-            return None;
-        }
-        let mut sigma = sigma0;
-        for _ in 0..6 {
-            let (v, d) = self.eval(sigma);
-            if !(d > 0.0) {
-                return None;
-            }
-            let step = (v - u) / d;
-            sigma -= step;
-            if !(sigma >= self.sigma_lo && sigma < self.sigma_hi) {
-                return None;
-            }
-            if step.abs() <= 1e-8 * sigma {
-                return Some(sigma);
-            }
-        }
-        None
-    }
 }
 
 impl Branches {
@@ -533,6 +534,13 @@ impl Branches {
         }
     }
 
+    /// The way from `b`'s step start to (δ, δ̇) leaves `b`'s branch: a
+    /// reversal, or a sign change of δ where ψ depends on it.
+    #[inline(always)]
+    fn leaves(&self, b: &OnBranch, delta: f64, delta_dot: f64) -> bool {
+        delta_dot * b.dir < 0.0 || self.crosses(b, delta)
+    }
+
     /// The generalised law's regime change on the way to `delta`, if any.
     fn cross_zero(&mut self, b: &mut OnBranch, hints: &mut [f64; MAX_TABLES], delta: f64) {
         if self.crosses(b, delta) {
@@ -593,9 +601,9 @@ impl Branches {
             dir
         };
         let mut on = OnBranch { dir, sd, d_a: delta, z_a: z, ..Default::default() };
-        let mut hints = [f64::NAN; MAX_TABLES];
+        let mut hints = NO_HINTS;
         self.anchor(&mut on, &mut hints, delta, z);
-        Branch { on, t0: t, d0: delta, v0: delta_dot, hints: [f64::NAN; MAX_TABLES], walked: None }
+        Branch { on, t0: t, d0: delta, v0: delta_dot, hints: NO_HINTS, walked: None }
     }
 
     /// (z, dz/dδ) of an element on branch `b` at (t, δ, δ̇) within the
@@ -610,7 +618,7 @@ impl Branches {
     /// observing never changes a ride.
     #[inline(always)]
     pub fn at(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64, stage: bool) -> (f64, f64) {
-        if delta_dot * b.on.dir < 0.0 || b.on.slow || self.crosses(&b.on, delta) {
+        if b.on.slow || self.leaves(&b.on, delta, delta_dot) {
             return self.at_off(b, t, delta, delta_dot, stage);
         }
         self.on_tables(&b.on, delta)
@@ -635,7 +643,7 @@ impl Branches {
         if let Some((k, w)) = &mut b.walked {
             let later = !stage || t > f64::from_bits(k[0]);
             let moved = w.dir != b.on.dir || w.sd != b.on.sd;
-            if later && moved && delta_dot * w.dir >= 0.0 && !w.slow && !self.crosses(w, delta) {
+            if later && moved && !w.slow && !self.leaves(w, delta, delta_dot) {
                 if stage {
                     *k = key(t, delta, delta_dot);
                 }
@@ -657,7 +665,7 @@ impl Branches {
     /// next step's start, first-same-as-last, agree bit for bit) and
     /// starts the next step there.
     pub fn commit(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64) {
-        if delta_dot * b.on.dir < 0.0 || self.crosses(&b.on, delta) {
+        if self.leaves(&b.on, delta, delta_dot) {
             match b.walked {
                 Some((k, on)) if k == key(t, delta, delta_dot) => b.on = on,
                 _ => {
@@ -669,7 +677,7 @@ impl Branches {
         b.t0 = t;
         b.d0 = delta;
         b.v0 = delta_dot;
-        b.hints = [f64::NAN; MAX_TABLES];
+        b.hints = NO_HINTS;
         b.walked = None;
     }
 }
