@@ -31,7 +31,11 @@
 //! σ ≤ 1, and smaller on the smooth saturating tail). A cell is found from
 //! the bits of σ (exponent and leading mantissa bits) without a search. The
 //! node values are integrated by Dormand–Prince 5(4) at a relative
-//! tolerance of 1e-13. A table is built once per process and shared by
+//! tolerance of 1e-13. The inverse σ = U⁻¹(u), needed at every reversal,
+//! is tabulated the same way, 32 cubic Hermite cells per octave of u (and,
+//! on a saturating curve, per octave of 1 − u, where U⁻¹ ~ −ln(1 − u)
+//! is smooth in relative width of 1 − u): one cell found from the bits of
+//! u gives σ within 1e-8, and one Newton step on U leaves ~1e-16. A table is built once per process and shared by
 //! every ride that needs it ([`MasterTable::shared`]).
 //!
 //! **Within a step.** A reversal inside an integration step is placed at
@@ -40,9 +44,7 @@
 //! the root of a linear interpolant of δ̇ would leave an error ½ δ̈ Δτ² of
 //! the root's O(h²) offset Δτ, measured to cost the ride's z a thousand
 //! times its integration error). The first stage past the reversal places
-//! it and starts the new branch there (the table inverted by Newton's
-//! method from the step's previous start on that table, if any); the
-//! step's later stages read that branch, and its last stage, at the
+//! it and starts the new branch there; the step's later stages read that branch, and its last stage, at the
 //! step's end, places the reversal again from the step's most accurate
 //! state. The step commits the branch that last stage reached
 //! ([`Branches::commit`]), so the stage the next step starts from
@@ -98,7 +100,26 @@ pub struct MasterTable {
     /// cell holding u is between `buckets[k]` and `buckets[k + 1]`.
     buckets: Vec<u32>,
     bucket_scale: f64,
+    /// The inverse's first guess σ ≈ W(u), W = U⁻¹, as cubic Hermite cells
+    /// with the exact slopes W′ = 1/(1 − κ uⁿ) at their ends,
+    /// [`GUESS_CELLS_PER_OCTAVE`] per octave of u from 2^[`SIGMA_LO_EXP`]
+    /// (up to ½ on a saturating curve, to its end otherwise), found from
+    /// the bits of u as a cell of U is from those of σ ([`cell_of`]).
+    /// A cell past the table's end holds NaN.
+    guess_u: Vec<[f64; 4]>,
+    /// A saturating curve's guesses for u ≥ ½, as cells in w = 1 − u from
+    /// 2^[`GUESS_W_LO_EXP`] up (W ~ −ln(w)/n is smooth on cells of constant
+    /// relative width in w, where it is not in u); empty otherwise.
+    guess_w: Vec<[f64; 4]>,
 }
+
+/// log₂ of the inverse's guess cells per octave of u (or of 1 − u).
+const GUESS_BITS: u32 = 5;
+/// The inverse's guess cells per octave.
+const GUESS_CELLS_PER_OCTAVE: usize = 1 << GUESS_BITS;
+/// The smallest 1 − u a saturating curve's guesses cover (2^this; the
+/// table ends where 1 − u < 4 ε = 2⁻⁵⁰).
+const GUESS_W_LO_EXP: i32 = -52;
 
 /// Buckets of the inverse's index, uniform in u.
 const BUCKETS: usize = 16384;
@@ -163,7 +184,68 @@ impl MasterTable {
                 [1.0 / du, m0, 3.0 - 2.0 * m0 - m1, m0 + m1 - 2.0]
             })
             .collect();
-        MasterTable { kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells, inv, buckets, bucket_scale }
+        let mut table = MasterTable { kappa, base, sigma_lo, sigma_hi: s0, u_hi: u0, cells, inv, buckets, bucket_scale, guess_u: Vec::new(), guess_w: Vec::new() };
+        table.build_guesses(n);
+        table
+    }
+
+    /// The inverse's guess cells ([`MasterTable::guess`]): node values
+    /// from the searched inverse, exact slopes 1/(1 − κ uⁿ) (in w = 1 − u,
+    /// −1/(1 − (1 − w)ⁿ), formed without cancellation as −expm1(n ln(1 − w))).
+    fn build_guesses(&mut self, n: f64) {
+        let node = |x: f64, in_w: bool| -> Option<(f64, f64)> {
+            let u = if in_w { 1.0 - x } else { x };
+            if !(u < self.u_hi) {
+                return None;
+            }
+            let sigma = self.inverse_searched(u)?;
+            let slope = if in_w { 1.0 / (n * (-x).ln_1p()).exp_m1() } else { 1.0 / (1.0 - self.kappa * u.powf(n)) };
+            Some((sigma, slope))
+        };
+        let cells = |lo_exp: i32, hi_exp: i32, in_w: bool| -> Vec<[f64; 4]> {
+            let mut out = Vec::new();
+            for e in lo_exp..hi_exp {
+                let width = 2f64.powi(e) / GUESS_CELLS_PER_OCTAVE as f64;
+                for k in 0..GUESS_CELLS_PER_OCTAVE {
+                    let x0 = 2f64.powi(e) + k as f64 * width;
+                    out.push(match (node(x0, in_w), node(x0 + width, in_w)) {
+                        (Some((s0, m0)), Some((s1, m1))) => {
+                            let (d0, d1) = (m0 * width, m1 * width);
+                            [s0, d0, 3.0 * (s1 - s0) - 2.0 * d0 - d1, 2.0 * (s0 - s1) + d0 + d1]
+                        }
+                        _ => [f64::NAN; 4],
+                    });
+                }
+            }
+            out
+        };
+        let (guess_u, guess_w) = if self.kappa > 0.0 {
+            // u below ½ (octaves up to [¼, ½)); w = 1 − u up to ½ (its octave [½, 1) holds w = ½)
+            (cells(SIGMA_LO_EXP, -1, false), cells(GUESS_W_LO_EXP, 0, true))
+        } else {
+            let top = self.u_hi.log2().floor() as i32 + 1;
+            (cells(SIGMA_LO_EXP, top.max(SIGMA_LO_EXP + 1), false), Vec::new())
+        };
+        self.guess_u = guess_u;
+        self.guess_w = guess_w;
+    }
+
+    /// The inverse's first guess σ ≈ U⁻¹(u) for u in [2^[`SIGMA_LO_EXP`],
+    /// u_max): one cell of [`MasterTable::guess_u`] or `guess_w`, within
+    /// ~1e-9 of σ (cubic Hermite cells of relative width 1/32: their error
+    /// is ~ (ln 2/32)⁴/384 of the scale of W's fourth derivative); NaN
+    /// where no cell holds u.
+    #[inline(always)]
+    fn guess(&self, u: f64) -> f64 {
+        let (x, cells, lo) = if self.kappa > 0.0 && u >= 0.5 { (1.0 - u, &self.guess_w, pow2(GUESS_W_LO_EXP)) } else { (u, &self.guess_u, pow2(SIGMA_LO_EXP)) };
+        if !(x >= lo) {
+            return f64::NAN;
+        }
+        let (i, th, _) = cell_of::<GUESS_BITS>(x, (lo.to_bits() >> 52) << GUESS_BITS);
+        match cells.get(i) {
+            Some(&[a0, a1, a2, a3]) => a0 + th * (a1 + th * (a2 + th * a3)),
+            None => f64::NAN,
+        }
     }
 
 
@@ -183,7 +265,7 @@ impl MasterTable {
         if !(sigma < self.sigma_hi) {
             return if sigma.is_nan() { (sigma, sigma) } else { (self.u_hi, 0.0) };
         }
-        let (i, th, inv_w) = cell_of(sigma, self.base);
+        let (i, th, inv_w) = cell_of::<OCTAVE_BITS>(sigma, self.base);
         let [a0, a1, a2, a3] = self.cells[i];
         (a0 + th * (a1 + th * (a2 + th * a3)), (a1 + th * (2.0 * a2 + 3.0 * th * a3)) * inv_w)
     }
@@ -191,7 +273,26 @@ impl MasterTable {
     /// σ with U(σ) = u, for u ≥ 0; None above the table (u > 1 on a
     /// saturating curve: a state above saturation; or past a hardening
     /// curve's cap).
+    ///
+    /// One Newton step on the table from the guess cells' σ
+    /// ([`MasterTable::guess`], within ~1e-9 of σ, so the step leaves
+    /// ~1e-18); the searched inverse where that does not settle.
+    #[inline]
     pub fn inverse(&self, u: f64) -> Option<f64> {
+        if u < self.cells[0][0] {
+            return Some(u);
+        }
+        if u >= self.u_hi {
+            return (self.kappa > 0.0 && u <= 1.0 + 1e-12).then_some(self.sigma_hi);
+        }
+        self.inverse_from(u, self.guess(u)).or_else(|| self.inverse_searched(u))
+    }
+
+    /// [`MasterTable::inverse`] by search: the cell holding u from a
+    /// bucket index uniform in u and a binary search, a first guess from
+    /// the cell's inverse cubic, Newton's method on the cell's cubic.
+    #[cold]
+    fn inverse_searched(&self, u: f64) -> Option<f64> {
         if u < self.cells[0][0] {
             return Some(u);
         }
@@ -227,8 +328,8 @@ impl MasterTable {
         Some(start + th * width)
     }
 
-    /// σ with U(σ) = u by Newton's method from `sigma0` (a nearby root,
-    /// typically one found at an earlier stage of the same step), each
+    /// σ with U(σ) = u by Newton's method from `sigma0` (a nearby root:
+    /// the inverse's tabulated guess), each
     /// iterate one look-up; None when it does not settle in a few steps
     /// on the table (the caller then uses [`MasterTable::inverse`]). U is
     /// monotone and convex or concave on each side, so the iterates
@@ -317,19 +418,24 @@ impl MasterTable {
     }
 }
 
-/// The cell of σ (a positive normal number) in a table whose first cell's
-/// bits start with `base`, the position θ ∈ [0, 1) in it and 1/width: all
-/// from σ's bits. σ = 2^e (1 + m/2⁵²) lies in octave e, cell = the top
-/// [`OCTAVE_BITS`] bits of m, θ = the rest over their range, width =
-/// 2^(e − OCTAVE_BITS).
+/// 2^e for a normal power of two.
+const fn pow2(e: i32) -> f64 {
+    f64::from_bits(((1023 + e) as u64) << 52)
+}
+
+/// The cell of σ (a positive normal number) in a table of 2^`BITS` cells
+/// per octave whose first cell's bits start with `base`, the position
+/// θ ∈ [0, 1) in it and 1/width: all from σ's bits. σ = 2^e (1 + m/2⁵²)
+/// lies in octave e, cell = the top `BITS` bits of m, θ = the rest over
+/// their range, width = 2^(e − BITS).
 #[inline(always)]
-fn cell_of(sigma: f64, base: u64) -> (usize, f64, f64) {
-    const LOW: u32 = 52 - OCTAVE_BITS;
+fn cell_of<const BITS: u32>(sigma: f64, base: u64) -> (usize, f64, f64) {
+    let low: u32 = 52 - BITS;
     let bits = sigma.to_bits();
-    let i = ((bits >> LOW) - base) as usize;
-    let th = (bits & ((1u64 << LOW) - 1)) as f64 * f64::from_bits((1023 - LOW as u64) << 52);
-    // 1/width = 2^(OCTAVE_BITS − e), with e + 1023 the exponent field
-    let inv_w = f64::from_bits((2 * 1023 + OCTAVE_BITS as u64 - (bits >> 52)) << 52);
+    let i = ((bits >> low) - base) as usize;
+    let th = (bits & ((1u64 << low) - 1)) as f64 * f64::from_bits((1023 - low as u64) << 52);
+    // 1/width = 2^(BITS − e), with e + 1023 the exponent field
+    let inv_w = f64::from_bits((2 * 1023 + BITS as u64 - (bits >> 52)) << 52);
     (i, th, inv_w)
 }
 
@@ -340,6 +446,8 @@ struct Piece {
     table: usize,
     /// Scale s of z (m).
     s: f64,
+    /// s signed as the side's z (m): z = `sz` U.
+    sz: f64,
     /// 1/s (1/m).
     inv_s: f64,
     /// A/s (1/m): σ per metre of x.
@@ -350,9 +458,6 @@ struct Piece {
 
 /// Most tables a law has: one per sign of κ and one for κ = 0.
 const MAX_TABLES: usize = 3;
-
-/// A step's warm starts before its first start of a branch ([`Branch`]).
-const NO_HINTS: [f64; MAX_TABLES] = [f64::NAN; MAX_TABLES];
 
 /// The branches of one smooth law (module docs): its tables, the two sides
 /// of each regime's branch, and the adaptive sweeper for states off them.
@@ -379,9 +484,8 @@ struct OnBranch {
     sd: f64,
     /// Offset c (m): z = B(δ − c).
     c: f64,
-    /// The branch's sides (the pieces of its regime): z ≥ 0 and z < 0.
-    pos: Piece,
-    neg: Piece,
+    /// The branch's sides (the pieces of its regime): [z ≥ 0, z < 0].
+    sides: [Piece; 2],
     /// Off the tables: z is swept from (δ_a, z_a).
     slow: bool,
     d_a: f64,
@@ -398,9 +502,6 @@ pub struct Branch {
     t0: f64,
     d0: f64,
     v0: f64,
-    /// Per table, the σ of the step's latest start of a branch on it (NaN:
-    /// none yet), from which the next one is found by Newton's method.
-    hints: [f64; MAX_TABLES],
     /// The step's latest stage off the branch's stretch: the bits of its
     /// (t, δ, δ̇) and the branch it reached, for the step's commit.
     walked: Option<([u64; 3], OnBranch)>,
@@ -408,7 +509,7 @@ pub struct Branch {
 
 impl Branch {
     /// The step attempt the latest stages were part of was rejected: the
-    /// branch they reached is dropped (their warm starts are kept).
+    /// branch they reached is dropped.
     pub fn rejected(&mut self) {
         self.walked = None;
     }
@@ -455,7 +556,7 @@ impl Branches {
                 // a hardening (or linear) side holds every |z| the law
                 // reaches, twice over
                 let table = table_for(p.signum() * (p != 0.0) as u8 as f64, 2.0 * z_reach / scale_z)?;
-                side[k] = Piece { table, s: scale_z, inv_s: 1.0 / scale_z, inv_t: a / scale_z, t: scale_z / a };
+                side[k] = Piece { table, s: scale_z, sz: sz * scale_z, inv_s: 1.0 / scale_z, inv_t: a / scale_z, t: scale_z / a };
             }
         }
         // one table per κ ∈ {+1, −1, 0} at most
@@ -491,24 +592,23 @@ impl Branches {
     #[inline(always)]
     fn on_tables(&self, b: &OnBranch, delta: f64) -> (f64, f64) {
         let x = delta - b.c;
-        let neg = x < 0.0;
-        let p = if neg { &b.neg } else { &b.pos };
+        // the side by index, not by a branch: its sign is the ride's
+        // least predictable choice
+        let p = &b.sides[(x < 0.0) as usize];
         let (u, du) = self.tables[p.table].eval(x.abs() * p.inv_t);
-        (if neg { -p.s * u } else { p.s * u }, self.a * du)
+        (p.sz * u, self.a * du)
     }
 
-    /// Start `b`'s branch at (δ_a, z_a) in its regime; `hints` as in
-    /// [`Branch`], updated.
-    fn anchor(&mut self, b: &mut OnBranch, hints: &mut [f64; MAX_TABLES], d_a: f64, z_a: f64) {
-        [b.pos, b.neg] = self.pieces[self.regime(b)];
-        let (p, sign) = if z_a >= 0.0 { (&b.pos, 1.0) } else { (&b.neg, -1.0) };
+    /// Start `b`'s branch at (δ_a, z_a) in its regime.
+    fn anchor(&mut self, b: &mut OnBranch, d_a: f64, z_a: f64) {
+        b.sides = self.pieces[self.regime(b)];
+        let (p, sign) = if z_a >= 0.0 { (&b.sides[0], 1.0) } else { (&b.sides[1], -1.0) };
         let table = &self.tables[p.table];
         let u = sign * z_a * p.inv_s;
-        match table.inverse_from(u, hints[p.table]).or_else(|| table.inverse(u)) {
+        match table.inverse(u) {
             Some(sg) => {
                 b.c = d_a - sign * sg * p.t;
                 b.slow = false;
-                hints[p.table] = sg;
             }
             None => {
                 b.slow = true;
@@ -520,33 +620,31 @@ impl Branches {
 
     /// The generalised law's regime changes where δ crosses 0 in the
     /// direction of the branch (between `b`'s regime and δ).
+    ///
+    /// With s = sgn δ (the branch's direction at δ = 0), that is s = sgn δ̇
+    /// ≠ the regime's sgn δ: a branch heading for δ = 0 (sgn δ ≠ sgn δ̇)
+    /// that is not short of it (δ sgn δ̇ ≥ 0). Evaluated without branches
+    /// (`&` on the three conditions), as [`Branches::leaves`]: the ride
+    /// asks it at every stage of every element, and the outcome follows
+    /// the track's unpredictable sign changes of δ.
     #[inline(always)]
     fn crosses(&self, b: &OnBranch, delta: f64) -> bool {
-        self.by_delta && {
-            let s = if delta > 0.0 {
-                1.0
-            } else if delta < 0.0 {
-                -1.0
-            } else {
-                b.dir
-            };
-            s != b.sd && s == b.dir
-        }
+        self.by_delta & (b.sd != b.dir) & (delta * b.dir >= 0.0)
     }
 
     /// The way from `b`'s step start to (δ, δ̇) leaves `b`'s branch: a
     /// reversal, or a sign change of δ where ψ depends on it.
     #[inline(always)]
     fn leaves(&self, b: &OnBranch, delta: f64, delta_dot: f64) -> bool {
-        delta_dot * b.dir < 0.0 || self.crosses(b, delta)
+        (delta_dot * b.dir < 0.0) | self.crosses(b, delta)
     }
 
     /// The generalised law's regime change on the way to `delta`, if any.
-    fn cross_zero(&mut self, b: &mut OnBranch, hints: &mut [f64; MAX_TABLES], delta: f64) {
+    fn cross_zero(&mut self, b: &mut OnBranch, delta: f64) {
         if self.crosses(b, delta) {
             let (z0, _) = self.value(b, 0.0);
             b.sd = b.dir;
-            self.anchor(b, hints, 0.0, z0);
+            self.anchor(b, 0.0, z0);
         }
     }
 
@@ -556,8 +654,7 @@ impl Branches {
     ///
     /// The turning point is placed from this (δ, δ̇) and the step's start
     /// (who calls it when: [`Branches::at`]).
-    #[allow(clippy::too_many_arguments)]
-    fn walk(&mut self, b: &mut OnBranch, (t0, d0, v0): (f64, f64, f64), hints: &mut [f64; MAX_TABLES], t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
+    fn walk(&mut self, b: &mut OnBranch, (t0, d0, v0): (f64, f64, f64), t: f64, delta: f64, delta_dot: f64) -> (f64, f64) {
         if delta_dot * b.dir < 0.0 {
             let h = t - t0;
             // the turning point: the extreme of the cubic Hermite p(θ) of
@@ -580,12 +677,12 @@ impl Branches {
             let p = d0 * (2.0 * th3 - 3.0 * th2 + 1.0) + hv0 * (th3 - 2.0 * th2 + th) + delta * (3.0 * th2 - 2.0 * th3) + hv1 * (th3 - th2);
             // the turning point is the extreme of the stretch
             let turn = if b.dir > 0.0 { p.max(d0).max(delta) } else { p.min(d0).min(delta) };
-            self.cross_zero(b, hints, turn);
+            self.cross_zero(b, turn);
             let (z_turn, _) = self.value(b, turn);
             b.dir = -b.dir;
-            self.anchor(b, hints, turn, z_turn);
+            self.anchor(b, turn, z_turn);
         }
-        self.cross_zero(b, hints, delta);
+        self.cross_zero(b, delta);
         self.value(b, delta)
     }
 
@@ -601,9 +698,8 @@ impl Branches {
             dir
         };
         let mut on = OnBranch { dir, sd, d_a: delta, z_a: z, ..Default::default() };
-        let mut hints = NO_HINTS;
-        self.anchor(&mut on, &mut hints, delta, z);
-        Branch { on, t0: t, d0: delta, v0: delta_dot, hints: NO_HINTS, walked: None }
+        self.anchor(&mut on, delta, z);
+        Branch { on, t0: t, d0: delta, v0: delta_dot, walked: None }
     }
 
     /// (z, dz/dδ) of an element on branch `b` at (t, δ, δ̇) within the
@@ -613,12 +709,14 @@ impl Branches {
     ///
     /// `stage`: (t, δ, δ̇) is a stage of the integration step. What it
     /// finds off the stretch is kept in `b` for the step's later stages
-    /// (a warm start) and its commit (the same branch, bit for bit); an
+    /// and its commit (the same branch, bit for bit); an
     /// observation between stages (`false`) leaves `b` as it is, so
     /// observing never changes a ride.
     #[inline(always)]
     pub fn at(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64, stage: bool) -> (f64, f64) {
-        if b.on.slow || self.leaves(&b.on, delta, delta_dot) {
+        // one branch for both conditions: whether an element left its
+        // stretch is the ride's least predictable choice (Branches::crosses)
+        if b.on.slow | self.leaves(&b.on, delta, delta_dot) {
             return self.at_off(b, t, delta, delta_dot, stage);
         }
         self.on_tables(&b.on, delta)
@@ -651,10 +749,8 @@ impl Branches {
             }
         }
         let mut on = b.on;
-        let mut hints = b.hints;
-        let out = self.walk(&mut on, (b.t0, b.d0, b.v0), &mut hints, t, delta, delta_dot);
+        let out = self.walk(&mut on, (b.t0, b.d0, b.v0), t, delta, delta_dot);
         if stage {
-            b.hints = hints;
             b.walked = Some((key(t, delta, delta_dot), on));
         }
         out
@@ -669,15 +765,13 @@ impl Branches {
             match b.walked {
                 Some((k, on)) if k == key(t, delta, delta_dot) => b.on = on,
                 _ => {
-                    let mut hints = b.hints;
-                    self.walk(&mut b.on, (b.t0, b.d0, b.v0), &mut hints, t, delta, delta_dot);
+                    self.walk(&mut b.on, (b.t0, b.d0, b.v0), t, delta, delta_dot);
                 }
             }
         }
         b.t0 = t;
         b.d0 = delta;
         b.v0 = delta_dot;
-        b.hints = NO_HINTS;
         b.walked = None;
     }
 }
@@ -736,10 +830,17 @@ mod tests {
                         break;
                     }
                     if du > 1e-6 {
+                        // the guess cells alone: 1e-8 σ makes the one Newton step leave ~1e-16 σ
+                        if u >= 2f64.powi(SIGMA_LO_EXP) {
+                            let g = t.guess(u);
+                            assert!((g - sigma).abs() <= 1e-8 * sigma.max(1e-300), "n {n} κ {kappa} σ {sigma}: guess {g}");
+                        }
                         let back = t.inverse(u).unwrap();
+                        let searched = t.inverse_searched(u).unwrap();
                         // σ is determined to the rounding of u over the slope
                         let tol = 1e-13 * sigma.max(1.0) / du.min(1.0);
                         assert!((back - sigma).abs() <= tol, "n {n} κ {kappa} σ {sigma}: {back}");
+                        assert!((searched - sigma).abs() <= tol, "n {n} κ {kappa} σ {sigma}: searched {searched}");
                         // Newton from a start 1 % off, as a later stage of a step starts
                         if let Some(warm) = t.inverse_from(u, 1.01 * sigma) {
                             assert!((warm - sigma).abs() <= tol, "n {n} κ {kappa} σ {sigma}: from 1.01 σ {warm}");
