@@ -44,6 +44,22 @@ pub struct Profile {
     uniform: Option<(f64, f64)>,
     /// How far outside [start, end] `eval` tolerates rounding (debug check).
     slack: f64,
+    /// Per interval, the interpolant as [`Cell`]: what an evaluation
+    /// reads, in one place.
+    cells: Vec<Cell>,
+}
+
+/// One interval [s₀, s₀ + h] of both rails' interpolant, as cubics in
+/// t = (s − s₀)/h: u = c₀ + t (c₁ + t (c₂ + t c₃)), with c₀ = uᵢ,
+/// c₁ = h mᵢ, c₂ = 3 (uᵢ₊₁ − uᵢ) − h (2 mᵢ + mᵢ₊₁), c₃ = 2 (uᵢ − uᵢ₊₁) +
+/// h (mᵢ + mᵢ₊₁) (the Hermite basis of the module docs, collected).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cell {
+    s0: f64,
+    /// 1/h (1/m).
+    inv_h: f64,
+    left: [f64; 4],
+    right: [f64; 4],
 }
 
 impl Profile {
@@ -72,7 +88,18 @@ impl Profile {
         let uniform = s.iter().enumerate().all(|(k, &x)| (x - (s[0] + k as f64 * h)).abs() <= 1e-6 * h);
         let scale = s[0].abs().max(s[n - 1].abs());
         let slack = 1e-9 * h + 8.0 * f64::EPSILON * scale;
+        let cells = (0..n - 1)
+            .map(|i| {
+                let h = s[i + 1] - s[i];
+                let cubic = |u: &[f64], m: &[f64]| {
+                    let (u0, u1, m0, m1) = (u[i], u[i + 1], h * m[i], h * m[i + 1]);
+                    [u0, m0, 3.0 * (u1 - u0) - 2.0 * m0 - m1, 2.0 * (u0 - u1) + m0 + m1]
+                };
+                Cell { s0: s[i], inv_h: 1.0 / h, left: cubic(&left_u, &left_slope), right: cubic(&right_u, &right_slope) }
+            })
+            .collect();
         Ok(Profile {
+            cells,
             uniform: if uniform { Some((s[0], 1.0 / h)) } else { None },
             s,
             left_u,
@@ -231,24 +258,10 @@ impl Profile {
 
     #[inline]
     fn eval_in(&self, s: f64, i: usize) -> ([f64; 2], [f64; 2]) {
-        let (s0, s1) = (self.s[i], self.s[i + 1]);
-        let h = s1 - s0;
-        let t = (s - s0) / h;
-        let t2 = t * t;
-        let t3 = t2 * t;
-        // basis for the value and (times h) for the slope
-        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-        let h10 = t3 - 2.0 * t2 + t;
-        let h01 = 3.0 * t2 - 2.0 * t3;
-        let h11 = t3 - t2;
-        let d00 = (6.0 * t2 - 6.0 * t) / h; // d h00/ds; d h01/ds = −d00
-        let d10 = 3.0 * t2 - 4.0 * t + 1.0;
-        let d11 = 3.0 * t2 - 2.0 * t;
-        let rail = |u: &[f64], m: &[f64]| {
-            let (u0, u1, m0, m1) = (u[i], u[i + 1], m[i], m[i + 1]);
-            [h00 * u0 + h * (h10 * m0 + h11 * m1) + h01 * u1, d00 * (u0 - u1) + d10 * m0 + d11 * m1]
-        };
-        (rail(&self.left_u, &self.left_m), rail(&self.right_u, &self.right_m))
+        let c = &self.cells[i];
+        let t = (s - c.s0) * c.inv_h;
+        let rail = |[c0, c1, c2, c3]: [f64; 4]| [c0 + t * (c1 + t * (c2 + t * c3)), (c1 + t * (2.0 * c2 + 3.0 * t * c3)) * c.inv_h];
+        (rail(c.left), rail(c.right))
     }
 }
 
