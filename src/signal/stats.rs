@@ -49,6 +49,28 @@ impl Accumulator {
         self.max = self.max.max(x);
     }
 
+    /// Add one sample to each accumulator of `accs`, `xs[i]` to `accs[i]`,
+    /// where all hold the same count (the channels of one record): one
+    /// division 1/n shared by all of them, where [`Accumulator::push`]
+    /// divides per channel (the mean's update d/n becomes d · (1/n), equal
+    /// to rounding). Panics when the counts differ.
+    pub fn push_each(accs: &mut [Accumulator], xs: &[f64]) {
+        let Some(n) = accs.first().map(|a| a.n + 1) else {
+            return;
+        };
+        let inv_n = 1.0 / n as f64;
+        for (a, &x) in accs.iter_mut().zip(xs) {
+            assert_eq!(a.n + 1, n, "push_each: accumulators of different counts");
+            a.n = n;
+            let d = x - a.mean;
+            a.mean += d * inv_n;
+            a.m2 += d * (x - a.mean);
+            a.sumsq += x * x;
+            a.min = a.min.min(x);
+            a.max = a.max.max(x);
+        }
+    }
+
     /// Number of samples.
     pub fn count(&self) -> u64 {
         self.n
@@ -92,5 +114,31 @@ mod tests {
         assert_eq!(s.min, x.iter().cloned().fold(f64::INFINITY, f64::min));
         let rms = (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt();
         assert!((s.rms - rms).abs() < 1e-12 * rms);
+    }
+
+    /// push_each against push, channel by channel: min, max and RMS the
+    /// same bits (no division in them), mean and std equal to rounding
+    /// (d/n against d·(1/n): one ulp per update, ~1e-13 relative after
+    /// 10⁵ updates on an offset of 10⁶ σ; 1e-11 allows a hundred times).
+    #[test]
+    fn push_each_is_push_per_channel() {
+        let xs: Vec<[f64; 3]> = (0..100_000).map(|i| {
+            let t = i as f64 * 0.37;
+            [t.sin() * 3.0 + 1e6, (0.11 * t).cos() * 1e-3, -t * 1e-5]
+        }).collect();
+        let mut each = [Accumulator::default(); 3];
+        let mut one = [Accumulator::default(); 3];
+        for x in &xs {
+            Accumulator::push_each(&mut each, x);
+            for (a, v) in one.iter_mut().zip(x) {
+                a.push(*v);
+            }
+        }
+        for (e, o) in each.iter().zip(&one) {
+            let (e, o) = (e.stats(), o.stats());
+            assert_eq!((e.min, e.max, e.rms), (o.min, o.max, o.rms));
+            assert!((e.mean - o.mean).abs() <= 1e-11 * o.mean.abs().max(o.std), "{e:?} {o:?}");
+            assert!((e.std - o.std).abs() <= 1e-11 * o.std, "{e:?} {o:?}");
+        }
     }
 }

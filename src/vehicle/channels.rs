@@ -123,9 +123,7 @@ impl Recorder {
     /// Add one sample.
     pub fn push(&mut self, s: &Sample) {
         let v = channel_values(s);
-        for (a, x) in self.acc.iter_mut().zip(v.iter()) {
-            a.push(*x);
-        }
+        Accumulator::push_each(&mut self.acc, &v);
         for (i, series) in self.keep.iter_mut() {
             series.push(v[*i]);
         }
