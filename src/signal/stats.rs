@@ -58,9 +58,10 @@ impl Accumulator {
         let Some(n) = accs.first().map(|a| a.n + 1) else {
             return;
         };
+        // checked before the loop, which then has no branch
+        assert!(accs.iter().all(|a| a.n + 1 == n), "push_each: accumulators of different counts");
         let inv_n = 1.0 / n as f64;
         for (a, &x) in accs.iter_mut().zip(xs) {
-            assert_eq!(a.n + 1, n, "push_each: accumulators of different counts");
             a.n = n;
             let d = x - a.mean;
             a.mean += d * inv_n;
