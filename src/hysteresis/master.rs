@@ -730,8 +730,10 @@ impl Branches {
     /// the step's end (a second stage at the same t as the one before it,
     /// first-same-as-last), which walks again from its own (δ, δ̇): the
     /// branch committed is placed from the step's most accurate state. A
-    /// stage earlier than the last one kept belongs to a new attempt and
-    /// walks too. Placing the turning point at every stage instead costs
+    /// sign change of δ with no reversal is not walked again: its branch
+    /// starts at δ = 0 from the step's start branch, the same bits from any
+    /// stage past it. A stage earlier than the last one kept belongs to a
+    /// new attempt and walks too. Placing the turning point at every stage instead costs
     /// the one-hour bw ride 0.85 s against 0.65 s, for σ errors 1.5 times
     /// smaller (3.6e-5 against 5.6e-5 of an rtol 1e-8 reference;
     /// docs/decisions.md).
@@ -739,7 +741,11 @@ impl Branches {
     #[inline(never)]
     fn at_off(&mut self, b: &mut Branch, t: f64, delta: f64, delta_dot: f64, stage: bool) -> (f64, f64) {
         if let Some((k, w)) = &mut b.walked {
-            let later = !stage || t > f64::from_bits(k[0]);
+            // a sign change of δ with no reversal starts its branch at
+            // δ = 0 from the step's start branch, whatever the stage: every
+            // stage past it, the last one too, walks to the same bits
+            let crossed_only = w.dir == b.on.dir && delta * w.dir >= 0.0;
+            let later = !stage || t > f64::from_bits(k[0]) || crossed_only;
             let moved = w.dir != b.on.dir || w.sd != b.on.sd;
             if later && moved && !w.slow && !self.leaves(w, delta, delta_dot) {
                 if stage {
