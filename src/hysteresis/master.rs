@@ -857,6 +857,16 @@ mod tests {
                     sigma *= 1.3;
                 }
                 if kappa > 0.0 {
+                    // near saturation, where the cells are in w = 1 − u
+                    for k in 1..=50 {
+                        let u = 1.0 - 2f64.powi(-k);
+                        if u >= t.u_max() {
+                            break;
+                        }
+                        let (g, searched) = (t.guess(u), t.inverse_searched(u).unwrap());
+                        assert!((g - searched).abs() <= 1e-8 * searched, "n {n}: 1 − u = 2^-{k}: guess {g}, searched {searched}");
+                        assert_eq!(t.inverse(u).map(|x| (x - searched).abs() <= 1e-12 * searched), Some(true), "n {n}: 1 − u = 2^-{k}");
+                    }
                     assert!(t.inverse(1.01).is_none(), "above saturation has no σ");
                 } else {
                     assert!(t.inverse(t.u_max() * 2.0).is_none());
