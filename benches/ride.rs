@@ -40,9 +40,7 @@ fn bench_ride(c: &mut Criterion) {
     let speed = cfg.speed();
     let duration = cfg.ride.duration_s;
     let l = cfg.vehicle.wheelbase();
-    let profile =
-        hysfit::track::spatial_filter(&cfg.track.ore().unwrap(), -l - 1.0, speed.distance(duration) + 1.0, cfg.track.ds_m, cfg.track.seed)
-            .unwrap();
+    let profile = cfg.track.generate(l, &speed, duration).unwrap();
     let opts = cfg.sim_options().unwrap();
     let mut g = c.benchmark_group("one_hour_ride");
     g.sample_size(10).measurement_time(Duration::from_secs(20));
