@@ -49,29 +49,6 @@ impl Accumulator {
         self.max = self.max.max(x);
     }
 
-    /// Add one sample to each accumulator of `accs`, `xs[i]` to `accs[i]`,
-    /// where all hold the same count (the channels of one record): one
-    /// division 1/n shared by all of them, where [`Accumulator::push`]
-    /// divides per channel (the mean's update d/n becomes d · (1/n), equal
-    /// to rounding). Panics when the counts differ.
-    pub fn push_each(accs: &mut [Accumulator], xs: &[f64]) {
-        let Some(n) = accs.first().map(|a| a.n + 1) else {
-            return;
-        };
-        // checked before the loop, which then has no branch
-        assert!(accs.iter().all(|a| a.n + 1 == n), "push_each: accumulators of different counts");
-        let inv_n = 1.0 / n as f64;
-        for (a, &x) in accs.iter_mut().zip(xs) {
-            a.n = n;
-            let d = x - a.mean;
-            a.mean += d * inv_n;
-            a.m2 += d * (x - a.mean);
-            a.sumsq += x * x;
-            a.min = a.min.min(x);
-            a.max = a.max.max(x);
-        }
-    }
-
     /// Number of samples.
     pub fn count(&self) -> u64 {
         self.n
@@ -87,6 +64,66 @@ impl Accumulator {
             max: self.max,
             rms: if self.n > 0 { (self.sumsq / n).sqrt() } else { f64::NAN },
         }
+    }
+}
+
+/// [`Accumulator`]s of several channels sampled together (the channels of
+/// one record), held as one array per quantity: one count and one
+/// division 1/n per sample for all of them, and an update the compiler
+/// vectorises. The mean's update d/n of [`Accumulator::push`] becomes
+/// d · (1/n), equal to rounding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelAccumulators {
+    n: u64,
+    mean: Vec<f64>,
+    m2: Vec<f64>,
+    sumsq: Vec<f64>,
+    min: Vec<f64>,
+    max: Vec<f64>,
+}
+
+impl ChannelAccumulators {
+    /// Accumulators of `channels` channels, empty.
+    pub fn new(channels: usize) -> Self {
+        let zeros = vec![0.0; channels];
+        ChannelAccumulators {
+            n: 0,
+            mean: zeros.clone(),
+            m2: zeros.clone(),
+            sumsq: zeros,
+            min: vec![f64::INFINITY; channels],
+            max: vec![f64::NEG_INFINITY; channels],
+        }
+    }
+
+    /// Add one sample of every channel, `xs[i]` to channel i. Panics when
+    /// `xs` has another number of channels.
+    pub fn push(&mut self, xs: &[f64]) {
+        let k = self.mean.len();
+        assert_eq!(xs.len(), k, "a sample of {} channels for {k} accumulators", xs.len());
+        self.n += 1;
+        let inv_n = 1.0 / self.n as f64;
+        let (mean, m2, sumsq) = (&mut self.mean[..k], &mut self.m2[..k], &mut self.sumsq[..k]);
+        let (min, max) = (&mut self.min[..k], &mut self.max[..k]);
+        for i in 0..k {
+            let x = xs[i];
+            let d = x - mean[i];
+            mean[i] += d * inv_n;
+            m2[i] += d * (x - mean[i]);
+            sumsq[i] += x * x;
+            min[i] = min[i].min(x);
+            max[i] = max[i].max(x);
+        }
+    }
+
+    /// The statistics of channel `i` so far (as [`Accumulator::stats`]).
+    pub fn stats(&self, i: usize) -> Stats {
+        Accumulator { n: self.n, mean: self.mean[i], m2: self.m2[i], sumsq: self.sumsq[i], min: self.min[i], max: self.max[i] }.stats()
+    }
+
+    /// Number of channels.
+    pub fn channels(&self) -> usize {
+        self.mean.len()
     }
 }
 
@@ -117,26 +154,27 @@ mod tests {
         assert!((s.rms - rms).abs() < 1e-12 * rms);
     }
 
-    /// push_each against push, channel by channel: min, max and RMS the
+    /// ChannelAccumulators against Accumulator::push, channel by channel: min, max and RMS the
     /// same bits (no division in them), mean and std equal to rounding
     /// (d/n against d·(1/n): one ulp per update, ~1e-13 relative after
     /// 10⁵ updates on an offset of 10⁶ σ; 1e-11 allows a hundred times).
     #[test]
-    fn push_each_is_push_per_channel() {
+    fn channel_accumulators_are_push_per_channel() {
         let xs: Vec<[f64; 3]> = (0..100_000).map(|i| {
             let t = i as f64 * 0.37;
             [t.sin() * 3.0 + 1e6, (0.11 * t).cos() * 1e-3, -t * 1e-5]
         }).collect();
-        let mut each = [Accumulator::default(); 3];
+        let mut each = ChannelAccumulators::new(3);
         let mut one = [Accumulator::default(); 3];
         for x in &xs {
-            Accumulator::push_each(&mut each, x);
+            each.push(x);
             for (a, v) in one.iter_mut().zip(x) {
                 a.push(*v);
             }
         }
-        for (e, o) in each.iter().zip(&one) {
-            let (e, o) = (e.stats(), o.stats());
+        assert_eq!(each.channels(), 3);
+        for (i, o) in one.iter().enumerate() {
+            let (e, o) = (each.stats(i), o.stats());
             assert_eq!((e.min, e.max, e.rms), (o.min, o.max, o.rms));
             assert!((e.mean - o.mean).abs() <= 1e-11 * o.mean.abs().max(o.std), "{e:?} {o:?}");
             assert!((e.std - o.std).abs() <= 1e-11 * o.std, "{e:?} {o:?}");

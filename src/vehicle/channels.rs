@@ -10,7 +10,7 @@
 //! spring seats), a(x) + c₁ φ̈_C on the left, a(x) − c₁ φ̈_C on the right.
 
 use super::model::{Sample, NA};
-use crate::signal::stats::{Accumulator, Stats};
+use crate::signal::stats::{ChannelAccumulators, Stats};
 use std::collections::BTreeMap;
 
 /// Number of channels.
@@ -88,7 +88,7 @@ pub const DEFAULT_PSD_CHANNELS: [&str; 5] = ["y_C_m", "F_3_N", "F_4_N", "F_7_N",
 #[derive(Debug, Clone)]
 pub struct Recorder {
     names: Vec<String>,
-    acc: Vec<Accumulator>,
+    acc: ChannelAccumulators,
     keep: Vec<(usize, Vec<f64>)>,
     /// Last sample seen (energy balance at the end).
     pub last: Option<Sample>,
@@ -108,7 +108,7 @@ impl Recorder {
                 k.push((i, Vec::new()));
             }
         }
-        Ok(Recorder { acc: vec![Accumulator::default(); names.len()], names, keep: k, last: None })
+        Ok(Recorder { acc: ChannelAccumulators::new(names.len()), names, keep: k, last: None })
     }
 
     /// Make room for `samples` samples of each kept series at once, so that
@@ -123,7 +123,7 @@ impl Recorder {
     /// Add one sample.
     pub fn push(&mut self, s: &Sample) {
         let v = channel_values(s);
-        Accumulator::push_each(&mut self.acc, &v);
+        self.acc.push(&v);
         for (i, series) in self.keep.iter_mut() {
             series.push(v[*i]);
         }
@@ -132,7 +132,7 @@ impl Recorder {
 
     /// Statistics by channel name (time excluded).
     pub fn stats(&self) -> BTreeMap<String, Stats> {
-        self.names.iter().zip(&self.acc).skip(1).map(|(n, a)| (n.clone(), a.stats())).collect()
+        self.names.iter().enumerate().skip(1).map(|(i, n)| (n.clone(), self.acc.stats(i))).collect()
     }
 
     /// The kept series, by channel name.
