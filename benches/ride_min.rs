@@ -41,11 +41,12 @@ fn main() {
             }
         }
     }
-    let min = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
-    let lin = min(&times[0]);
-    println!("one-hour ride, {} rides per law: minimum / median, ratio of the minima to linear", 3 * rounds);
-    for (m, t) in laws.iter().zip(&mut times) {
+    for t in &mut times {
         t.sort_by(f64::total_cmp);
+    }
+    let lin = times[0][0];
+    println!("one-hour ride, {} rides per law: minimum / median, ratio of the minima to linear", 3 * rounds);
+    for (m, t) in laws.iter().zip(&times) {
         println!("  {:9} {:.3} s / {:.3} s  {:.2}x", m.name(), t[0], t[t.len() / 2], t[0] / lin);
     }
 }

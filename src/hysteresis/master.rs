@@ -35,8 +35,9 @@
 //! is tabulated the same way, 32 cubic Hermite cells per octave of u (and,
 //! on a saturating curve, per octave of 1 − u, where U⁻¹ ~ −ln(1 − u)
 //! is smooth in relative width of 1 − u): one cell found from the bits of
-//! u gives σ within 1e-8, and one Newton step on U leaves ~1e-16. A table is built once per process and shared by
-//! every ride that needs it ([`MasterTable::shared`]).
+//! u gives σ within 1e-8, and one Newton step on U leaves ~1e-16. A
+//! table is built once per process and shared by every ride that needs it
+//! ([`MasterTable::shared`]).
 //!
 //! **Within a step.** A reversal inside an integration step is placed at
 //! the extreme of the cubic Hermite interpolant of (δ, δ̇) between the
@@ -44,9 +45,9 @@
 //! the root of a linear interpolant of δ̇ would leave an error ½ δ̈ Δτ² of
 //! the root's O(h²) offset Δτ, measured to cost the ride's z a thousand
 //! times its integration error). The first stage past the reversal places
-//! it and starts the new branch there; the step's later stages read that branch, and its last stage, at the
-//! step's end, places the reversal again from the step's most accurate
-//! state. The step commits the branch that last stage reached
+//! it and starts the new branch there; the step's later stages read that
+//! branch, and its last stage, at the step's end, places the reversal
+//! again from the step's most accurate state. The step commits the branch that last stage reached
 //! ([`Branches::commit`]), so the stage the next step starts from
 //! (first-same-as-last) and the committed branch agree bit for bit.
 //! Observations between stages read the branches and change nothing.
@@ -232,7 +233,7 @@ impl MasterTable {
 
     /// The inverse's first guess σ ≈ U⁻¹(u) for u in [2^[`SIGMA_LO_EXP`],
     /// u_max): one cell of [`MasterTable::guess_u`] or `guess_w`, within
-    /// ~1e-9 of σ (cubic Hermite cells of relative width 1/32: their error
+    /// 1e-8 of σ (the unit test's bound; cubic Hermite cells of relative width 1/32: their error
     /// is ~ (ln 2/32)⁴/384 of the scale of W's fourth derivative); NaN
     /// where no cell holds u.
     #[inline(always)]
@@ -275,16 +276,11 @@ impl MasterTable {
     /// curve's cap).
     ///
     /// One Newton step on the table from the guess cells' σ
-    /// ([`MasterTable::guess`], within ~1e-9 of σ, so the step leaves
-    /// ~1e-18); the searched inverse where that does not settle.
+    /// ([`MasterTable::guess`], within 1e-8 of σ, so the step leaves
+    /// ~1e-16); the searched inverse where that does not settle, and for
+    /// u outside the cells (`inverse_from` declines those).
     #[inline]
     pub fn inverse(&self, u: f64) -> Option<f64> {
-        if u < self.cells[0][0] {
-            return Some(u);
-        }
-        if u >= self.u_hi {
-            return (self.kappa > 0.0 && u <= 1.0 + 1e-12).then_some(self.sigma_hi);
-        }
         self.inverse_from(u, self.guess(u)).or_else(|| self.inverse_searched(u))
     }
 
@@ -444,9 +440,7 @@ fn cell_of<const BITS: u32>(sigma: f64, base: u64) -> (usize, f64, f64) {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Piece {
     table: usize,
-    /// Scale s of z (m).
-    s: f64,
-    /// s signed as the side's z (m): z = `sz` U.
+    /// Scale s of z, signed as the side's z (m): z = `sz` U.
     sz: f64,
     /// 1/s (1/m).
     inv_s: f64,
@@ -556,7 +550,7 @@ impl Branches {
                 // a hardening (or linear) side holds every |z| the law
                 // reaches, twice over
                 let table = table_for(p.signum() * (p != 0.0) as u8 as f64, 2.0 * z_reach / scale_z)?;
-                side[k] = Piece { table, s: scale_z, sz: sz * scale_z, inv_s: 1.0 / scale_z, inv_t: a / scale_z, t: scale_z / a };
+                side[k] = Piece { table, sz: sz * scale_z, inv_s: 1.0 / scale_z, inv_t: a / scale_z, t: scale_z / a };
             }
         }
         // one table per κ ∈ {+1, −1, 0} at most
@@ -733,8 +727,8 @@ impl Branches {
     /// sign change of δ with no reversal is not walked again: its branch
     /// starts at δ = 0 from the step's start branch, the same bits from any
     /// stage past it. A stage earlier than the last one kept belongs to a
-    /// new attempt and walks too. Placing the turning point at every stage instead costs
-    /// the one-hour bw ride 0.85 s against 0.65 s, for σ errors 1.5 times
+    /// new attempt and walks too. Placing the turning point at every stage
+    /// instead costs the one-hour bw ride 0.85 s against 0.65 s, for σ errors 1.5 times
     /// smaller (3.6e-5 against 5.6e-5 of an rtol 1e-8 reference;
     /// docs/decisions.md).
     #[cold]
