@@ -239,9 +239,7 @@ impl MasterTable {
     #[inline(always)]
     fn guess(&self, u: f64) -> f64 {
         let (x, cells, lo) = if self.kappa > 0.0 && u >= 0.5 { (1.0 - u, &self.guess_w, pow2(GUESS_W_LO_EXP)) } else { (u, &self.guess_u, pow2(SIGMA_LO_EXP)) };
-        if !(x >= lo) {
-            return f64::NAN;
-        }
+        // x below the first cell (or NaN) gives an index past the cells
         let (i, th, _) = cell_of::<GUESS_BITS>(x, (lo.to_bits() >> 52) << GUESS_BITS);
         match cells.get(i) {
             Some(&[a0, a1, a2, a3]) => a0 + th * (a1 + th * (a2 + th * a3)),
@@ -258,17 +256,32 @@ impl MasterTable {
     /// (U(σ), dU/dσ) for σ ≥ 0; past the table's end, its last value and
     /// slope 0 (a saturated curve; a hardening curve is never read there,
     /// see [`Branches`]).
+    ///
+    /// The cell index from σ's bits is the only test on the way: σ below
+    /// the first cell (0 included) or past the last one (∞, NaN) gives an
+    /// index past the cells ([`cell_of`] wraps), and those cases are
+    /// decided off the common path ([`MasterTable::eval_outside`]).
     #[inline(always)]
     pub fn eval(&self, sigma: f64) -> (f64, f64) {
-        if sigma < self.sigma_lo {
-            return (sigma, 1.0);
-        }
-        if !(sigma < self.sigma_hi) {
-            return if sigma.is_nan() { (sigma, sigma) } else { (self.u_hi, 0.0) };
-        }
         let (i, th, inv_w) = cell_of::<OCTAVE_BITS>(sigma, self.base);
-        let [a0, a1, a2, a3] = self.cells[i];
-        (a0 + th * (a1 + th * (a2 + th * a3)), (a1 + th * (2.0 * a2 + 3.0 * th * a3)) * inv_w)
+        match self.cells.get(i) {
+            Some(&[a0, a1, a2, a3]) => (a0 + th * (a1 + th * (a2 + th * a3)), (a1 + th * (2.0 * a2 + 3.0 * th * a3)) * inv_w),
+            None => self.eval_outside(sigma),
+        }
+    }
+
+    /// [`MasterTable::eval`] for σ outside the cells: U(σ) = σ below them,
+    /// the last value and slope 0 past them, NaN for NaN.
+    #[cold]
+    #[inline(never)]
+    fn eval_outside(&self, sigma: f64) -> (f64, f64) {
+        if sigma < self.sigma_lo {
+            (sigma, 1.0)
+        } else if sigma.is_nan() {
+            (sigma, sigma)
+        } else {
+            (self.u_hi, 0.0)
+        }
     }
 
     /// σ with U(σ) = u, for u ≥ 0; None above the table (u > 1 on a
@@ -423,12 +436,15 @@ const fn pow2(e: i32) -> f64 {
 /// per octave whose first cell's bits start with `base`, the position
 /// θ ∈ [0, 1) in it and 1/width: all from σ's bits. σ = 2^e (1 + m/2⁵²)
 /// lies in octave e, cell = the top `BITS` bits of m, θ = the rest over
-/// their range, width = 2^(e − BITS).
+/// their range, width = 2^(e − BITS). A σ below the first cell (0 or
+/// subnormal) wraps to an index near 2⁶⁴, and the bits of ∞, NaN or a
+/// negative number lie above every octave's: the caller's range check
+/// on the index rejects them all.
 #[inline(always)]
 fn cell_of<const BITS: u32>(sigma: f64, base: u64) -> (usize, f64, f64) {
     let low: u32 = 52 - BITS;
     let bits = sigma.to_bits();
-    let i = ((bits >> low) - base) as usize;
+    let i = (bits >> low).wrapping_sub(base) as usize;
     let th = (bits & ((1u64 << low) - 1)) as f64 * f64::from_bits((1023 - low as u64) << 52);
     // 1/width = 2^(BITS − e), with e + 1023 the exponent field
     let inv_w = f64::from_bits((2 * 1023 + BITS as u64 - (bits >> 52)) << 52);
@@ -623,7 +639,9 @@ impl Branches {
     /// the track's unpredictable sign changes of δ.
     #[inline(always)]
     fn crosses(&self, b: &OnBranch, delta: f64) -> bool {
-        self.by_delta & (b.sd != b.dir) & (delta * b.dir >= 0.0)
+        // by_delta is fixed per law: a branch on it is always predicted,
+        // and spares the laws whose ψ ignores sgn δ the rest
+        self.by_delta && ((b.sd != b.dir) & (delta * b.dir >= 0.0))
     }
 
     /// The way from `b`'s step start to (δ, δ̇) leaves `b`'s branch: a

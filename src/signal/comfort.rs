@@ -142,6 +142,14 @@ impl Weighting {
     }
 }
 
+/// A record's spectrum for the weightings ([`Workspace::spectrum`]): the
+/// record's length n, the padded length m and the m/2 + 1 bins.
+struct Spectrum {
+    n: usize,
+    m: usize,
+    bins: Vec<Complex64>,
+}
+
 /// FFT plans and weighting responses kept between records: a record of a
 /// length and rate seen before reuses them (the same plans and the same
 /// numbers, so the results are those of a fresh start, bit for bit).
@@ -176,11 +184,21 @@ impl Workspace {
 
     /// [`Weighting::apply`].
     fn apply(&mut self, w: &Weighting, signal: &[f64], rate_hz: f64) -> Result<Vec<f64>> {
+        let spec = self.spectrum(signal, rate_hz)?;
+        let mut out = Vec::new();
+        self.weighted(w, &spec, rate_hz, &mut out)?;
+        Ok(out)
+    }
+
+    /// The spectrum of the record, mean removed and zero-padded, that
+    /// [`Workspace::weighted`] filters: one forward FFT serves every
+    /// weighting of the record.
+    fn spectrum(&mut self, signal: &[f64], rate_hz: f64) -> Result<Spectrum> {
         check_rate(rate_hz, 0.0)?;
         check_finite(signal)?;
         let n = signal.len();
         if n == 0 {
-            return Ok(Vec::new());
+            return Ok(Spectrum { n, m: 0, bins: Vec::new() });
         }
         // the filter's tail dies within MIN_PAD_S whatever the record's
         // length (capped at 2²⁶ samples, reached only above 3 MHz)
@@ -188,25 +206,37 @@ impl Workspace {
         let m = fast_len(n.saturating_add(pad));
         let mean = signal.iter().sum::<f64>() / n as f64;
         let forward = self.planner.plan_fft_forward(m);
-        let inverse = self.planner.plan_fft_inverse(m);
         let mut x = forward.make_input_vec();
         for (v, s) in x.iter_mut().zip(signal) {
             *v = s - mean;
         }
-        let mut spec = forward.make_output_vec();
-        forward.process(&mut x, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
-        let last = spec.len() - 1;
-        for (c, h) in spec.iter_mut().zip(self.response(w, m, rate_hz)) {
+        let mut bins = forward.make_output_vec();
+        forward.process(&mut x, &mut bins).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+        Ok(Spectrum { n, m, bins })
+    }
+
+    /// The record of `spec` through `w`, into `out` (its n samples).
+    fn weighted(&mut self, w: &Weighting, spec: &Spectrum, rate_hz: f64, out: &mut Vec<f64>) -> Result<()> {
+        let (n, m) = (spec.n, spec.m);
+        out.clear();
+        if n == 0 {
+            return Ok(());
+        }
+        let inverse = self.planner.plan_fft_inverse(m);
+        let mut bins = spec.bins.clone();
+        let last = bins.len() - 1;
+        for (c, h) in bins.iter_mut().zip(self.response(w, m, rate_hz)) {
             *c *= h;
         }
-        spec[0].im = 0.0;
+        bins[0].im = 0.0;
         if m % 2 == 0 {
-            spec[last].im = 0.0;
+            bins[last].im = 0.0;
         }
-        inverse.process(&mut spec, &mut x).map_err(|e| Error::Input(format!("inverse FFT: {e}")))?;
-        x.truncate(n);
-        x.iter_mut().for_each(|v| *v /= m as f64);
-        Ok(x)
+        out.resize(m, 0.0);
+        inverse.process(&mut bins, out).map_err(|e| Error::Input(format!("inverse FFT: {e}")))?;
+        out.truncate(n);
+        out.iter_mut().for_each(|v| *v /= m as f64);
+        Ok(())
     }
 
     /// [`sperling_wz`].
@@ -252,15 +282,19 @@ impl Workspace {
                 n as f64 / rate_hz
             )));
         }
-        let aw = self.apply(&Weighting::wk(), signal, rate_hz)?;
-        let a_w = rms(&aw);
+        // one forward FFT for both weightings, one buffer for their outputs
+        let spec = self.spectrum(signal, rate_hz)?;
+        let mut weighted = Vec::new();
+        self.weighted(&Weighting::wk(), &spec, rate_hz, &mut weighted)?;
+        let aw = &weighted;
+        let a_w = rms(aw);
         let vdv = (aw.iter().map(|v| v.powi(4)).sum::<f64>() / rate_hz).powf(0.25);
         let peak = aw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let crest = if a_w > 0.0 { peak / a_w } else { f64::NAN };
-        drop(aw);
-        let bw = self.apply(&Weighting::wb(), signal, rate_hz)?;
-        let cc: Vec<f64> = bw.chunks_exact(window).map(rms).collect();
-        drop(bw);
+        self.weighted(&Weighting::wb(), &spec, rate_hz, &mut weighted)?;
+        drop(spec);
+        let cc: Vec<f64> = weighted.chunks_exact(window).map(rms).collect();
+        drop(weighted);
         let azp95 = percentile(&cc, PERCENTILE);
         Ok(Comfort {
             sperling_wz: self.sperling_wz(signal, rate_hz)?,

@@ -157,6 +157,29 @@ impl Profile {
         &self.s
     }
 
+    /// The first node distance (m) past `x` (the smallest sᵢ > x), or None
+    /// past the last node: `distances()[distances().partition_point(|&s|
+    /// s <= x)]`, found in O(1) on a uniform grid (the ride asks it at
+    /// every node it passes).
+    pub fn next_node(&self, x: f64) -> Option<f64> {
+        let s = &self.s;
+        let mut i = match self.uniform {
+            Some((s0, inv_h)) => {
+                let g = (x - s0) * inv_h;
+                if g <= 0.0 { 0 } else { (g as usize).min(s.len() - 1) }
+            }
+            None => return s.get(s.partition_point(|&n| n <= x)).copied(),
+        };
+        // the grid may deviate from s₀ + k h by rounding: a step or two fixes it
+        while i > 0 && s[i - 1] > x {
+            i -= 1;
+        }
+        while i < s.len() && s[i] <= x {
+            i += 1;
+        }
+        s.get(i).copied()
+    }
+
     /// Left-rail heights at the nodes (m).
     pub fn left(&self) -> &[f64] {
         &self.left_u
@@ -408,6 +431,29 @@ mod tests {
             }
             // jumping back works too
             assert_eq!(p.eval_with_hint(p.start() + 1.0, &mut hint), p.eval(p.start() + 1.0));
+        }
+    }
+
+    #[test]
+    fn next_node_is_the_searched_one() {
+        // a grid that starts off zero and whose nodes are rounded sums, as
+        // a generated track's, and a nonuniform one: every node itself,
+        // an ulp or two either side, between nodes and outside the grid
+        let rounded: Vec<f64> = (0..400).map(|i| -19.9 + 0.5 * i as f64).collect();
+        for s in [rounded, grid(false), grid(true)] {
+            let u = vec![0.0; s.len()];
+            let p = Profile::from_heights(s.clone(), u.clone(), u).unwrap();
+            let searched = |x: f64| s.get(s.partition_point(|&n| n <= x)).copied();
+            let mut xs = vec![s[0] - 1.0, s[s.len() - 1] + 1.0, f64::NAN];
+            for w in s.windows(2) {
+                let ulp = (w[0].abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+                for x in [w[0], w[0] + ulp, w[0] - ulp, 0.5 * (w[0] + w[1]), w[0] + 1e-12] {
+                    xs.push(x);
+                }
+            }
+            for x in xs {
+                assert_eq!(p.next_node(x), searched(x), "x = {x}");
+            }
         }
     }
 

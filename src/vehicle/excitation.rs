@@ -76,11 +76,7 @@ impl Excitation for TrackExcitation<'_> {
             return self.cached_bp;
         }
         let s = self.speed.distance(t);
-        let nodes = self.profile.distances();
-        let next_after = |x: f64| -> Option<f64> {
-            let i = nodes.partition_point(|&n| n <= x + 1e-12);
-            nodes.get(i).copied()
-        };
+        let next_after = |x: f64| self.profile.next_node(x + 1e-12);
         let front = next_after(s);
         let rear = next_after(s - self.wheelbase).map(|n| n + self.wheelbase);
         let target = match (front, rear) {
