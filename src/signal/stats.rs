@@ -111,8 +111,10 @@ impl ChannelAccumulators {
             mean[i] += d * inv_n;
             m2[i] += d * (x - mean[i]);
             sumsq[i] += x * x;
-            min[i] = min[i].min(x);
-            max[i] = max[i].max(x);
+            // f64::min's NaN handling, as one compare: a NaN x leaves
+            // min and max as they are (min and max are never NaN)
+            min[i] = if x < min[i] { x } else { min[i] };
+            max[i] = if x > max[i] { x } else { max[i] };
         }
     }
 

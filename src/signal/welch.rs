@@ -13,7 +13,8 @@
 //! 70–73; MathWorks, `pwelch` documentation (defaults).
 
 use crate::error::{Error, Result};
-use realfft::RealFftPlanner;
+use realfft::{RealFftPlanner, RealToComplex};
+use std::sync::Arc;
 
 /// A one-sided power spectral density.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,45 +43,97 @@ pub fn welch(x: &[f64], fs: f64) -> Result<Psd> {
 
 /// Welch PSD with an explicit segment length, overlap and nfft (Hamming window).
 pub fn welch_with(x: &[f64], fs: f64, seg: usize, overlap: usize, nfft: usize) -> Result<Psd> {
-    if seg < 2 || overlap >= seg || nfft < seg || x.len() < seg {
+    if x.len() < seg {
         return Err(Error::Input(format!(
             "Welch PSD: {} samples, segment {seg}, overlap {overlap}, nfft {nfft}: need at least one segment of >= 2 samples",
             x.len()
         )));
     }
-    if !(fs.is_finite() && fs > 0.0) {
-        return Err(Error::param("sample rate", fs, "must be finite and > 0"));
+    Welch::new(fs, seg, overlap, nfft)?.psd(x)
+}
+
+/// Welch PSDs of many records with one layout (segment, overlap, nfft,
+/// rate): the window and the FFT plan are made once. Each record's PSD
+/// is [`welch_with`]'s, bit for bit.
+pub struct Welch {
+    fs: f64,
+    seg: usize,
+    overlap: usize,
+    nfft: usize,
+    /// The Hamming window and Σ w².
+    window: Vec<f64>,
+    u: f64,
+    fft: Arc<dyn RealToComplex<f64>>,
+}
+
+impl std::fmt::Debug for Welch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Welch").field("fs", &self.fs).field("seg", &self.seg).field("overlap", &self.overlap).field("nfft", &self.nfft).finish()
     }
-    let w: Vec<f64> = (0..seg)
-        .map(|j| 0.54 - 0.46 * (2.0 * std::f64::consts::PI * j as f64 / (seg - 1) as f64).cos())
-        .collect();
-    let u: f64 = w.iter().map(|v| v * v).sum();
-    let step = seg - overlap;
-    let count = (x.len() - overlap) / step;
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(nfft);
-    let mut input = fft.make_input_vec();
-    let mut spec = fft.make_output_vec();
-    let mut acc = vec![0.0; nfft / 2 + 1];
-    for s in 0..count {
-        let seg_x = &x[s * step..s * step + seg];
-        for (i, v) in input.iter_mut().enumerate() {
-            *v = if i < seg { seg_x[i] * w[i] } else { 0.0 };
-        }
-        fft.process(&mut input, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
-        for (a, c) in acc.iter_mut().zip(&spec) {
-            *a += c.norm_sqr();
-        }
+}
+
+impl Welch {
+    /// The layout [`welch`] uses for records of `n` samples at `fs` (Hz).
+    pub fn pwelch(n: usize, fs: f64) -> Result<Self> {
+        let (l, overlap, _segments, nfft) = pwelch_layout(n);
+        Welch::new(fs, l, overlap, nfft)
     }
-    let scale = 1.0 / (count as f64 * fs * u);
-    let last = acc.len() - 1;
-    let density: Vec<f64> = acc
-        .iter()
-        .enumerate()
-        .map(|(i, a)| a * scale * if i == 0 || (i == last && nfft % 2 == 0) { 1.0 } else { 2.0 })
-        .collect();
-    let freq = (0..acc.len()).map(|i| i as f64 * fs / nfft as f64).collect();
-    Ok(Psd { freq, density })
+
+    /// Segments of `seg` samples overlapping by `overlap`, each padded to
+    /// `nfft`, at `fs` (Hz). Errors name the layout when seg < 2, overlap
+    /// ≥ seg or nfft < seg, and the rate when it is not finite and > 0.
+    pub fn new(fs: f64, seg: usize, overlap: usize, nfft: usize) -> Result<Self> {
+        if seg < 2 || overlap >= seg || nfft < seg {
+            return Err(Error::Input(format!(
+                "Welch PSD: segment {seg}, overlap {overlap}, nfft {nfft}: need a segment of >= 2 samples, a smaller overlap and nfft >= segment"
+            )));
+        }
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(Error::param("sample rate", fs, "must be finite and > 0"));
+        }
+        let window: Vec<f64> = (0..seg)
+            .map(|j| 0.54 - 0.46 * (2.0 * std::f64::consts::PI * j as f64 / (seg - 1) as f64).cos())
+            .collect();
+        let u: f64 = window.iter().map(|v| v * v).sum();
+        let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
+        Ok(Welch { fs, seg, overlap, nfft, window, u, fft })
+    }
+
+    /// The PSD of `x` (at least one segment long).
+    pub fn psd(&self, x: &[f64]) -> Result<Psd> {
+        let (seg, overlap, nfft) = (self.seg, self.overlap, self.nfft);
+        if x.len() < seg {
+            return Err(Error::Input(format!(
+                "Welch PSD: {} samples, segment {seg}, overlap {overlap}, nfft {nfft}: need at least one segment",
+                x.len()
+            )));
+        }
+        let w = &self.window;
+        let step = seg - overlap;
+        let count = (x.len() - overlap) / step;
+        let mut input = self.fft.make_input_vec();
+        let mut spec = self.fft.make_output_vec();
+        let mut acc = vec![0.0; nfft / 2 + 1];
+        for s in 0..count {
+            let seg_x = &x[s * step..s * step + seg];
+            for (i, v) in input.iter_mut().enumerate() {
+                *v = if i < seg { seg_x[i] * w[i] } else { 0.0 };
+            }
+            self.fft.process(&mut input, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+            for (a, c) in acc.iter_mut().zip(&spec) {
+                *a += c.norm_sqr();
+            }
+        }
+        let scale = 1.0 / (count as f64 * self.fs * self.u);
+        let last = acc.len() - 1;
+        let density: Vec<f64> = acc
+            .iter()
+            .enumerate()
+            .map(|(i, a)| a * scale * if i == 0 || (i == last && nfft % 2 == 0) { 1.0 } else { 2.0 })
+            .collect();
+        let freq = (0..acc.len()).map(|i| i as f64 * self.fs / nfft as f64).collect();
+        Ok(Psd { freq, density })
+    }
 }
 
 #[cfg(test)]
@@ -115,6 +168,20 @@ mod tests {
         let n = p.density.len();
         let mid = p.density[n / 4..3 * n / 4].iter().sum::<f64>() / (n / 2) as f64;
         assert!((mid - 2.0 / fs).abs() < 0.02 * 2.0 / fs, "{mid}");
+    }
+
+    #[test]
+    fn one_plan_for_many_records_gives_each_record_its_own_psd() {
+        // Welch::psd against welch on records of one length, bit for bit
+        let fs = 100.0;
+        let records: Vec<Vec<f64>> = (1..4).map(|k| (0..5000).map(|i| (0.01 * (k * i) as f64).sin() + 1e-3 * (i % 7) as f64).collect()).collect();
+        let plan = Welch::pwelch(5000, fs).unwrap();
+        for x in &records {
+            assert_eq!(plan.psd(x).unwrap(), welch(x, fs).unwrap());
+        }
+        assert!(plan.psd(&records[0][..100]).unwrap_err().to_string().contains("100 samples"));
+        assert!(Welch::new(fs, 1, 0, 256).is_err() && Welch::new(fs, 8, 8, 256).is_err() && Welch::new(fs, 8, 4, 4).is_err());
+        assert!(Welch::new(0.0, 8, 4, 256).unwrap_err().to_string().contains("sample rate"));
     }
 
     #[test]

@@ -10,7 +10,7 @@ use crate::hysteresis::ModelKind;
 use crate::signal::comfort::{comfort_all, Comfort};
 use crate::signal::peaks::dominant;
 use crate::signal::stats::Stats;
-use crate::signal::welch::{welch, Psd};
+use crate::signal::welch::{Psd, Welch};
 use crate::track::{Profile, SpeedProfile};
 use crate::vehicle::channels::{channel_names, channel_values, Recorder};
 use crate::vehicle::excitation::TrackExcitation;
@@ -163,11 +163,14 @@ pub fn record_ride(
     })?;
     let mut psd = Vec::new();
     let mut dom = BTreeMap::new();
-    for name in &psd_names {
-        let series = rec.series_of(name).expect("a kept channel");
-        let p = welch(series, opts.rate_hz)?;
-        dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
-        psd.push((name.to_string(), p));
+    // every kept series has the ride's length: one window and FFT plan for all
+    if !psd_names.is_empty() {
+        let welch = Welch::pwelch(rec.series()[0].1.len(), opts.rate_hz)?;
+        for name in &psd_names {
+            let p = welch.psd(rec.series_of(name).expect("a kept channel"))?;
+            dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
+            psd.push((name.to_string(), p));
+        }
     }
     // one record length for all: comfort_all plans each FFT once
     let series: Vec<&[f64]> = comfort_names.iter().map(|n| rec.series_of(n).expect("a kept channel")).collect();
@@ -244,6 +247,7 @@ mod tests {
     use super::*;
     use crate::hysteresis::Element;
     use crate::signal::comfort::comfort;
+    use crate::signal::welch::welch;
     use crate::io::config::Config;
 
     fn linear(cfg: &Config) -> Vehicle {
