@@ -485,13 +485,18 @@ pub struct Branches {
 }
 
 /// A branch: z = B(δ − c) in one regime (module docs), or a sweep from an
-/// anchor point for a state off the tables.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// anchor point for a state off the tables. (No `PartialEq`: `cross`
+/// may be NaN.)
+#[derive(Debug, Clone, Copy, Default)]
 struct OnBranch {
     /// sgn δ̇ of the branch (±1).
     dir: f64,
     /// sgn δ of the branch (±1; +1 for a law whose ψ ignores it).
     sd: f64,
+    /// The branch's direction where it heads for a regime change at δ = 0
+    /// (ψ depends on sgn δ and sgn δ ≠ sgn δ̇), NaN otherwise: δ crosses
+    /// into the next regime where δ · `cross` ≥ 0 ([`Branches::crosses`]).
+    cross: f64,
     /// Offset c (m): z = B(δ − c).
     c: f64,
     /// The branch's sides (the pieces of its regime): [z ≥ 0, z < 0].
@@ -505,7 +510,7 @@ struct OnBranch {
 /// Where one element is on its law's branches: the current branch, the
 /// start of the integration step, and what the step's stages found off
 /// the branch's stretch (module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Branch {
     on: OnBranch,
     /// The step's start: t (s), δ (m), δ̇ (m/s).
@@ -609,9 +614,11 @@ impl Branches {
         (p.sz * u, self.a * du)
     }
 
-    /// Start `b`'s branch at (δ_a, z_a) in its regime.
+    /// Start `b`'s branch at (δ_a, z_a) in its regime (every change of
+    /// the branch's direction or sign of δ is followed by one).
     fn anchor(&mut self, b: &mut OnBranch, d_a: f64, z_a: f64) {
         b.sides = self.pieces[self.regime(b)];
+        b.cross = if self.by_delta && b.sd != b.dir { b.dir } else { f64::NAN };
         let (p, sign) = if z_a >= 0.0 { (&b.sides[0], 1.0) } else { (&b.sides[1], -1.0) };
         let table = &self.tables[p.table];
         let u = sign * z_a * p.inv_s;
@@ -633,15 +640,15 @@ impl Branches {
     ///
     /// With s = sgn δ (the branch's direction at δ = 0), that is s = sgn δ̇
     /// ≠ the regime's sgn δ: a branch heading for δ = 0 (sgn δ ≠ sgn δ̇)
-    /// that is not short of it (δ sgn δ̇ ≥ 0). Evaluated without branches
-    /// (`&` on the three conditions), as [`Branches::leaves`]: the ride
-    /// asks it at every stage of every element, and the outcome follows
-    /// the track's unpredictable sign changes of δ.
+    /// that is not short of it (δ sgn δ̇ ≥ 0). The first two conditions
+    /// are fixed along the branch, so [`Branches::anchor`] folds them into
+    /// `cross` (sgn δ̇, or NaN where the branch cannot cross): one product
+    /// and one compare, without branches, as [`Branches::leaves`]: the
+    /// ride asks it at every stage of every element, and the outcome
+    /// follows the track's unpredictable sign changes of δ.
     #[inline(always)]
     fn crosses(&self, b: &OnBranch, delta: f64) -> bool {
-        // by_delta is fixed per law: a branch on it is always predicted,
-        // and spares the laws whose ψ ignores sgn δ the rest
-        self.by_delta && ((b.sd != b.dir) & (delta * b.dir >= 0.0))
+        delta * b.cross >= 0.0
     }
 
     /// The way from `b`'s step start to (δ, δ̇) leaves `b`'s branch: a
