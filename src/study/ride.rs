@@ -179,7 +179,7 @@ pub fn record_ride(
         .zip(comfort_all(&series, opts.rate_hz))
         .map(|(name, c)| c.map(|c| (name.clone(), c)).map_err(|e| crate::Error::Input(format!("comfort of {name}: {e}"))))
         .collect::<Result<_>>()?;
-    let last = rec.last.clone().expect("a ride delivers its first sample at t = 0");
+    let last = rec.last.expect("a ride delivers its first sample at t = 0");
     let window = if recording.window.is_some() {
         WINDOW_CHANNELS.iter().map(|c| c.to_string()).zip(win).collect()
     } else {

@@ -90,8 +90,23 @@ pub struct Recorder {
     names: Vec<String>,
     acc: ChannelAccumulators,
     keep: Vec<(usize, Vec<f64>)>,
-    /// Last sample seen (energy balance at the end).
-    pub last: Option<Sample>,
+    /// The ride's end as the last sample saw it (distance and energy
+    /// balance); None before the first sample.
+    pub last: Option<RideEnd>,
+}
+
+/// What a ride's last sample says of the ride as a whole ([`Sample`]'s
+/// fields of the same names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RideEnd {
+    /// Distance travelled by the front wheelset (m).
+    pub s: f64,
+    /// Work done by the wheel inputs since t = 0 (J).
+    pub work_in: f64,
+    /// Energy dissipated since t = 0 (J).
+    pub dissipated: f64,
+    /// Change of the stored energy (kinetic plus elements') since t = 0 (J).
+    pub stored_change: f64,
 }
 
 impl Recorder {
@@ -127,7 +142,7 @@ impl Recorder {
         for (i, series) in self.keep.iter_mut() {
             series.push(v[*i]);
         }
-        self.last = Some(s.clone());
+        self.last = Some(RideEnd { s: s.s, work_in: s.work_in, dissipated: s.dissipated, stored_change: s.stored_change });
     }
 
     /// Statistics by channel name (time excluded).
