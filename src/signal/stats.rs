@@ -103,19 +103,7 @@ impl ChannelAccumulators {
         assert_eq!(xs.len(), k, "a sample of {} channels for {k} accumulators", xs.len());
         self.n += 1;
         let inv_n = 1.0 / self.n as f64;
-        let (mean, m2, sumsq) = (&mut self.mean[..k], &mut self.m2[..k], &mut self.sumsq[..k]);
-        let (min, max) = (&mut self.min[..k], &mut self.max[..k]);
-        for i in 0..k {
-            let x = xs[i];
-            let d = x - mean[i];
-            mean[i] += d * inv_n;
-            m2[i] += d * (x - mean[i]);
-            sumsq[i] += x * x;
-            // f64::min's NaN handling, as one compare: a NaN x leaves
-            // min and max as they are (min and max are never NaN)
-            min[i] = if x < min[i] { x } else { min[i] };
-            max[i] = if x > max[i] { x } else { max[i] };
-        }
+        welford_update(xs, inv_n, &mut self.mean, &mut self.m2, &mut self.sumsq, &mut self.min, &mut self.max);
     }
 
     /// The statistics of channel `i` so far (as [`Accumulator::stats`]).
@@ -126,6 +114,26 @@ impl ChannelAccumulators {
     /// Number of channels.
     pub fn channels(&self) -> usize {
         self.mean.len()
+    }
+}
+
+/// [`ChannelAccumulators::push`]'s update of every channel, the arrays
+/// passed apart: as arguments they are known not to overlap, so the loop
+/// is vectorised without run-time overlap checks.
+#[inline(never)]
+fn welford_update(xs: &[f64], inv_n: f64, mean: &mut [f64], m2: &mut [f64], sumsq: &mut [f64], min: &mut [f64], max: &mut [f64]) {
+    let k = xs.len();
+    let (mean, m2, sumsq, min, max) = (&mut mean[..k], &mut m2[..k], &mut sumsq[..k], &mut min[..k], &mut max[..k]);
+    for i in 0..k {
+        let x = xs[i];
+        let d = x - mean[i];
+        mean[i] += d * inv_n;
+        m2[i] += d * (x - mean[i]);
+        sumsq[i] += x * x;
+        // f64::min's NaN handling, as one compare: a NaN x leaves min and
+        // max as they are (min and max are never NaN)
+        min[i] = if x < min[i] { x } else { min[i] };
+        max[i] = if x > max[i] { x } else { max[i] };
     }
 }
 

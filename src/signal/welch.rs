@@ -115,10 +115,13 @@ impl Welch {
         let mut spec = self.fft.make_output_vec();
         let mut acc = vec![0.0; nfft / 2 + 1];
         for s in 0..count {
-            let seg_x = &x[s * step..s * step + seg];
-            for (i, v) in input.iter_mut().enumerate() {
-                *v = if i < seg { seg_x[i] * w[i] } else { 0.0 };
+            // the windowed segment, then the zero padding (the FFT uses
+            // its input as scratch: both are written for every segment)
+            let (head, pad) = input.split_at_mut(seg);
+            for ((v, xi), wi) in head.iter_mut().zip(&x[s * step..s * step + seg]).zip(w) {
+                *v = xi * wi;
             }
+            pad.fill(0.0);
             self.fft.process(&mut input, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
             for (a, c) in acc.iter_mut().zip(&spec) {
                 *a += c.norm_sqr();
