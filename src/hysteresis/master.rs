@@ -136,16 +136,18 @@ impl MasterTable {
         let mut cells = Vec::new();
         let (mut s0, mut u0) = (sigma_lo, sigma_lo - kappa * sigma_lo.powf(1.0 + n) / (1.0 + n));
         let mut h = sigma_lo / CELLS_PER_OCTAVE as f64 / 4.0;
+        // du/dσ at s0: the curve is autonomous, so a step's last stage, at
+        // its end point, is the next step's first, and the cell's end slope
+        let mut rate0 = rate(u0);
         'octaves: for e in SIGMA_LO_EXP..SIGMA_TOP_EXP {
             let width = 2f64.powi(e) / CELLS_PER_OCTAVE as f64;
             for k in 0..CELLS_PER_OCTAVE {
                 let s1 = 2f64.powi(e) + (k + 1) as f64 * width;
                 // adaptive steps from s0 to s1
                 let (mut s, mut y) = (s0, [u0]);
+                let mut k1 = [rate0];
                 while s < s1 {
                     let hh = h.min(s1 - s);
-                    let mut k1 = [0.0];
-                    f(s, &y, &mut k1);
                     let st = dp5_step(&mut f, s, &y, &k1, hh, TABLE_RTOL, &[TABLE_RTOL * 1e-3]);
                     if !(st.err <= 1.0) {
                         h = dp5_new_step(hh, if st.err.is_finite() { st.err } else { 1e10 });
@@ -158,9 +160,11 @@ impl MasterTable {
                     h = dp5_new_step(hh, st.err);
                     s = if hh >= s1 - s { s1 } else { s + hh };
                     y = st.y;
+                    k1 = st.k[6];
                 }
                 let u1 = y[0];
-                let (d0, d1) = (rate(u0) * width, rate(u1) * width);
+                let (d0, d1) = (rate0 * width, k1[0] * width);
+                rate0 = k1[0];
                 cells.push([u0, d0, 3.0 * (u1 - u0) - 2.0 * d0 - d1, 2.0 * (u0 - u1) + d0 + d1]);
                 s0 = s1;
                 u0 = u1;
