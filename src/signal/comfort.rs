@@ -142,29 +142,41 @@ impl Weighting {
     }
 }
 
-/// A record's spectrum for the weightings ([`Workspace::spectrum`]): the
-/// record's length n, the padded length m and the m/2 + 1 bins.
+/// The lengths of a record's spectrum ([`Workspace::spectrum`]): the
+/// record's n samples, padded to m; the m/2 + 1 bins are the workspace's.
+#[derive(Debug, Clone, Copy)]
 struct Spectrum {
     n: usize,
     m: usize,
-    bins: Vec<Complex64>,
 }
 
-/// FFT plans and weighting responses kept between records: a record of a
-/// length and rate seen before reuses them (the same plans and the same
-/// numbers, so the results are those of a fresh start, bit for bit).
+/// FFT plans, weighting responses and buffers kept between records: a
+/// record of a length and rate seen before reuses them (the same plans
+/// and the same numbers, so the results are those of a fresh start, bit
+/// for bit), and the buffers' pages are touched once, not once per FFT.
 #[derive(Default)]
 struct Workspace {
     planner: RealFftPlanner<f64>,
     /// (weighting, padded length, rate) → the factor of each bin.
     responses: Vec<(Weighting, usize, f64, Vec<Complex64>)>,
+    /// The padded record (the forward FFT's input, which it overwrites).
+    real: Vec<f64>,
+    /// The record's spectrum ([`Workspace::spectrum`]).
+    bins: Vec<Complex64>,
+    /// A weighted copy of `bins` (the inverse FFT's input, which it overwrites).
+    work: Vec<Complex64>,
+    /// The FFTs' scratch.
+    scratch: Vec<Complex64>,
+    /// The weighted record ([`Workspace::comfort`]).
+    out: Vec<f64>,
 }
 
 impl Workspace {
-    /// The factor of each bin of a padded length `m` at `rate_hz`: H(f_k),
-    /// real at 0 Hz and at the Nyquist bin of an even length ([`Weighting`]).
-    fn response(&mut self, w: &Weighting, m: usize, rate_hz: f64) -> &[Complex64] {
-        let at = match self.responses.iter().position(|(v, len, r, _)| v == w && *len == m && *r == rate_hz) {
+    /// Where in `responses` the factor of each bin of a padded length `m`
+    /// at `rate_hz` is: H(f_k), real at 0 Hz and at the Nyquist bin of an
+    /// even length ([`Weighting`]).
+    fn response(&mut self, w: &Weighting, m: usize, rate_hz: f64) -> usize {
+        match self.responses.iter().position(|(v, len, r, _)| v == w && *len == m && *r == rate_hz) {
             Some(i) => i,
             None => {
                 let bins = m / 2 + 1;
@@ -178,27 +190,26 @@ impl Workspace {
                 self.responses.push((*w, m, rate_hz, h));
                 self.responses.len() - 1
             }
-        };
-        &self.responses[at].3
+        }
     }
 
     /// [`Weighting::apply`].
     fn apply(&mut self, w: &Weighting, signal: &[f64], rate_hz: f64) -> Result<Vec<f64>> {
         let spec = self.spectrum(signal, rate_hz)?;
         let mut out = Vec::new();
-        self.weighted(w, &spec, rate_hz, &mut out)?;
+        self.weighted(w, spec, rate_hz, &mut out)?;
         Ok(out)
     }
 
-    /// The spectrum of the record, mean removed and zero-padded, that
-    /// [`Workspace::weighted`] filters: one forward FFT serves every
-    /// weighting of the record.
+    /// The spectrum of the record, mean removed and zero-padded, into
+    /// `bins`, that [`Workspace::weighted`] filters: one forward FFT
+    /// serves every weighting of the record.
     fn spectrum(&mut self, signal: &[f64], rate_hz: f64) -> Result<Spectrum> {
         check_rate(rate_hz, 0.0)?;
         check_finite(signal)?;
         let n = signal.len();
         if n == 0 {
-            return Ok(Spectrum { n, m: 0, bins: Vec::new() });
+            return Ok(Spectrum { n, m: 0 });
         }
         // the filter's tail dies within MIN_PAD_S whatever the record's
         // length (capped at 2²⁶ samples, reached only above 3 MHz)
@@ -206,34 +217,36 @@ impl Workspace {
         let m = fast_len(n.saturating_add(pad));
         let mean = signal.iter().sum::<f64>() / n as f64;
         let forward = self.planner.plan_fft_forward(m);
-        let mut x = forward.make_input_vec();
-        for (v, s) in x.iter_mut().zip(signal) {
-            *v = s - mean;
-        }
-        let mut bins = forward.make_output_vec();
-        forward.process(&mut x, &mut bins).map_err(|e| Error::Input(format!("FFT: {e}")))?;
-        Ok(Spectrum { n, m, bins })
+        self.real.clear();
+        self.real.extend(signal.iter().map(|s| s - mean));
+        self.real.resize(m, 0.0);
+        self.bins.resize(m / 2 + 1, Complex64::default());
+        self.scratch.resize(forward.get_scratch_len().max(self.scratch.len()), Complex64::default());
+        forward.process_with_scratch(&mut self.real, &mut self.bins, &mut self.scratch).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+        Ok(Spectrum { n, m })
     }
 
-    /// The record of `spec` through `w`, into `out` (its n samples).
-    fn weighted(&mut self, w: &Weighting, spec: &Spectrum, rate_hz: f64, out: &mut Vec<f64>) -> Result<()> {
-        let (n, m) = (spec.n, spec.m);
+    /// The record of the last [`Workspace::spectrum`] through `w`, into
+    /// `out` (its n samples).
+    fn weighted(&mut self, w: &Weighting, spec: Spectrum, rate_hz: f64, out: &mut Vec<f64>) -> Result<()> {
+        let Spectrum { n, m } = spec;
         out.clear();
         if n == 0 {
             return Ok(());
         }
         let inverse = self.planner.plan_fft_inverse(m);
-        let mut bins = spec.bins.clone();
-        let last = bins.len() - 1;
-        for (c, h) in bins.iter_mut().zip(self.response(w, m, rate_hz)) {
-            *c *= h;
-        }
-        bins[0].im = 0.0;
+        let at = self.response(w, m, rate_hz);
+        let h = &self.responses[at].3;
+        self.work.clear();
+        self.work.extend(self.bins.iter().zip(h).map(|(c, h)| c * h));
+        let last = self.work.len() - 1;
+        self.work[0].im = 0.0;
         if m % 2 == 0 {
-            bins[last].im = 0.0;
+            self.work[last].im = 0.0;
         }
         out.resize(m, 0.0);
-        inverse.process(&mut bins, out).map_err(|e| Error::Input(format!("inverse FFT: {e}")))?;
+        self.scratch.resize(inverse.get_scratch_len().max(self.scratch.len()), Complex64::default());
+        inverse.process_with_scratch(&mut self.work, out, &mut self.scratch).map_err(|e| Error::Input(format!("inverse FFT: {e}")))?;
         out.truncate(n);
         out.iter_mut().for_each(|v| *v /= m as f64);
         Ok(())
@@ -253,9 +266,12 @@ impl Workspace {
         // algorithm, 60 % slower and 50 MB larger
         let n = (n - n / 1000..=n).rev().find(|&m| smooth(m, &[2, 3, 5, 7, 11, 13])).unwrap_or(n);
         let fft = self.planner.plan_fft_forward(n);
-        let mut x = signal[..n].to_vec();
-        let mut spec = fft.make_output_vec();
-        fft.process(&mut x, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+        self.real.clear();
+        self.real.extend_from_slice(&signal[..n]);
+        self.bins.resize(n / 2 + 1, Complex64::default());
+        self.scratch.resize(fft.get_scratch_len().max(self.scratch.len()), Complex64::default());
+        fft.process_with_scratch(&mut self.real, &mut self.bins, &mut self.scratch).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+        let spec = &self.bins;
         let df = rate_hz / n as f64;
         // the band's lines, both ends inclusive (a relative 1e-9 for rounding)
         let lo = ((SPERLING_BAND_HZ.0 / df) * (1.0 - 1e-9)).ceil().max(1.0) as usize;
@@ -284,17 +300,16 @@ impl Workspace {
         }
         // one forward FFT for both weightings, one buffer for their outputs
         let spec = self.spectrum(signal, rate_hz)?;
-        let mut weighted = Vec::new();
-        self.weighted(&Weighting::wk(), &spec, rate_hz, &mut weighted)?;
+        let mut weighted = std::mem::take(&mut self.out);
+        self.weighted(&Weighting::wk(), spec, rate_hz, &mut weighted)?;
         let aw = &weighted;
         let a_w = rms(aw);
         let vdv = (aw.iter().map(|v| v.powi(4)).sum::<f64>() / rate_hz).powf(0.25);
         let peak = aw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let crest = if a_w > 0.0 { peak / a_w } else { f64::NAN };
-        self.weighted(&Weighting::wb(), &spec, rate_hz, &mut weighted)?;
-        drop(spec);
+        self.weighted(&Weighting::wb(), spec, rate_hz, &mut weighted)?;
         let cc: Vec<f64> = weighted.chunks_exact(window).map(rms).collect();
-        drop(weighted);
+        self.out = weighted;
         let azp95 = percentile(&cc, PERCENTILE);
         Ok(Comfort {
             sperling_wz: self.sperling_wz(signal, rate_hz)?,

@@ -13,6 +13,7 @@
 //! 70–73; MathWorks, `pwelch` documentation (defaults).
 
 use crate::error::{Error, Result};
+use realfft::num_complex::Complex;
 use realfft::{RealFftPlanner, RealToComplex};
 use std::sync::Arc;
 
@@ -64,6 +65,10 @@ pub struct Welch {
     window: Vec<f64>,
     u: f64,
     fft: Arc<dyn RealToComplex<f64>>,
+    /// The FFT's input, output and scratch, kept between records.
+    input: Vec<f64>,
+    spec: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
 }
 
 impl std::fmt::Debug for Welch {
@@ -96,11 +101,12 @@ impl Welch {
             .collect();
         let u: f64 = window.iter().map(|v| v * v).sum();
         let fft = RealFftPlanner::<f64>::new().plan_fft_forward(nfft);
-        Ok(Welch { fs, seg, overlap, nfft, window, u, fft })
+        let (input, spec, scratch) = (fft.make_input_vec(), fft.make_output_vec(), fft.make_scratch_vec());
+        Ok(Welch { fs, seg, overlap, nfft, window, u, fft, input, spec, scratch })
     }
 
     /// The PSD of `x` (at least one segment long).
-    pub fn psd(&self, x: &[f64]) -> Result<Psd> {
+    pub fn psd(&mut self, x: &[f64]) -> Result<Psd> {
         let (seg, overlap, nfft) = (self.seg, self.overlap, self.nfft);
         if x.len() < seg {
             return Err(Error::Input(format!(
@@ -111,8 +117,7 @@ impl Welch {
         let w = &self.window;
         let step = seg - overlap;
         let count = (x.len() - overlap) / step;
-        let mut input = self.fft.make_input_vec();
-        let mut spec = self.fft.make_output_vec();
+        let (input, spec, scratch) = (&mut self.input, &mut self.spec, &mut self.scratch);
         let mut acc = vec![0.0; nfft / 2 + 1];
         for s in 0..count {
             // the windowed segment, then the zero padding (the FFT uses
@@ -122,8 +127,8 @@ impl Welch {
                 *v = xi * wi;
             }
             pad.fill(0.0);
-            self.fft.process(&mut input, &mut spec).map_err(|e| Error::Input(format!("FFT: {e}")))?;
-            for (a, c) in acc.iter_mut().zip(&spec) {
+            self.fft.process_with_scratch(input, spec, scratch).map_err(|e| Error::Input(format!("FFT: {e}")))?;
+            for (a, c) in acc.iter_mut().zip(spec.iter()) {
                 *a += c.norm_sqr();
             }
         }
@@ -178,7 +183,7 @@ mod tests {
         // Welch::psd against welch on records of one length, bit for bit
         let fs = 100.0;
         let records: Vec<Vec<f64>> = (1..4).map(|k| (0..5000).map(|i| (0.01 * (k * i) as f64).sin() + 1e-3 * (i % 7) as f64).collect()).collect();
-        let plan = Welch::pwelch(5000, fs).unwrap();
+        let mut plan = Welch::pwelch(5000, fs).unwrap();
         for x in &records {
             assert_eq!(plan.psd(x).unwrap(), welch(x, fs).unwrap());
         }

@@ -165,7 +165,7 @@ pub fn record_ride(
     let mut dom = BTreeMap::new();
     // every kept series has the ride's length: one window and FFT plan for all
     if !psd_names.is_empty() {
-        let welch = Welch::pwelch(rec.series()[0].1.len(), opts.rate_hz)?;
+        let mut welch = Welch::pwelch(rec.series()[0].1.len(), opts.rate_hz)?;
         for name in &psd_names {
             let p = welch.psd(rec.series_of(name).expect("a kept channel"))?;
             dom.insert(name.to_string(), dominant(&p, 3).into_iter().map(|(f, _)| f).collect());
