@@ -252,7 +252,9 @@ impl Workspace {
         Ok(())
     }
 
-    /// [`sperling_wz`].
+    /// [`sperling_wz`]. It uses the workspace's `real` and `bins` for its
+    /// own FFT: a [`Workspace::weighted`] after it needs a new
+    /// [`Workspace::spectrum`].
     fn sperling_wz(&mut self, signal: &[f64], rate_hz: f64) -> Result<f64> {
         check_rate(rate_hz, MIN_RATE_HZ)?;
         check_finite(signal)?;

@@ -44,12 +44,6 @@ pub fn welch(x: &[f64], fs: f64) -> Result<Psd> {
 
 /// Welch PSD with an explicit segment length, overlap and nfft (Hamming window).
 pub fn welch_with(x: &[f64], fs: f64, seg: usize, overlap: usize, nfft: usize) -> Result<Psd> {
-    if x.len() < seg {
-        return Err(Error::Input(format!(
-            "Welch PSD: {} samples, segment {seg}, overlap {overlap}, nfft {nfft}: need at least one segment of >= 2 samples",
-            x.len()
-        )));
-    }
     Welch::new(fs, seg, overlap, nfft)?.psd(x)
 }
 
@@ -110,7 +104,7 @@ impl Welch {
         let (seg, overlap, nfft) = (self.seg, self.overlap, self.nfft);
         if x.len() < seg {
             return Err(Error::Input(format!(
-                "Welch PSD: {} samples, segment {seg}, overlap {overlap}, nfft {nfft}: need at least one segment",
+                "Welch PSD: {} samples, segment {seg}, overlap {overlap}, nfft {nfft}: need at least one segment of {seg} samples",
                 x.len()
             )));
         }
