@@ -7,10 +7,18 @@
 //! (default 8) of 3 rides each. Also prints the ratio to the linear ride
 //! (issue 14's target: ≤ 0.5 s and ≤ 1.5×).
 //!
+//! Then the same rides recorded as `hysfit simulate` records them
+//! ([`record_ride`]: the statistics of every channel, the Welch PSDs of
+//! the config's channels, the comfort of the three car-body points): the
+//! CLI's work but for the process's start, the config and the track's
+//! generation.
+//!
 //! Run: `RAYON_NUM_THREADS=1 cargo bench --bench ride_min`.
 
 use hysfit::hysteresis::ModelKind;
 use hysfit::io::config::Config;
+use hysfit::study::ride::{record_ride, Course, Recording};
+use hysfit::vehicle::channels::COMFORT_CHANNELS;
 use hysfit::vehicle::excitation::TrackExcitation;
 use hysfit::vehicle::model::simulate;
 use hysfit::vehicle::Vehicle;
@@ -41,12 +49,31 @@ fn main() {
             }
         }
     }
-    for t in &mut times {
+    report(&format!("one-hour ride, {} rides per law", 3 * rounds), &laws, &mut times);
+    let course = Course { profile: &profile, speed, duration_s: duration };
+    let recording =
+        Recording { psd_channels: cfg.output.psd_channels.clone(), window: None, comfort_channels: COMFORT_CHANNELS.map(String::from).to_vec() };
+    let mut times = vec![Vec::new(); laws.len()];
+    for _ in 0..rounds {
+        for ((m, v), t) in laws.iter().zip(&vehicles).zip(&mut times) {
+            let t0 = Instant::now();
+            let r = record_ride(*m, v, &course, &opts, &recording, &mut |_| {}).unwrap();
+            t.push(t0.elapsed().as_secs_f64());
+            assert_eq!(r.comfort.len(), 3);
+        }
+    }
+    report(&format!("the same, recorded as `simulate` does, {rounds} rides per law"), &laws, &mut times);
+}
+
+/// The minimum and median of each law's times, and the minima's ratio to
+/// the linear ride's (the first law).
+fn report(what: &str, laws: &[ModelKind], times: &mut [Vec<f64>]) {
+    for t in times.iter_mut() {
         t.sort_by(f64::total_cmp);
     }
     let lin = times[0][0];
-    println!("one-hour ride, {} rides per law: minimum / median, ratio of the minima to linear", 3 * rounds);
-    for (m, t) in laws.iter().zip(&times) {
+    println!("{what}: minimum / median, ratio of the minima to linear");
+    for (m, t) in laws.iter().zip(times.iter()) {
         println!("  {:9} {:.3} s / {:.3} s  {:.2}x", m.name(), t[0], t[t.len() / 2], t[0] / lin);
     }
 }
