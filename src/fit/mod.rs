@@ -19,7 +19,7 @@
 //! the separable fits of calibration and identification solve inside every
 //! cost evaluation.
 //!
-//! The global search that every fit of hysfit uses is [`multistart`]: a
+//! The global search that every fit of hysfit uses is [`multistart()`]: a
 //! space-filling design, several starts each polished locally (Nelder–Mead,
 //! or Levenberg–Marquardt for least-squares problems, [`lm`]), and a stop
 //! once enough starts agree on the best cost.

@@ -263,8 +263,8 @@ impl MasterTable {
     ///
     /// The cell index from σ's bits is the only test on the way: σ below
     /// the first cell (0 included) or past the last one (∞, NaN) gives an
-    /// index past the cells ([`cell_of`] wraps), and those cases are
-    /// decided off the common path ([`MasterTable::eval_outside`]).
+    /// index past the cells (`cell_of` wraps), and those cases are
+    /// decided off the common path (`eval_outside`).
     #[inline(always)]
     pub fn eval(&self, sigma: f64) -> (f64, f64) {
         let (i, th, inv_w) = cell_of::<OCTAVE_BITS>(sigma, self.base);
@@ -293,7 +293,7 @@ impl MasterTable {
     /// curve's cap).
     ///
     /// One Newton step on the table from the guess cells' σ
-    /// ([`MasterTable::guess`], within 1e-8 of σ, so the step leaves
+    /// (`MasterTable::guess`, within 1e-8 of σ, so the step leaves
     /// ~1e-16); the searched inverse where that does not settle, and for
     /// u outside the cells (`inverse_from` declines those).
     #[inline]

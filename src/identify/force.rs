@@ -11,7 +11,7 @@
 //! each candidate shape the linear part is the bound-constrained least
 //! squares of [`crate::fit::linear_ls`] (Clarabel).
 //!
-//! The shape search is a multi-start search ([`crate::fit::multistart`]):
+//! The shape search is a multi-start search ([`crate::fit::multistart()`]):
 //! the nested laws' optima (bw → ww → gbw, fitted first even when one law is
 //! named), the box's own start, and the best distinct points of a Latin
 //! hypercube screened on a thinned record ([`Record::thinned`], the same cost

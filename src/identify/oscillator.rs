@@ -18,7 +18,7 @@
 //!    y is a force–displacement record; the record identification
 //!    ([`super::identify`], its nested multi-start search) fits the law to
 //!    it, and m is re-estimated by least squares on u − F_law = m ÿ.
-//! 3. **Output error.** A multi-start search ([`crate::fit::multistart`])
+//! 3. **Output error.** A multi-start search ([`crate::fit::multistart()`])
 //!    in a box around that start (m within ×3, k within ×4, α ∈ [0, 1], b up
 //!    to 10× the linear fit's, n within ×4, rates within ± three times the
 //!    start's largest), each start polished by Levenberg–Marquardt on the

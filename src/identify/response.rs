@@ -16,7 +16,7 @@
 //! intervals (linearised, on the normalised residuals;
 //! [`super::uncertainty`]).
 //!
-//! The search is the multi-start search of [`crate::fit::multistart`]
+//! The search is the multi-start search of [`crate::fit::multistart()`]
 //! ([`response_search`]): the given start (the healthy element, or the
 //! screening's linearised change), then the best distinct points of a small
 //! Latin hypercube, each polished by Levenberg–Marquardt on the stacked

@@ -12,7 +12,7 @@ use crate::oscillator::Record;
 use matfile::{MatFile, NumericData};
 
 /// An oscillator record from a MAT-file: the variables `vars` =
-/// FORCE[,DISPLACEMENT][,TIME] (default `u`, and `y` with
+/// `FORCE[,DISPLACEMENT][,TIME]` (default `u`, and `y` with
 /// `with_displacement`, the benchmark's names); without a time variable
 /// `rate_hz` is needed.
 pub fn parse_oscillator_mat(bytes: &[u8], origin: &str, vars: Option<&[String]>, rate_hz: Option<f64>, with_displacement: bool) -> Result<Record> {

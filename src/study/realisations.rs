@@ -38,7 +38,7 @@ pub struct Reduced {
     /// `dominant.CHANNEL.1|2|3`, `comfort.CHANNEL.KEY`, …).
     pub scalars: Vec<(String, f64)>,
     /// `RIDE.LAW.CHANNEL`: the PSD's frequencies and densities in the
-    /// figures' range ([`psd_shown`]).
+    /// figures' range (`psd_shown`).
     pub psd: Vec<(String, Vec<f64>, Vec<f64>)>,
 }
 
