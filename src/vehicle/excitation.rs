@@ -21,6 +21,8 @@ pub struct TrackExcitation<'a> {
     /// stages at the same t, and the step's end is evaluated again when
     /// the step is committed.
     last: (f64, [f64; 4], [f64; 4]),
+    /// The (v, s) of `last`'s t: a sample asks for them after its inputs.
+    last_vs: (f64, f64),
 }
 
 impl<'a> TrackExcitation<'a> {
@@ -47,6 +49,7 @@ impl<'a> TrackExcitation<'a> {
             cached_from: f64::INFINITY,
             cached_bp: f64::NEG_INFINITY,
             last: (f64::NAN, [0.0; 4], [0.0; 4]),
+            last_vs: (f64::NAN, f64::NAN),
         })
     }
 }
@@ -63,9 +66,13 @@ impl Excitation for TrackExcitation<'_> {
         let (rl, rr) = self.profile.eval_with_hint(s - self.wheelbase, &mut self.hint_rear);
         let (u, ud) = ([rl[0], rr[0], fl[0], fr[0]], [rl[1] * v, rr[1] * v, fl[1] * v, fr[1] * v]);
         self.last = (t, u, ud);
+        self.last_vs = (v, s);
         (u, ud)
     }
     fn speed_distance(&mut self, t: f64) -> (f64, f64) {
+        if t == self.last.0 {
+            return self.last_vs;
+        }
         (self.speed.v(t), self.speed.distance(t))
     }
     /// The next time a wheelset passes a profile node (the interpolant's
