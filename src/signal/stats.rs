@@ -119,9 +119,32 @@ impl ChannelAccumulators {
 
 /// [`ChannelAccumulators::push`]'s update of every channel, the arrays
 /// passed apart: as arguments they are known not to overlap, so the loop
-/// is vectorised without run-time overlap checks.
-#[inline(never)]
+/// is vectorised without run-time overlap checks. On a CPU with AVX the
+/// loop runs four channels a vector instead of SSE2's two (the build
+/// targets generic x86-64): the same operations lane by lane, so the same
+/// bits.
 fn welford_update(xs: &[f64], inv_n: f64, mean: &mut [f64], m2: &mut [f64], sumsq: &mut [f64], min: &mut [f64], max: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, the one feature welford_update_avx is compiled for
+        return unsafe { welford_update_avx(xs, inv_n, mean, m2, sumsq, min, max) };
+    }
+    welford_update_any(xs, inv_n, mean, m2, sumsq, min, max)
+}
+
+/// [`welford_update`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must have AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn welford_update_avx(xs: &[f64], inv_n: f64, mean: &mut [f64], m2: &mut [f64], sumsq: &mut [f64], min: &mut [f64], max: &mut [f64]) {
+    welford_update_any(xs, inv_n, mean, m2, sumsq, min, max)
+}
+
+/// [`welford_update`] for any CPU the build targets.
+#[inline(always)]
+fn welford_update_any(xs: &[f64], inv_n: f64, mean: &mut [f64], m2: &mut [f64], sumsq: &mut [f64], min: &mut [f64], max: &mut [f64]) {
     let k = xs.len();
     let (mean, m2, sumsq, min, max) = (&mut mean[..k], &mut m2[..k], &mut sumsq[..k], &mut min[..k], &mut max[..k]);
     for i in 0..k {
@@ -189,5 +212,25 @@ mod tests {
             assert!((e.mean - o.mean).abs() <= 1e-11 * o.mean.abs().max(o.std), "{e:?} {o:?}");
             assert!((e.std - o.std).abs() <= 1e-11 * o.std, "{e:?} {o:?}");
         }
+    }
+
+    #[test]
+    fn the_update_for_this_cpu_is_the_generic_one_bit_for_bit() {
+        // 57 channels: whole vectors of 2 and 4 and a remainder; a NaN
+        // sample, which min and max ignore
+        let k = 57;
+        let fresh = || (vec![0.0; k], vec![0.0; k], vec![0.0; k], vec![f64::INFINITY; k], vec![f64::NEG_INFINITY; k]);
+        let (mut a, mut b) = (fresh(), fresh());
+        for n in 1..=500u32 {
+            let xs: Vec<f64> = (0..k).map(|i| if n == 77 && i == 5 { f64::NAN } else { ((n * 31 + i as u32) as f64 * 0.173).sin() * (1.0 + i as f64) }).collect();
+            let inv_n = 1.0 / n as f64;
+            welford_update(&xs, inv_n, &mut a.0, &mut a.1, &mut a.2, &mut a.3, &mut a.4);
+            welford_update_any(&xs, inv_n, &mut b.0, &mut b.1, &mut b.2, &mut b.3, &mut b.4);
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        for (x, y) in [(&a.0, &b.0), (&a.1, &b.1), (&a.2, &b.2), (&a.3, &b.3), (&a.4, &b.4)] {
+            assert_eq!(bits(x), bits(y));
+        }
+        assert!(a.3.iter().chain(&a.4).all(|v| v.is_finite()));
     }
 }
