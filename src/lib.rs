@@ -29,6 +29,7 @@
 //! Support the Technical Diagnostics", CMES 146(3), 2026.
 
 pub mod error;
+mod hermite;
 pub mod hysteresis;
 pub mod ode;
 

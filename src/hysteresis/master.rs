@@ -63,6 +63,7 @@
 
 use super::smooth::{pattern, psi_table, Shape, SmoothSweeper};
 use super::Sweeper;
+use crate::hermite;
 use crate::ode::{dp5_new_step, dp5_step};
 use std::sync::{Arc, Mutex};
 
@@ -165,7 +166,7 @@ impl MasterTable {
                 let u1 = y[0];
                 let (d0, d1) = (rate0 * width, k1[0] * width);
                 rate0 = k1[0];
-                cells.push([u0, d0, 3.0 * (u1 - u0) - 2.0 * d0 - d1, 2.0 * (u0 - u1) + d0 + d1]);
+                cells.push(hermite::cell(u0, u1, d0, d1));
                 s0 = s1;
                 u0 = u1;
                 let done = if kappa > 0.0 { 1.0 - u1 < 4.0 * f64::EPSILON } else { u1 > u_cap };
@@ -214,10 +215,7 @@ impl MasterTable {
                 for k in 0..GUESS_CELLS_PER_OCTAVE {
                     let x0 = 2f64.powi(e) + k as f64 * width;
                     out.push(match (node(x0, in_w), node(x0 + width, in_w)) {
-                        (Some((s0, m0)), Some((s1, m1))) => {
-                            let (d0, d1) = (m0 * width, m1 * width);
-                            [s0, d0, 3.0 * (s1 - s0) - 2.0 * d0 - d1, 2.0 * (s0 - s1) + d0 + d1]
-                        }
+                        (Some((s0, m0)), Some((s1, m1))) => hermite::cell(s0, s1, m0 * width, m1 * width),
                         _ => [f64::NAN; 4],
                     });
                 }
@@ -245,10 +243,7 @@ impl MasterTable {
         let (x, cells, lo) = if self.kappa > 0.0 && u >= 0.5 { (1.0 - u, &self.guess_w, pow2(GUESS_W_LO_EXP)) } else { (u, &self.guess_u, pow2(SIGMA_LO_EXP)) };
         // x below the first cell (or NaN) gives an index past the cells
         let (i, th, _) = cell_of::<GUESS_BITS>(x, (lo.to_bits() >> 52) << GUESS_BITS);
-        match cells.get(i) {
-            Some(&[a0, a1, a2, a3]) => a0 + th * (a1 + th * (a2 + th * a3)),
-            None => f64::NAN,
-        }
+        cells.get(i).map_or(f64::NAN, |c| hermite::value(c, th))
     }
 
 
@@ -269,7 +264,10 @@ impl MasterTable {
     pub fn eval(&self, sigma: f64) -> (f64, f64) {
         let (i, th, inv_w) = cell_of::<OCTAVE_BITS>(sigma, self.base);
         match self.cells.get(i) {
-            Some(&[a0, a1, a2, a3]) => (a0 + th * (a1 + th * (a2 + th * a3)), (a1 + th * (2.0 * a2 + 3.0 * th * a3)) * inv_w),
+            Some(c) => {
+                let (u, du) = hermite::value_slope(c, th);
+                (u, du * inv_w)
+            }
             None => self.eval_outside(sigma),
         }
     }

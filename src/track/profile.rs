@@ -27,6 +27,7 @@
 //! (cubic Hermite interpolation); docs/model.md §4.
 
 use crate::error::{Error, Result};
+use crate::hermite;
 
 /// Nodes a profile needs at least (a cubic per interval, and the slope
 /// stencil of [`Profile::from_heights`]).
@@ -52,7 +53,7 @@ pub struct Profile {
 /// One interval [s₀, s₀ + h] of both rails' interpolant, as cubics in
 /// t = (s − s₀)/h: u = c₀ + t (c₁ + t (c₂ + t c₃)), with c₀ = uᵢ,
 /// c₁ = h mᵢ, c₂ = 3 (uᵢ₊₁ − uᵢ) − h (2 mᵢ + mᵢ₊₁), c₃ = 2 (uᵢ − uᵢ₊₁) +
-/// h (mᵢ + mᵢ₊₁) (the Hermite basis of the module docs, collected).
+/// h (mᵢ + mᵢ₊₁) (`crate::hermite`'s cells).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Cell {
     s0: f64,
@@ -91,10 +92,7 @@ impl Profile {
         let cells = (0..n - 1)
             .map(|i| {
                 let h = s[i + 1] - s[i];
-                let cubic = |u: &[f64], m: &[f64]| {
-                    let (u0, u1, m0, m1) = (u[i], u[i + 1], h * m[i], h * m[i + 1]);
-                    [u0, m0, 3.0 * (u1 - u0) - 2.0 * m0 - m1, 2.0 * (u0 - u1) + m0 + m1]
-                };
+                let cubic = |u: &[f64], m: &[f64]| hermite::cell(u[i], u[i + 1], h * m[i], h * m[i + 1]);
                 Cell { s0: s[i], inv_h: 1.0 / h, left: cubic(&left_u, &left_slope), right: cubic(&right_u, &right_slope) }
             })
             .collect();
@@ -283,8 +281,11 @@ impl Profile {
     fn eval_in(&self, s: f64, i: usize) -> ([f64; 2], [f64; 2]) {
         let c = &self.cells[i];
         let t = (s - c.s0) * c.inv_h;
-        let rail = |[c0, c1, c2, c3]: [f64; 4]| [c0 + t * (c1 + t * (c2 + t * c3)), (c1 + t * (2.0 * c2 + 3.0 * t * c3)) * c.inv_h];
-        (rail(c.left), rail(c.right))
+        let rail = |cubic: &[f64; 4]| {
+            let (u, du) = hermite::value_slope(cubic, t);
+            [u, du * c.inv_h]
+        };
+        (rail(&c.left), rail(&c.right))
     }
 }
 

@@ -17,12 +17,11 @@ pub struct TrackExcitation<'a> {
     hint_rear: usize,
     cached_from: f64,
     cached_bp: f64,
-    /// The last (t, u, u̇): a Dormand–Prince step evaluates its last two
-    /// stages at the same t, and the step's end is evaluated again when
-    /// the step is committed.
-    last: (f64, [f64; 4], [f64; 4]),
-    /// The (v, s) of `last`'s t: a sample asks for them after its inputs.
-    last_vs: (f64, f64),
+    /// The last (t, u, u̇, v, s): a Dormand–Prince step evaluates its last
+    /// two stages at the same t, the step's end is evaluated again when
+    /// the step is committed, and a sample asks for v and s after its
+    /// inputs.
+    last: (f64, [f64; 4], [f64; 4], f64, f64),
 }
 
 impl<'a> TrackExcitation<'a> {
@@ -48,8 +47,7 @@ impl<'a> TrackExcitation<'a> {
             hint_rear: 0,
             cached_from: f64::INFINITY,
             cached_bp: f64::NEG_INFINITY,
-            last: (f64::NAN, [0.0; 4], [0.0; 4]),
-            last_vs: (f64::NAN, f64::NAN),
+            last: (f64::NAN, [0.0; 4], [0.0; 4], f64::NAN, f64::NAN),
         })
     }
 }
@@ -65,13 +63,12 @@ impl Excitation for TrackExcitation<'_> {
         let (fl, fr) = self.profile.eval_with_hint(s, &mut self.hint_front);
         let (rl, rr) = self.profile.eval_with_hint(s - self.wheelbase, &mut self.hint_rear);
         let (u, ud) = ([rl[0], rr[0], fl[0], fr[0]], [rl[1] * v, rr[1] * v, fl[1] * v, fr[1] * v]);
-        self.last = (t, u, ud);
-        self.last_vs = (v, s);
+        self.last = (t, u, ud, v, s);
         (u, ud)
     }
     fn speed_distance(&mut self, t: f64) -> (f64, f64) {
         if t == self.last.0 {
-            return self.last_vs;
+            return (self.last.3, self.last.4);
         }
         (self.speed.v(t), self.speed.distance(t))
     }
