@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 /// Layers, bottom first: a module may use its own layer and those below.
 const LAYERS: [(&str, &[&str]); 5] = [
-    ("base", &["error", "limits"]),
+    ("base", &["error", "limits", "hermite"]),
     ("laws and numerics", &["hysteresis", "ode", "fit", "signal"]),
     ("domain", &["track", "vehicle", "calibrate", "oscillator", "identify"]),
     ("pipelines and formats", &["study", "io", "plot", "report"]),
