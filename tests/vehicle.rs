@@ -109,6 +109,14 @@ fn max_abs(x: impl Iterator<Item = f64>) -> f64 {
     x.fold(0.0, |m, v| m.max(v.abs()))
 }
 
+/// Two rides of the same samples on one channel: σ of each past `skip`
+/// samples, and the largest difference of the histories.
+fn sigmas_and_max_diff(a: &[Sample], b: &[Sample], skip: usize, get: fn(&Sample) -> f64) -> (f64, f64, f64) {
+    assert_eq!(a.len(), b.len());
+    let dmax = max_abs(a.iter().zip(b).map(|(x, y)| get(x) - get(y)));
+    (std_dev(&series(&a[skip..], get)), std_dev(&series(&b[skip..], get)), dmax)
+}
+
 fn series(r: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<f64> {
     r.iter().map(f).collect()
 }
@@ -414,14 +422,55 @@ fn halving_the_tolerances_barely_changes_the_statistics() {
         let (b, _) = ride(&v, &p, dur, &half);
         assert_eq!(a.len(), b.len());
         for (ch, get) in [("y_C", (|s: &Sample| s.q[0]) as fn(&Sample) -> f64), ("F_7", |s: &Sample| s.force[6])] {
-            let sa = std_dev(&series(&a[skip..], get));
-            let sb = std_dev(&series(&b[skip..], get));
-            let dmax = max_abs(a.iter().zip(&b).map(|(x, y)| get(x) - get(y)));
+            let (sa, sb, dmax) = sigmas_and_max_diff(&a, &b, skip, get);
             eprintln!("tolerance halving {name} {ch}: sigma {sa:.6e} -> {sb:.6e} (rel {:.2e}), max |diff|/sigma {:.2e}", sb / sa - 1.0, dmax / sa);
             assert!((sb / sa - 1.0).abs() < 5e-3, "{name} {ch}: σ {sa} vs {sb}");
             assert!(dmax < 0.05 * sa, "{name} {ch}: histories differ by {dmax} (σ {sa})");
         }
     }
+}
+
+/// The bilinear law's unloading (a yielding element's δ̇ turning) is not a
+/// located event: ż is continuous there, and the yielding regime's ż is
+/// the law itself on both sides of the turn (`Hysteresis::settle`). Only
+/// the yields are located. Against a tight reference (rtol 1e-9, atol
+/// 1e-11 m, the same law and track) the default ride must keep σ of y_C
+/// and of the primary force F_5 within 1e-4 and every sample within
+/// 0.2 % of σ (measured 5.7e-6 and 9.7e-7, 1.1e-4 and 2.5e-4 of σ: the
+/// bounds leave 8–100 times that). With the unloading located as an
+/// event (before session 21) the same measures were 1.6e-9 and 1.3e-8,
+/// 4.6e-7 and 6.5e-7 of σ: the unlocated turn costs accuracy, as the smooth
+/// laws' reversals do, for half the events (docs/decisions.md, session 21). The events must
+/// be the yields alone: each yield is followed by one unloading, so
+/// locating both would double them, and the reference's count (whose
+/// steps are ~10× shorter) must agree within 2 %.
+#[test]
+fn bilinear_unloading_needs_no_event_and_matches_a_tight_reference() {
+    let dur = 120.0;
+    let skip = (20.0 * FS) as usize;
+    let p = track(dur, 11);
+    let v = vehicle_of(Element::Bilinear(bilinear_law(KA, BA)), Element::Bilinear(bilinear_law(KB, BB)));
+    let base = SimOptions::default();
+    let tight = SimOptions { rtol: 1e-9, atol_m: 1e-11, ..base.clone() };
+    let (a, sa_) = ride(&v, &p, dur, &base);
+    let (b, sb_) = ride(&v, &p, dur, &tight);
+    assert_eq!(a.len(), b.len());
+    // yields: an element's z reaching ±x_y from inside, sample by sample
+    // (a lower bound: two yields between samples count once)
+    let yields = (0..8)
+        .map(|i| b.windows(2).filter(|w| w[0].z[i].abs() < 3.6e-3 * (1.0 - 1e-9) && w[1].z[i].abs() >= 3.6e-3 * (1.0 - 1e-9)).count())
+        .sum::<usize>() as f64;
+    let (ea, eb) = (sa_.stats.events as f64, sb_.stats.events as f64);
+    eprintln!("bilinear events: default {ea}, tight {eb}, yields seen in the samples {yields}; steps {} / {}", sa_.stats.accepted, sb_.stats.accepted);
+    for (ch, get) in [("y_C", (|s: &Sample| s.q[0]) as fn(&Sample) -> f64), ("F_5", |s: &Sample| s.force[4])] {
+        let (sa, sb, dmax) = sigmas_and_max_diff(&a, &b, skip, get);
+        eprintln!("bilinear vs tight {ch}: sigma {sa:.6e} vs {sb:.6e} (rel {:.2e}), max |diff|/sigma {:.2e}", sa / sb - 1.0, dmax / sb);
+        assert!((sa / sb - 1.0).abs() < 1e-4, "{ch}: σ {sa} vs the reference's {sb}");
+        assert!(dmax < 2e-3 * sb, "{ch}: histories differ by {dmax} (σ {sb})");
+    }
+    assert!(yields > 50.0, "the ride must yield ({yields} yields)");
+    assert!((ea / eb - 1.0).abs() < 0.02, "events {ea} vs the reference's {eb}");
+    assert!(eb >= yields && eb < 1.5 * yields, "the reference locates {eb} events for {yields} yields: the unloading is located too");
 }
 
 /// A looser tolerance on z (`atol_z_factor`) is the documented trade of
@@ -513,7 +562,7 @@ fn identical_rails_give_no_roll() {
 #[test]
 fn identical_rails_give_no_roll_with_event_driven_laws() {
     // As above, for the two laws integrated with located switching events
-    // (bilinear: yield and reversal; gbw, its z integrated: δ = 0
+    // (bilinear: its yields; gbw, its z integrated: δ = 0
     // crossings). Left and right
     // elements of a pair see bitwise equal δ, so their guards cross zero at
     // the same instant and both must switch: their z must stay equal

@@ -110,20 +110,28 @@ impl Hysteresis for Bilinear {
             0
         }
     }
+    /// Elastic (0): ż = δ̇, frozen past the yield so that the step stays
+    /// smooth and the yield is located ([`Hysteresis::guard`]). Yielding
+    /// (±1): the law itself, [`Hysteresis::z_rate`]: z stays at ±x_y while
+    /// δ̇ pushes on, and unloads elastically once δ̇ turns. ż is
+    /// continuous there (δ̇ = 0 at the turn), so the unloading is not an
+    /// event: the step's end hands the elastic regime on
+    /// ([`Hysteresis::settle`]).
     #[inline]
-    fn z_rate_in(&self, regime: i8, _delta: f64, delta_dot: f64, _z: f64) -> f64 {
+    fn z_rate_in(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> f64 {
         if regime == 0 {
             delta_dot
         } else {
-            0.0
+            self.z_rate(delta, delta_dot, z)
         }
     }
+    /// Elastic: x_y − |z|, zero at the yield. Yielding: positive (the
+    /// unloading is not located, see [`Hysteresis::z_rate_in`]).
     #[inline]
-    fn guard(&self, regime: i8, _delta: f64, delta_dot: f64, z: f64) -> f64 {
+    fn guard(&self, regime: i8, _delta: f64, _delta_dot: f64, z: f64) -> f64 {
         match regime {
             0 => self.x_y - z.abs(),
-            1 => delta_dot,
-            _ => -delta_dot,
+            _ => 1.0,
         }
     }
     fn switch(&self, regime: i8, _delta: f64, delta_dot: f64, z: f64) -> (i8, f64) {
@@ -136,6 +144,19 @@ impl Hysteresis for Bilinear {
             }
         } else {
             (0, z)
+        }
+    }
+    /// A yielding regime that unloaded during the step (|z| below x_y at
+    /// its end) hands on the elastic one; one still on the yield surface
+    /// stays yielding, on the side of z. The elastic regime stays.
+    fn settle(&self, regime: i8, _delta: f64, _delta_dot: f64, z: f64) -> i8 {
+        let edge = self.x_y * (1.0 - 1e-12);
+        if regime == 0 || z.abs() < edge {
+            0
+        } else if z > 0.0 {
+            1
+        } else {
+            -1
         }
     }
 }
@@ -177,6 +198,32 @@ mod tests {
         assert_eq!(s.z1, -1.0);
         // ∫_3^-3 z dδ = -(∫_{-3}^{3} z dδ) = -( -1·4 + 0 ) = 4
         assert!((s.integral - 4.0).abs() < 1e-15, "{}", s.integral);
+    }
+
+    /// The yielding regime's ż is the law on both sides of the turn (z
+    /// stays while δ̇ pushes on, moves with δ̇ once it turns), so it is
+    /// continuous at δ̇ = 0 and needs no guard; the step's end hands on
+    /// the elastic regime once |z| is below x_y, and keeps a regime still
+    /// on the yield surface (on the side of z).
+    #[test]
+    fn unloading_is_continuous_and_settles_without_an_event() {
+        let e = Bilinear { x_y: 1e-3, ..Default::default() };
+        let xy = e.x_y;
+        for (r, z) in [(1i8, xy), (-1, -xy)] {
+            let push = f64::from(r) * 0.02;
+            assert_eq!(e.z_rate_in(r, 0.0, push, z), 0.0, "regime {r}: z stays while δ̇ pushes on");
+            assert_eq!(e.z_rate_in(r, 0.0, -push, z), -push, "regime {r}: z unloads with δ̇");
+            assert_eq!(e.z_rate_in(r, 0.0, 0.0, z), 0.0);
+            assert!(e.guard(r, 0.0, -push, z) > 0.0, "regime {r}: the unloading is not an event");
+            assert_eq!(e.settle(r, 0.0, -push, z), r, "still on the yield surface");
+            assert_eq!(e.settle(r, 0.0, -push, 0.99 * z), 0, "unloaded: elastic");
+            // reloaded inside the step: elastic, z moves with δ̇
+            assert_eq!(e.z_rate_in(r, 0.0, push, 0.5 * z), push);
+        }
+        // the elastic regime is frozen (the yield is located) and stays
+        assert_eq!(e.z_rate_in(0, 0.0, 0.02, 2.0 * xy), 0.02);
+        assert_eq!(e.settle(0, 0.0, 0.02, xy), 0);
+        assert_eq!(e.guard(0, 0.0, 0.02, 0.25 * xy), 0.75 * xy);
     }
 
     #[test]

@@ -168,6 +168,14 @@ pub trait Hysteresis {
     fn switch(&self, regime: i8, _delta: f64, _delta_dot: f64, z: f64) -> (i8, f64) {
         (regime, z)
     }
+    /// The regime a step that ended at (δ, δ̇, z) in `regime` hands to the
+    /// next one, for a law that leaves a regime where ż stays continuous
+    /// (the bilinear law's unloading at δ̇ = 0): such a change needs no
+    /// located event, only its regime's ż written for both sides of it.
+    /// Default: the regime stays.
+    fn settle(&self, regime: i8, _delta: f64, _delta_dot: f64, _z: f64) -> i8 {
+        regime
+    }
 }
 
 /// The three coefficients of every law's force, F = k_e δ + k_h z + b δ̇:
@@ -513,6 +521,9 @@ impl Hysteresis for Element {
     }
     fn switch(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> (i8, f64) {
         dispatch!(self, e => e.switch(regime, delta, delta_dot, z))
+    }
+    fn settle(&self, regime: i8, delta: f64, delta_dot: f64, z: f64) -> i8 {
+        dispatch!(self, e => e.settle(regime, delta, delta_dot, z))
     }
 }
 

@@ -366,6 +366,8 @@ struct System<'a, E: Excitation> {
     hyst: [Hyst; NE],
     /// Some element's z is integrated.
     any_state: bool,
+    /// Some integrated element switches regimes ([`Hysteresis::switches`]).
+    switching: bool,
     /// The master curves of the smooth laws read off them.
     laws: Vec<Branches>,
     /// Where each element read off master curves is on them.
@@ -496,7 +498,7 @@ impl<E: Excitation, const N: usize> Rhs<N> for System<'_, E> {
 impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
     fn guard_count(&self) -> usize {
         // none when no integrated element switches regimes: the driver then skips them
-        if self.v.elements.iter().zip(&self.hyst).any(|(e, h)| *h == Hyst::State && e.switches()) {
+        if self.switching {
             NE
         } else {
             0
@@ -525,11 +527,21 @@ impl<E: Excitation, const N: usize> Switched<N> for System<'_, E> {
         }
     }
     fn accepted(&mut self, t: f64, y: &[f64; N]) {
-        if self.laws.is_empty() {
+        if self.laws.is_empty() && !self.switching {
             return;
         }
         let (u, ud) = self.ex.inputs(t);
         let (d, dd) = deflections(&self.v.params, y, &u, &ud);
+        if self.switching && N >= NS_PLAIN {
+            // a regime left where ż is continuous is handed on here, not
+            // located (Hysteresis::settle): the next step's ż is the
+            // same at this state, so the step's last stage carries over
+            for i in 0..NE {
+                if self.hyst[i] == Hyst::State && self.regime[i] != 0 {
+                    self.regime[i] = self.v.elements[i].settle(self.regime[i], d[i], dd[i], y[IZ + i]);
+                }
+            }
+        }
         for i in 0..NE {
             if let Hyst::Branch(l) = self.hyst[i] {
                 self.laws[l].commit(&mut self.branches[i], t, d[i], dd[i]);
@@ -588,6 +600,7 @@ fn ride<E: Excitation, const N: usize>(
         exponents: std::array::from_fn(|i| if hyst[i] == Hyst::State { vehicle.elements[i].z_exponent() } else { None }),
         hyst,
         any_state: hyst.contains(&Hyst::State),
+        switching: vehicle.elements.iter().zip(&hyst).any(|(e, h)| *h == Hyst::State && e.switches()),
         laws,
         branches: [Branch::default(); NE],
         stored0: 0.0,
