@@ -28,6 +28,10 @@
 //! into Mechanical Systems for the Purpose of Digital Twin Modelling to
 //! Support the Technical Diagnostics", CMES 146(3), 2026.
 
+// `!(x > 0.0)` rejects NaN with the bad value, where `x <= 0.0` would let it
+// through: every such test in the crate is meant that way.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod error;
 mod hermite;
 pub mod hysteresis;

@@ -1,5 +1,8 @@
 //! The `hysfit` command line: a thin layer over the library (see `src/cli/`).
 
+// `!(x > 0.0)` rejects NaN as well, as in the library.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod cli;
 
 fn main() -> std::process::ExitCode {

@@ -117,7 +117,9 @@ fn same_seed_same_bits_on_one_and_two_threads() {
         .filter(|(c, _)| (c.model == ModelKind::Gbw && c.group == Group::A) || (c.model == ModelKind::Ww && c.group == Group::B))
         .cloned()
         .collect();
-    let run = |threads: usize| -> Vec<(Vec<(&'static str, f64)>, f64, u64)> {
+    // per calibration: its parameters by name, its RMS energy error (J), its evaluations
+    type Starts = Vec<(Vec<(&'static str, f64)>, f64, u64)>;
+    let run = |threads: usize| -> Starts {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             pick.iter()

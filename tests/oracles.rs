@@ -533,8 +533,8 @@ fn config(cases: u32) -> ProptestConfig {
 /// a master curve that overshoots saturation by its local error is frozen
 /// there (smooth.rs `extend`), so 10× the sweep tolerance bounds what is
 /// numerical. RK4 (time domain) does not overshoot a stable equilibrium at
-/// small h·|∂ż/∂z| (for linear decay its amplification 1 − x + x²/2 − x³/6
-/// + x⁴/24 is positive for every x > 0; here h|δ̇|·nψ z_sat^(n−1) ≤ n/400
+/// small h·|∂ż/∂z| (for linear decay its amplification
+/// 1 − x + x²/2 − x³/6 + x⁴/24 is positive for every x > 0; here h|δ̇|·nψ z_sat^(n−1) ≤ n/400
 /// at saturation), so it gets the same slack. Observed (96 draws each):
 /// max |z|/z_sat − 1 = −7.6e-12 over the sweeps and −4.4e-14 over 4.5
 /// million RK4 steps, never positive, with thousands of states within 1e-9

@@ -315,7 +315,10 @@ fn linear_vehicle_psds_match_the_analytic_frequency_response() {
     let f7 = |f: f64| lin.psd(f)[2];
     let yc = |f: f64| lin.psd(f)[0];
     let thc = |f: f64| lin.psd(f)[1];
-    let checks: [(&str, &Psd, &dyn Fn(f64) -> f64, &dyn Fn(f64) -> f64, &[f64]); 6] = [
+    // (channel, its simulated PSD, the analytic PSD, the gain of the series'
+    // prewhitening, the band edges checked)
+    type Check<'a> = (&'a str, &'a Psd, &'a dyn Fn(f64) -> f64, &'a dyn Fn(f64) -> f64, &'a [f64]);
+    let checks: [Check; 6] = [
         // The input itself: checks the S(Ω)·2π/v conversion (and the
         // generator) before the vehicle is blamed for anything.
         ("u_front_left", &psd[0], &rail, &one, &BANDS),

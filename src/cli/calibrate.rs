@@ -59,9 +59,9 @@ pub struct Args {
     plot: Option<PathBuf>,
 }
 
-fn parse_list<T: std::str::FromStr>(s: &str, all: &[T]) -> Result<Vec<T>, T::Err>
+fn parse_list<T>(s: &str, all: &[T]) -> Result<Vec<T>, T::Err>
 where
-    T: Clone,
+    T: std::str::FromStr + Clone,
 {
     if s == "all" {
         Ok(all.to_vec())

@@ -185,8 +185,8 @@ pub fn latin_hypercube(d: usize, m: usize, seed: u64) -> Vec<Vec<f64>> {
     for j in 0..d {
         let mut cells: Vec<usize> = (0..m).collect();
         cells.shuffle(&mut rng);
-        for (i, c) in cells.into_iter().enumerate() {
-            pts[i][j] = (c as f64 + rng.random::<f64>()) / m as f64;
+        for (p, c) in pts.iter_mut().zip(cells) {
+            p[j] = (c as f64 + rng.random::<f64>()) / m as f64;
         }
     }
     pts

@@ -255,7 +255,7 @@ impl ForceBalance {
         if let Some(fc) = lowpass_hz {
             let nyquist = 0.5 * response.rate_hz;
             if !(fc > 0.0 && fc < nyquist) {
-                return Err(Error::param("lowpass", fc, &format!("must be between 0 and the Nyquist frequency, {nyquist} Hz")));
+                return Err(Error::param("lowpass", fc, format!("must be between 0 and the Nyquist frequency, {nyquist} Hz")));
             }
         }
         let filter = |v: Vec<f64>| match lowpass_hz {

@@ -543,7 +543,7 @@ struct LawSearch {
 
 impl LawSearch {
     fn of(model: ModelKind, opts: &IdentifyOptions) -> LawSearch {
-        let mut s = LawSearch { coarse: 1.0, search: opts.search.clone(), lm: opts.lm, final_lm: opts.lm };
+        let mut s = LawSearch { coarse: 1.0, search: opts.search, lm: opts.lm, final_lm: opts.lm };
         if model == ModelKind::Bwbn {
             s.coarse = COARSE_STEPS;
             s.search.radius = s.search.radius.or(Some(BWBN_RADIUS));

@@ -105,7 +105,7 @@ mod tests {
 
     #[test]
     fn ranges_amplitudes_and_extrapolation() {
-        let r = Record::new(vec![-2.0, 1.0, 3.0, 0.0].repeat(5), vec![5.0, -1.0, 0.5, 2.0].repeat(5), None).unwrap();
+        let r = Record::new([-2.0, 1.0, 3.0, 0.0].repeat(5), [5.0, -1.0, 0.5, 2.0].repeat(5), None).unwrap();
         assert_eq!((r.delta_range(), r.force_range()), ((-2.0, 3.0), (-1.0, 5.0)));
         assert_eq!(r.default_amplitudes(), [0.75, 1.5, 3.0]);
         assert_eq!(r.beyond(&[1.0, 3.0, 3.0 + 1e-12, 3.1, 4.0]), [3.1, 4.0]);

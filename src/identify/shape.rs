@@ -742,6 +742,8 @@ mod tests {
     use crate::hysteresis::trace::z_along;
 
     #[test]
+    // the masks' bits are grouped by the effects' coordinates (5 | 2 | 3), not by nibbles
+    #[allow(clippy::unusual_byte_groupings)]
     fn a_start_without_an_effect_leaves_that_effects_coordinates_uninformed() {
         // Full space: n, q, r | δ_ν~, δ_η~ | ζ_s, p~, c, ψ_p/X, λ
         let s = ShapeSpace::bwbn(Stage::Full, 0.01, 4e-4);

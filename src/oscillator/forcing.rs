@@ -211,8 +211,8 @@ mod tests {
         let err = |n: usize| {
             let u: Vec<f64> = (0..=n).map(|i| f(i as f64 / n as f64)).collect();
             let g = Forcing::new(u.clone(), n as f64, false, 2).unwrap();
-            for i in 0..=n {
-                assert!((g.at(i, 0) - u[i]).abs() < 1e-14);
+            for (i, ui) in u.iter().enumerate() {
+                assert!((g.at(i, 0) - ui).abs() < 1e-14);
             }
             (n..3 * n)
                 .map(|j| {

@@ -472,7 +472,7 @@ mod tests {
         let n = 6;
         let (a, b) = (partial(Shard { index: 1, count: 2 }, n), partial(Shard { index: 2, count: 2 }, n));
         let names = ["A".to_string(), "B".to_string()];
-        let e = merge(&[a.clone()], &names).unwrap_err().to_string();
+        let e = merge(std::slice::from_ref(&a), &names).unwrap_err().to_string();
         assert!(e.contains("realisations 1, 3, 5 of 6") && e.contains("shard missing"), "{e}");
         let e = merge(&[a.clone(), a.clone()], &names).unwrap_err().to_string();
         assert!(e.contains("B: realisation 0 is also in A"), "{e}");

@@ -215,7 +215,7 @@ impl Setup<'_> {
         let wheelbase = cfg.vehicle.wheelbase();
         let profile_v = track.generate(wheelbase, &self.speed, duration)?;
         let profile_c = track.generate(wheelbase, &constant, duration)?;
-        let course_v = Course { profile: &profile_v, speed: self.speed.clone(), duration_s: duration };
+        let course_v = Course { profile: &profile_v, speed: self.speed, duration_s: duration };
         let course_c = Course { profile: &profile_c, speed: constant, duration_s: duration };
         let window = plot_window(duration);
         // the comfort of the three floor points where the output rate allows it

@@ -220,7 +220,7 @@ pub fn tables(acc: &Accumulator) -> Vec<Table> {
 /// the law's colour (the plot's palette has five colours after black, so
 /// series k and k + 5 share one: the five means, then the five lower and
 /// the five upper edges, unlabelled).
-pub fn band_figures(acc: &Accumulator, figures: &mut Vec<Figure>, vl: &str, v_const: f64) {
+pub fn band_figures(acc: &Accumulator, figures: &mut [Figure], vl: &str, v_const: f64) {
     let n = acc.realisations();
     let laws = &acc.laws;
     let mean = |key: String| acc.scalar(&key).map_or(f64::NAN, |s| s.mean());
