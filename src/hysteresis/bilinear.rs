@@ -66,6 +66,11 @@ impl Bilinear {
     pub fn yield_force(&self) -> f64 {
         self.k * self.x_y
     }
+    /// |z| at and above which z is on the yield surface (m): x_y less a
+    /// relative 1e-12, for a z that reached it by integration.
+    fn yield_edge(&self) -> f64 {
+        self.x_y * (1.0 - 1e-12)
+    }
 }
 
 impl Hysteresis for Bilinear {
@@ -101,7 +106,7 @@ impl Hysteresis for Bilinear {
     }
     /// 0 elastic, +1 yielding upwards (z = x_y, δ̇ > 0), −1 downwards.
     fn regime(&self, _delta: f64, delta_dot: f64, z: f64) -> i8 {
-        let edge = self.x_y * (1.0 - 1e-12);
+        let edge = self.yield_edge();
         if z >= edge && delta_dot > 0.0 {
             1
         } else if z <= -edge && delta_dot < 0.0 {
@@ -150,8 +155,7 @@ impl Hysteresis for Bilinear {
     /// its end) hands on the elastic one; one still on the yield surface
     /// stays yielding, on the side of z. The elastic regime stays.
     fn settle(&self, regime: i8, _delta: f64, _delta_dot: f64, z: f64) -> i8 {
-        let edge = self.x_y * (1.0 - 1e-12);
-        if regime == 0 || z.abs() < edge {
+        if regime == 0 || z.abs() < self.yield_edge() {
             0
         } else if z > 0.0 {
             1
